@@ -1,0 +1,284 @@
+//! Typed publish/subscribe channels. Each pub-sub service is paired with an event service of
+//! the same name: the publisher notifies after every send, so a subscriber can block in a
+//! WaitSet instead of polling. Receivers validate every payload before handing it on.
+
+use std::cell::{Cell, RefCell};
+use std::rc::Rc;
+
+use iceoryx2::node::Node;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::prelude::*;
+use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
+use iceoryx2::service::builder::event::EventOpenOrCreateError;
+use iceoryx2::service::builder::publish_subscribe::{
+    PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
+};
+use shared_types::{LAYOUT_ATTRIBUTE, LAYOUT_VERSION, Payload, Stage, StageEvent, Topic};
+use tracing::warn;
+
+use crate::clock::monotonic_ns;
+use crate::error::RuntimeError;
+use crate::metrics::Metrics;
+
+type IpcPublisher<T> = iceoryx2::port::publisher::Publisher<ipc::Service, T, ()>;
+type IpcSubscriber<T> = iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()>;
+
+/// Rejections logged in full before the log is thinned to one line per thousand.
+const REJECTIONS_LOGGED: u64 = 10;
+
+fn service_name(topic: &str) -> Result<ServiceName, RuntimeError> {
+    ServiceName::new(topic).map_err(|e| RuntimeError::InvalidName {
+        what: "service",
+        name: topic.to_owned(),
+        why: format!("{e:?}"),
+    })
+}
+
+fn layout_verifier() -> AttributeVerifier {
+    let key = AttributeKey::new(LAYOUT_ATTRIBUTE.as_bytes()).expect("constant key is valid");
+    let value = AttributeValue::new(LAYOUT_VERSION.to_string().as_bytes())
+        .expect("a number is a valid value");
+    AttributeVerifier::new()
+        .require(&key, &value)
+        .expect("one attribute fits")
+}
+
+fn open_error<T: Payload>(topic: &str, err: PublishSubscribeOpenOrCreateError) -> RuntimeError {
+    use PublishSubscribeOpenError as E;
+    match err {
+        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(E::IncompatibleAttributes) => {
+            RuntimeError::LayoutMismatch {
+                service: topic.to_owned(),
+                attribute: LAYOUT_ATTRIBUTE,
+                version: LAYOUT_VERSION,
+            }
+        }
+        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(E::IncompatibleTypes) => {
+            RuntimeError::TypeMismatch {
+                service: topic.to_owned(),
+                payload: T::NAME,
+            }
+        }
+        other => RuntimeError::ipc("open the publish-subscribe service", topic, other),
+    }
+}
+
+/// The pub-sub and event services of a topic, opened (or created) with the topic's settings.
+struct Services<T: Payload> {
+    pubsub: iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>,
+    event: iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
+}
+
+impl<T: Payload> Services<T> {
+    fn open(node: &Node<ipc::Service>, topic: &Topic<T>) -> Result<Self, RuntimeError> {
+        let name = service_name(topic.name)?;
+        let q = topic.qos;
+        let verifier = layout_verifier();
+        let pubsub = node
+            .service_builder(&name)
+            .publish_subscribe::<T>()
+            .max_publishers(q.max_publishers)
+            .max_subscribers(q.max_subscribers)
+            .subscriber_max_buffer_size(q.buffer)
+            .history_size(q.history)
+            .enable_safe_overflow(true)
+            .open_or_create_with_attributes(&verifier)
+            .map_err(|e| open_error::<T>(topic.name, e))?;
+        let event = node
+            .service_builder(&name)
+            .event()
+            .max_notifiers(q.max_publishers)
+            .max_listeners(q.max_subscribers)
+            .open_or_create_with_attributes(&verifier)
+            .map_err(|e: EventOpenOrCreateError| {
+                RuntimeError::ipc("open the event service", topic.name, e)
+            })?;
+        Ok(Self { pubsub, event })
+    }
+}
+
+/// Sends payloads of type `T` on one topic and wakes its subscribers.
+pub struct Publisher<T: Payload> {
+    topic: &'static str,
+    stage: Stage,
+    publisher: IpcPublisher<T>,
+    notifier: Notifier<ipc::Service>,
+}
+
+impl<T: Payload> std::fmt::Debug for Publisher<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Publisher")
+            .field("topic", &self.topic)
+            .finish()
+    }
+}
+
+impl<T: Payload> Publisher<T> {
+    pub(crate) fn open(
+        node: &Node<ipc::Service>,
+        topic: &Topic<T>,
+        stage: Stage,
+    ) -> Result<Self, RuntimeError> {
+        let services = Services::open(node, topic)?;
+        let publisher = services
+            .pubsub
+            .publisher_builder()
+            .create()
+            .map_err(|e| RuntimeError::ipc("create a publisher on", topic.name, e))?;
+        let notifier = services
+            .event
+            .notifier_builder()
+            .create()
+            .map_err(|e| RuntimeError::ipc("create a notifier on", topic.name, e))?;
+        Ok(Self {
+            topic: topic.name,
+            stage,
+            publisher,
+            notifier,
+        })
+    }
+
+    pub fn topic(&self) -> &'static str {
+        self.topic
+    }
+
+    /// Loans a zeroed sample in shared memory, lets `fill` write it in place (no stack copy of
+    /// the payload), stamps it as published by this stage, sends it and notifies.
+    pub fn publish(&self, fill: impl FnOnce(&mut T)) -> Result<(), RuntimeError> {
+        let mut sample = self
+            .publisher
+            .loan_uninit()
+            .map_err(|e| RuntimeError::ipc("loan a sample on", self.topic, e))?;
+        // SAFETY: T is Pod, so all-zero bytes are a valid T; the pointer covers one T.
+        let mut sample = unsafe {
+            sample.payload_mut().as_mut_ptr().write_bytes(0, 1);
+            sample.assume_init()
+        };
+        let payload = sample.payload_mut();
+        fill(payload);
+        payload
+            .header_mut()
+            .push_stamp(self.stage, StageEvent::Publish, monotonic_ns());
+        sample
+            .send()
+            .map_err(|e| RuntimeError::ipc("send on", self.topic, e))?;
+        self.notifier
+            .notify()
+            .map_err(|e| RuntimeError::ipc("notify on", self.topic, e))?;
+        Ok(())
+    }
+}
+
+/// A validated payload taken from shared memory, with the time it was taken.
+pub struct Received<'a, T> {
+    pub payload: &'a T,
+    /// CLOCK_MONOTONIC nanoseconds when it was taken and validated.
+    pub received_ns: u64,
+}
+
+/// Receives payloads of type `T` from one topic, validating each and counting rejections.
+pub struct Subscriber<T: Payload> {
+    topic: &'static str,
+    hop_metric: String,
+    subscriber: IpcSubscriber<T>,
+    listener: Listener<ipc::Service>,
+    metrics: Rc<RefCell<Metrics>>,
+    rejected: Cell<u64>,
+}
+
+impl<T: Payload> std::fmt::Debug for Subscriber<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Subscriber")
+            .field("topic", &self.topic)
+            .finish()
+    }
+}
+
+impl<T: Payload> Subscriber<T> {
+    pub(crate) fn open(
+        node: &Node<ipc::Service>,
+        topic: &Topic<T>,
+        metrics: Rc<RefCell<Metrics>>,
+    ) -> Result<Self, RuntimeError> {
+        let services = Services::open(node, topic)?;
+        let subscriber = services
+            .pubsub
+            .subscriber_builder()
+            .buffer_size(topic.qos.buffer)
+            .create()
+            .map_err(|e| RuntimeError::ipc("create a subscriber on", topic.name, e))?;
+        let listener = services
+            .event
+            .listener_builder()
+            .create()
+            .map_err(|e| RuntimeError::ipc("create a listener on", topic.name, e))?;
+        Ok(Self {
+            topic: topic.name,
+            hop_metric: format!("hop/{}", topic.name),
+            subscriber,
+            listener,
+            metrics,
+            rejected: Cell::new(0),
+        })
+    }
+
+    pub fn topic(&self) -> &'static str {
+        self.topic
+    }
+
+    /// Payloads rejected by validation so far.
+    pub fn rejected(&self) -> u64 {
+        self.rejected.get()
+    }
+
+    /// Whether a sample is waiting (for spinning before blocking).
+    pub fn has_samples(&self) -> bool {
+        self.subscriber.has_samples().unwrap_or(false)
+    }
+
+    /// Takes every waiting sample: valid ones go to `handle` (and their publish-to-receive time
+    /// into the `hop/<topic>` histogram), invalid ones are counted and logged. Returns how many
+    /// valid samples were handled.
+    pub fn drain(&self, mut handle: impl FnMut(Received<'_, T>)) -> Result<usize, RuntimeError> {
+        let mut handled = 0;
+        loop {
+            let sample = self
+                .subscriber
+                .receive()
+                .map_err(|e| RuntimeError::ipc("receive on", self.topic, e))?;
+            let Some(sample) = sample else {
+                return Ok(handled);
+            };
+            let payload = sample.payload();
+            if let Err(err) = payload.validate() {
+                self.reject(&err);
+                continue;
+            }
+            let received_ns = monotonic_ns();
+            if let Some(sent) = payload.header().last(StageEvent::Publish) {
+                self.metrics
+                    .borrow_mut()
+                    .record(&self.hop_metric, received_ns.saturating_sub(sent.t_ns));
+            }
+            handle(Received {
+                payload,
+                received_ns,
+            });
+            handled += 1;
+        }
+    }
+
+    fn reject(&self, err: &shared_types::ValidationError) {
+        let n = self.rejected.get() + 1;
+        self.rejected.set(n);
+        self.metrics.borrow_mut().count_rejected(self.topic);
+        if n <= REJECTIONS_LOGGED || n % 1000 == 0 {
+            warn!(topic = self.topic, rejected = n, "dropped a payload: {err}");
+        }
+    }
+
+    pub(crate) fn listener(&self) -> &Listener<ipc::Service> {
+        &self.listener
+    }
+}

@@ -1,0 +1,141 @@
+//! A process's place in the pipeline: its name, instance, iceoryx2 node, metrics and the
+//! readiness signal to the supervisor.
+
+use std::cell::{RefCell, RefMut};
+use std::path::PathBuf;
+use std::rc::Rc;
+
+use iceoryx2::node::Node;
+use iceoryx2::prelude::*;
+use iceoryx2_bb_posix::signal::SignalHandler;
+use shared_types::{Payload, Stage, Topic};
+
+use crate::channel::{Publisher, Subscriber};
+use crate::env;
+use crate::error::RuntimeError;
+use crate::instance::Instance;
+use crate::metrics::Metrics;
+
+/// One process's node, channels factory and metrics. Dropping it writes a final metrics dump.
+pub struct ProcessContext {
+    name: String,
+    stage: Stage,
+    instance: Instance,
+    node: Node<ipc::Service>,
+    metrics: Rc<RefCell<Metrics>>,
+    metrics_dir: Option<PathBuf>,
+    ready_file: Option<PathBuf>,
+}
+
+impl std::fmt::Debug for ProcessContext {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ProcessContext")
+            .field("name", &self.name)
+            .field("instance", &self.instance)
+            .finish()
+    }
+}
+
+impl ProcessContext {
+    /// Sets up from the environment the supervisor gives (`GLANCE_*`); `default_name` names
+    /// the process when it runs on its own. Creating the node also removes the resources of
+    /// dead nodes of the instance.
+    pub fn from_env(default_name: &str, stage: Stage) -> Result<Self, RuntimeError> {
+        let name = std::env::var(env::PROCESS).unwrap_or_else(|_| default_name.to_owned());
+        let instance = Instance::from_env()?;
+        Self::new(&name, stage, instance).map(|ctx| {
+            ctx.with_paths(
+                std::env::var_os(env::METRICS_DIR).map(PathBuf::from),
+                std::env::var_os(env::READY_FILE).map(PathBuf::from),
+            )
+        })
+    }
+
+    /// A context under an explicit instance, with no metrics dump and no readiness file.
+    pub fn new(name: &str, stage: Stage, instance: Instance) -> Result<Self, RuntimeError> {
+        let node_name = NodeName::new(name).map_err(|e| RuntimeError::InvalidName {
+            what: "node",
+            name: name.to_owned(),
+            why: format!("{e:?}"),
+        })?;
+        let config = instance.iceoryx_config();
+        let node = NodeBuilder::new()
+            .name(&node_name)
+            .config(&config)
+            .create::<ipc::Service>()
+            .map_err(|e| RuntimeError::ipc("create the node", name, e))?;
+        Ok(Self {
+            name: name.to_owned(),
+            stage,
+            instance,
+            node,
+            metrics: Rc::new(RefCell::new(Metrics::new(name))),
+            metrics_dir: None,
+            ready_file: None,
+        })
+    }
+
+    /// Where to dump metrics and which file signals readiness.
+    pub fn with_paths(mut self, metrics_dir: Option<PathBuf>, ready_file: Option<PathBuf>) -> Self {
+        self.metrics_dir = metrics_dir;
+        self.ready_file = ready_file;
+        self
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn instance(&self) -> &Instance {
+        &self.instance
+    }
+
+    /// A publisher on `topic` that stamps payloads with this process's stage.
+    pub fn publisher<T: Payload>(&self, topic: &Topic<T>) -> Result<Publisher<T>, RuntimeError> {
+        Publisher::open(&self.node, topic, self.stage)
+    }
+
+    /// A validating subscriber on `topic` that records hop latency into this process's metrics.
+    pub fn subscriber<T: Payload>(&self, topic: &Topic<T>) -> Result<Subscriber<T>, RuntimeError> {
+        Subscriber::open(&self.node, topic, Rc::clone(&self.metrics))
+    }
+
+    pub fn stage(&self) -> Stage {
+        self.stage
+    }
+
+    pub fn metrics(&self) -> RefMut<'_, Metrics> {
+        self.metrics.borrow_mut()
+    }
+
+    /// Tells the supervisor the process is ready (creates the readiness file, if one was given).
+    pub fn notify_ready(&self) -> Result<(), RuntimeError> {
+        if let Some(path) = &self.ready_file {
+            std::fs::write(path, std::process::id().to_string())
+                .map_err(|e| RuntimeError::io(path, e))?;
+        }
+        tracing::info!(process = %self.name, instance = self.instance.name(), "ready");
+        Ok(())
+    }
+
+    /// Writes the metrics dump now (when a metrics directory was given).
+    pub fn dump_metrics(&self) -> Result<(), RuntimeError> {
+        if let Some(dir) = &self.metrics_dir {
+            self.metrics.borrow().dump_to(dir)?;
+        }
+        Ok(())
+    }
+
+    /// Whether SIGINT or SIGTERM has arrived.
+    pub fn termination_requested(&self) -> bool {
+        SignalHandler::termination_requested()
+    }
+}
+
+impl Drop for ProcessContext {
+    fn drop(&mut self) {
+        if let Err(e) = self.dump_metrics() {
+            tracing::warn!(process = %self.name, "final metrics dump failed: {e}");
+        }
+    }
+}

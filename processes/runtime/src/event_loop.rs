@@ -1,0 +1,211 @@
+//! The event-driven wait loop of a process: one WaitSet over the listeners of its subscribers,
+//! with per-source deadlines, an optional periodic tick, and an optional short spin before
+//! blocking (a measured tuning knob: it trades CPU for wake-up latency).
+
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+use iceoryx2_bb_posix::signal::SignalHandler;
+use shared_types::Payload;
+
+use crate::channel::Subscriber;
+use crate::error::RuntimeError;
+
+/// Something the loop can wait on: a listener to block on and a cheap check for data.
+pub trait Wakeable {
+    fn listener(&self) -> &Listener<ipc::Service>;
+    fn has_data(&self) -> bool;
+}
+
+impl<T: Payload> Wakeable for Subscriber<T> {
+    fn listener(&self) -> &Listener<ipc::Service> {
+        Subscriber::listener(self)
+    }
+
+    fn has_data(&self) -> bool {
+        self.has_samples()
+    }
+}
+
+/// A source to wait on, with an optional deadline: if nothing arrives within it, the loop
+/// reports [`Wake::Missed`].
+pub struct Source<'a> {
+    pub wakeable: &'a dyn Wakeable,
+    pub deadline: Option<Duration>,
+}
+
+impl<'a> Source<'a> {
+    pub fn new(wakeable: &'a dyn Wakeable) -> Self {
+        Self {
+            wakeable,
+            deadline: None,
+        }
+    }
+
+    pub fn with_deadline(wakeable: &'a dyn Wakeable, deadline: Duration) -> Self {
+        Self {
+            wakeable,
+            deadline: Some(deadline),
+        }
+    }
+}
+
+/// Why the callback was called.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wake {
+    /// Source `i` may have data: drain it.
+    Data(usize),
+    /// Source `i` had no data within its deadline.
+    Missed(usize),
+    /// The periodic tick passed.
+    Tick,
+}
+
+/// What the callback wants next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flow {
+    Continue,
+    Stop,
+}
+
+/// Why [`EventLoop::run`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoopExit {
+    /// The callback returned [`Flow::Stop`].
+    Stopped,
+    /// SIGINT or SIGTERM arrived.
+    Signal,
+}
+
+/// Waits on sources and calls back when they have data, miss a deadline or a tick passes.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EventLoop {
+    spin: Duration,
+    tick: Option<Duration>,
+}
+
+impl EventLoop {
+    /// A loop that blocks at once (no spin) and has no tick.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Polls the sources for up to `spin` before each blocking wait.
+    pub fn spin(mut self, spin: Duration) -> Self {
+        self.spin = spin;
+        self
+    }
+
+    /// Calls back with [`Wake::Tick`] every `period`.
+    pub fn tick(mut self, period: Duration) -> Self {
+        self.tick = Some(period);
+        self
+    }
+
+    /// Runs until the callback stops or a termination signal arrives.
+    pub fn run(
+        &self,
+        sources: &[Source<'_>],
+        mut callback: impl FnMut(Wake) -> Flow,
+    ) -> Result<LoopExit, RuntimeError> {
+        let waitset = WaitSetBuilder::new()
+            .create::<ipc::Service>()
+            .map_err(|e| RuntimeError::ipc("create", "waitset", e))?;
+        let mut guards = Vec::with_capacity(sources.len());
+        for (i, source) in sources.iter().enumerate() {
+            let listener = source.wakeable.listener();
+            let guard = match source.deadline {
+                Some(d) => waitset.attach_deadline(listener, d),
+                None => waitset.attach_notification(listener),
+            }
+            .map_err(|e| {
+                RuntimeError::ipc("attach a listener to", format!("waitset source {i}"), e)
+            })?;
+            guards.push(guard);
+        }
+        let tick_guard = match self.tick {
+            Some(period) => Some(
+                waitset
+                    .attach_interval(period)
+                    .map_err(|e| RuntimeError::ipc("attach an interval to", "waitset", e))?,
+            ),
+            None => None,
+        };
+        let by_id: HashMap<_, _> = guards
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (WaitSetAttachmentId::from_guard(g), i))
+            .collect();
+
+        loop {
+            if !self.spin.is_zero() {
+                if let Some(exit) = self.spin_once(sources, &mut callback) {
+                    return Ok(exit);
+                }
+            }
+            let mut flow = Flow::Continue;
+            let result = waitset
+                .wait_and_process_once(|id| {
+                    if tick_guard.as_ref().is_some_and(|t| id.has_event_from(t)) {
+                        flow = callback(Wake::Tick);
+                    } else if let Some(&i) = by_id.get(&id) {
+                        let wake = if id.has_missed_deadline(&guards[i]) {
+                            Wake::Missed(i)
+                        } else {
+                            // Consume the notification, or the WaitSet wakes at once again.
+                            let _ = sources[i].wakeable.listener().try_wait(|_| {});
+                            Wake::Data(i)
+                        };
+                        flow = callback(wake);
+                    }
+                    match flow {
+                        Flow::Continue => CallbackProgression::Continue,
+                        Flow::Stop => CallbackProgression::Stop,
+                    }
+                })
+                .map_err(|e| RuntimeError::ipc("wait on", "waitset", e))?;
+            match result {
+                WaitSetRunResult::StopRequest => return Ok(LoopExit::Stopped),
+                WaitSetRunResult::TerminationRequest => return Ok(LoopExit::Signal),
+                // Any signal interrupts the wait; only SIGINT/SIGTERM end the loop.
+                WaitSetRunResult::Interrupt if SignalHandler::termination_requested() => {
+                    return Ok(LoopExit::Signal);
+                }
+                WaitSetRunResult::Interrupt => {}
+                WaitSetRunResult::AllEventsHandled => {
+                    if flow == Flow::Stop {
+                        return Ok(LoopExit::Stopped);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Polls every source until one has data (handled at once) or the spin budget is spent.
+    fn spin_once(
+        &self,
+        sources: &[Source<'_>],
+        callback: &mut impl FnMut(Wake) -> Flow,
+    ) -> Option<LoopExit> {
+        let start = Instant::now();
+        while start.elapsed() < self.spin {
+            for (i, source) in sources.iter().enumerate() {
+                if source.wakeable.has_data() {
+                    let _ = source.wakeable.listener().try_wait(|_| {});
+                    if callback(Wake::Data(i)) == Flow::Stop {
+                        return Some(LoopExit::Stopped);
+                    }
+                    return None;
+                }
+            }
+            if SignalHandler::termination_requested() {
+                return Some(LoopExit::Signal);
+            }
+            std::hint::spin_loop();
+        }
+        None
+    }
+}

@@ -1,0 +1,23 @@
+//! Plumbing every Glance process shares: an iceoryx2 node under an instance prefix, typed
+//! publish/subscribe channels paired with event services, an event-driven wait loop with
+//! deadlines, stage clocks, latency histograms that the supervisor collects, readiness and
+//! signal handling.
+
+pub mod channel;
+pub mod cleanup;
+pub mod clock;
+pub mod context;
+pub mod env;
+pub mod error;
+pub mod event_loop;
+pub mod instance;
+pub mod logging;
+pub mod metrics;
+
+pub use channel::{Publisher, Received, Subscriber};
+pub use cleanup::{StaleCleanup, remove_stale_resources};
+pub use context::ProcessContext;
+pub use error::RuntimeError;
+pub use event_loop::{EventLoop, Flow, LoopExit, Wake, Wakeable};
+pub use instance::Instance;
+pub use metrics::{CpuUsage, Metrics, MetricsDump};

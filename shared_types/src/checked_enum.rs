@@ -1,0 +1,48 @@
+//! Enums carried as `u32` in payloads: a zeroed or foreign value decodes to an error, never UB.
+
+/// Declares a `#[repr(u32)]` enum with `TryFrom<u32>`, `as_u32()` and a display name per value.
+/// Values start at 1 so that a zero-initialised payload is rejected rather than misread.
+macro_rules! checked_enum {
+    ($(#[$meta:meta])* $vis:vis enum $name:ident { $($(#[$vmeta:meta])* $variant:ident = $value:literal => $label:literal),+ $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        #[repr(u32)]
+        $vis enum $name {
+            $($(#[$vmeta])* $variant = $value),+
+        }
+
+        impl $name {
+            /// Every value, in declaration order.
+            pub const ALL: &'static [Self] = &[$(Self::$variant),+];
+
+            /// The integer carried in a payload.
+            pub const fn as_u32(self) -> u32 {
+                self as u32
+            }
+
+            /// The lower-case name used in logs, configs and reports.
+            pub const fn label(self) -> &'static str {
+                match self {
+                    $(Self::$variant => $label),+
+                }
+            }
+        }
+
+        impl TryFrom<u32> for $name {
+            type Error = u32;
+
+            fn try_from(raw: u32) -> Result<Self, u32> {
+                match raw {
+                    $($value => Ok(Self::$variant),)+
+                    other => Err(other),
+                }
+            }
+        }
+
+        impl core::fmt::Display for $name {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str(self.label())
+            }
+        }
+    };
+}

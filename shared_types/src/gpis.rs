@@ -1,0 +1,88 @@
+//! `gpis/model`: a snapshot of the shape model that the planner can evaluate on its own.
+
+use bytemuck::{Pod, Zeroable};
+use iceoryx2::prelude::ZeroCopySend;
+
+use crate::error::{Checker, Field, Problem, ValidationError};
+use crate::header::Header;
+use crate::payload::Payload;
+
+/// Capacity of the model's support set.
+pub const GPIS_CAPACITY: usize = 4096;
+
+/// Tolerance on the symmetry of the COM covariance.
+const SYMMETRY_TOLERANCE: f64 = 1e-9;
+
+/// Support points, weights and kernel radius of the GPIS, with its centre-of-mass estimate.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
+#[type_name("glance::GpisModel")]
+pub struct GpisModel {
+    pub header: Header,
+    pub count: u32,
+    pub _reserved: u32,
+    /// Thin-plate kernel radius R, metres (the largest distance in the scene box).
+    pub kernel_radius: f64,
+    /// Centre of mass of the region of negative mean, metres.
+    pub com_mean: [f64; 3],
+    /// Its covariance, m^2, row-major and symmetric.
+    pub com_cov: [[f64; 3]; 3],
+    /// Scene box corners, metres.
+    pub bounds_min: [f64; 3],
+    pub bounds_max: [f64; 3],
+    pub points: [[f64; 3]; GPIS_CAPACITY],
+    /// GP weights alpha = K^-1 (y - prior), one per support point.
+    pub weights: [f64; GPIS_CAPACITY],
+}
+
+impl Payload for GpisModel {
+    const NAME: &'static str = "GpisModel";
+    payload_header!();
+
+    fn validate(&self) -> Result<(), ValidationError> {
+        let check = Checker::new(Self::NAME);
+        self.header.validate(Self::NAME)?;
+        let n = check.count(Field::new("count"), u64::from(self.count), GPIS_CAPACITY)?;
+        check.range(
+            Field::new("kernel_radius"),
+            self.kernel_radius,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+        )?;
+        check.finite(Field::new("com_mean"), &self.com_mean)?;
+        for (r, row) in self.com_cov.iter().enumerate() {
+            check.finite(Field::at("com_cov", r), row)?;
+            for (c, &v) in row.iter().enumerate() {
+                if (v - self.com_cov[c][r]).abs() > SYMMETRY_TOLERANCE * v.abs().max(1.0) {
+                    return Err(check.error(
+                        Field::at("com_cov", r),
+                        Problem::Inconsistent("covariance is not symmetric"),
+                    ));
+                }
+            }
+            if row[r] < 0.0 {
+                return Err(check.error(
+                    Field::at("com_cov", r),
+                    Problem::Inconsistent("negative variance on the diagonal"),
+                ));
+            }
+        }
+        check.finite(Field::new("bounds_min"), &self.bounds_min)?;
+        check.finite(Field::new("bounds_max"), &self.bounds_max)?;
+        if self
+            .bounds_min
+            .iter()
+            .zip(&self.bounds_max)
+            .any(|(lo, hi)| lo > hi)
+        {
+            return Err(check.error(
+                Field::new("bounds_min"),
+                Problem::Inconsistent("bounds_min exceeds bounds_max"),
+            ));
+        }
+        for (i, p) in self.points[..n].iter().enumerate() {
+            check.finite(Field::at("points", i), p)?;
+        }
+        check.finite(Field::new("weights"), &self.weights[..n])
+    }
+}

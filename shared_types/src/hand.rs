@@ -1,0 +1,119 @@
+//! `hand/command` and `hand/state`: what the planner asks of the hand and what the hand reports.
+
+use bytemuck::{Pod, Zeroable};
+use iceoryx2::prelude::ZeroCopySend;
+
+use crate::error::{Checker, Field, ValidationError};
+use crate::geometry::Pose;
+use crate::header::Header;
+use crate::payload::Payload;
+use crate::{FINGERS, HAND_JOINTS};
+
+checked_enum! {
+    /// What the driver does with a command.
+    pub enum HandMode {
+        /// Move the wrist and joints to the targets.
+        Move = 1 => "move",
+        /// Close each finger until its first contact (the reflex loop).
+        CloseGuarded = 2 => "close-guarded",
+        /// Close with the holding force.
+        Squeeze = 3 => "squeeze",
+        /// Raise the wrist 20 cm with the object free.
+        Lift = 4 => "lift",
+        /// Rotate the wrist sinusoidally with the object free.
+        Shake = 5 => "shake",
+        Open = 6 => "open",
+    }
+}
+
+checked_enum! {
+    /// The driver's view of the last command.
+    pub enum HandStatus {
+        Idle = 1 => "idle",
+        Moving = 2 => "moving",
+        Done = 3 => "done",
+        /// Refused before execution (e.g. the palm would enter the table).
+        Infeasible = 4 => "infeasible",
+        /// A lift or shake lost the object.
+        Dropped = 5 => "dropped",
+        Fault = 6 => "fault",
+    }
+}
+
+/// A wrist pose, seven joint targets (radians) and a mode.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
+#[type_name("glance::HandCommand")]
+pub struct HandCommand {
+    pub header: Header,
+    pub wrist: Pose,
+    pub joint_targets: [f64; HAND_JOINTS],
+    /// Holding force for squeeze, lift and shake, in newtons.
+    pub holding_force: f64,
+    /// [`HandMode`] as an integer.
+    pub mode: u32,
+    pub _reserved: u32,
+}
+
+impl Payload for HandCommand {
+    const NAME: &'static str = "HandCommand";
+    payload_header!();
+
+    fn validate(&self) -> Result<(), ValidationError> {
+        let check = Checker::new(Self::NAME);
+        self.header.validate(Self::NAME)?;
+        self.wrist.validate(
+            &check,
+            Field::new("wrist.position"),
+            Field::new("wrist.orientation"),
+        )?;
+        check.finite(Field::new("joint_targets"), &self.joint_targets)?;
+        check.range(
+            Field::new("holding_force"),
+            self.holding_force,
+            0.0,
+            f64::MAX,
+        )?;
+        check.enumeration::<HandMode>(Field::new("mode"), "hand mode", self.mode)?;
+        Ok(())
+    }
+}
+
+/// Joint angles, wrist and fingertip poses, and the status of the last command.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
+#[type_name("glance::HandState")]
+pub struct HandState {
+    pub header: Header,
+    pub joints: [f64; HAND_JOINTS],
+    pub wrist: Pose,
+    pub fingertips: [Pose; FINGERS],
+    /// [`HandStatus`] as an integer.
+    pub status: u32,
+    pub _reserved: u32,
+}
+
+impl Payload for HandState {
+    const NAME: &'static str = "HandState";
+    payload_header!();
+
+    fn validate(&self) -> Result<(), ValidationError> {
+        let check = Checker::new(Self::NAME);
+        self.header.validate(Self::NAME)?;
+        check.finite(Field::new("joints"), &self.joints)?;
+        self.wrist.validate(
+            &check,
+            Field::new("wrist.position"),
+            Field::new("wrist.orientation"),
+        )?;
+        for (i, tip) in self.fingertips.iter().enumerate() {
+            tip.validate(
+                &check,
+                Field::at("fingertips.position", i),
+                Field::at("fingertips.orientation", i),
+            )?;
+        }
+        check.enumeration::<HandStatus>(Field::new("status"), "hand status", self.status)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,58 @@
+//! `camera/cloud`: the depth camera's points of the near side of the object.
+
+use bytemuck::{Pod, Zeroable};
+use iceoryx2::prelude::ZeroCopySend;
+
+use crate::error::{Checker, Field, ValidationError};
+use crate::geometry::Pose;
+use crate::header::Header;
+use crate::payload::Payload;
+
+/// Capacity of a point cloud.
+pub const CLOUD_CAPACITY: usize = 8192;
+
+/// Up to [`CLOUD_CAPACITY`] points in the world frame (metres) and the camera pose.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
+#[type_name("glance::PointCloud")]
+pub struct PointCloud {
+    pub header: Header,
+    pub camera_pose: Pose,
+    pub count: u32,
+    pub _reserved: u32,
+    pub points: [[f32; 3]; CLOUD_CAPACITY],
+}
+
+impl PointCloud {
+    /// The valid points (call after `validate`; a corrupt count is clamped).
+    pub fn points(&self) -> &[[f32; 3]] {
+        &self.points[..(self.count as usize).min(CLOUD_CAPACITY)]
+    }
+
+    /// Bytes of the payload up to and including the last valid point: what a copying
+    /// transport has to move.
+    pub fn used_len(&self) -> usize {
+        core::mem::offset_of!(PointCloud, points)
+            + self.points().len() * core::mem::size_of::<[f32; 3]>()
+    }
+}
+
+impl Payload for PointCloud {
+    const NAME: &'static str = "PointCloud";
+    payload_header!();
+
+    fn validate(&self) -> Result<(), ValidationError> {
+        let check = Checker::new(Self::NAME);
+        self.header.validate(Self::NAME)?;
+        self.camera_pose.validate(
+            &check,
+            Field::new("camera_pose.position"),
+            Field::new("camera_pose.orientation"),
+        )?;
+        let n = check.count(Field::new("count"), u64::from(self.count), CLOUD_CAPACITY)?;
+        for (i, p) in self.points[..n].iter().enumerate() {
+            check.finite_f32(Field::at("points", i), p)?;
+        }
+        Ok(())
+    }
+}

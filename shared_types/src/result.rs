@@ -1,0 +1,61 @@
+//! `trial/result`: one record per grasp attempt, and a summary at the end of the trial.
+
+use bytemuck::{Pod, Zeroable};
+use iceoryx2::prelude::ZeroCopySend;
+
+use crate::contacts::FingerContact;
+use crate::error::{Checker, Field, ValidationError};
+use crate::header::Header;
+use crate::payload::Payload;
+use crate::{FINGERS, Method};
+
+/// Dimension of the grasp query of the SDH2 hand.
+pub const QUERY_DIM: usize = 12;
+
+checked_enum! {
+    /// Which of the two records a [`TrialResult`] is.
+    pub enum ResultKind {
+        Attempt = 1 => "attempt",
+        Summary = 2 => "summary",
+    }
+}
+
+/// An attempt's query, contacts, PFC and target value, or the trial summary.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
+#[type_name("glance::TrialResult")]
+pub struct TrialResult {
+    pub header: Header,
+    /// [`ResultKind`] as an integer.
+    pub kind: u32,
+    /// [`Method`] as an integer.
+    pub method: u32,
+    pub query: [f64; QUERY_DIM],
+    pub contacts: [FingerContact; FINGERS],
+    /// Probability of force closure of this attempt (attempt) or the best one (summary).
+    pub pfc: f64,
+    /// Target value y = lambda * PFC - sum f_IS^2 of this attempt, or the best one.
+    pub y: f64,
+    /// Stable grasps (PFC > 0.5) so far.
+    pub stable_grasps: u32,
+    /// Attempts made so far.
+    pub attempts: u32,
+}
+
+impl Payload for TrialResult {
+    const NAME: &'static str = "TrialResult";
+    payload_header!();
+
+    fn validate(&self) -> Result<(), ValidationError> {
+        let check = Checker::new(Self::NAME);
+        self.header.validate(Self::NAME)?;
+        check.enumeration::<ResultKind>(Field::new("kind"), "result kind", self.kind)?;
+        check.enumeration::<Method>(Field::new("method"), "method", self.method)?;
+        check.finite(Field::new("query"), &self.query)?;
+        for (i, c) in self.contacts.iter().enumerate() {
+            c.validate(&check, i)?;
+        }
+        check.range(Field::new("pfc"), self.pfc, 0.0, 1.0)?;
+        check.finite(Field::new("y"), &[self.y])
+    }
+}

@@ -1,0 +1,128 @@
+//! Test-only fixture process for the cross-process tests: a real Glance process (runtime,
+//! node, channels, metrics, readiness) with trivial, checkable behaviour.
+
+use std::time::Duration;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use glance_runtime::event_loop::Source;
+use glance_runtime::{EventLoop, Flow, ProcessContext, Wake};
+use glance_tests::CLOUD_ECHO;
+use nix::sys::signal::{SigHandler, Signal, signal};
+use shared_types::tactile::PADS;
+use shared_types::{FINGERS, Stage, StageEvent, topics};
+
+#[derive(Parser)]
+#[command(about = "Test fixture process for Glance's cross-process tests")]
+struct Cli {
+    #[command(subcommand)]
+    mode: Mode,
+}
+
+#[derive(Subcommand)]
+enum Mode {
+    /// Republish camera clouds on fixture/cloud-echo; turn tactile frames into contact sets
+    /// (finger i: force = taxel sum of its pads / 1000, point = its proximal pad position).
+    Echo,
+    /// Get ready, then exit with `code` after `after_ms`.
+    Exit {
+        #[arg(long, default_value_t = 0)]
+        code: i32,
+        #[arg(long, default_value_t = 0)]
+        after_ms: u64,
+    },
+    /// Get ready, then ignore SIGTERM and SIGINT (the supervisor must escalate to SIGKILL).
+    Stubborn,
+}
+
+fn main() -> Result<()> {
+    glance_runtime::logging::init();
+    let cli = Cli::parse();
+    let ctx = ProcessContext::from_env("fixture", Stage::Probe)?;
+    match cli.mode {
+        Mode::Echo => echo(&ctx),
+        Mode::Exit { code, after_ms } => {
+            ctx.notify_ready()?;
+            std::thread::sleep(Duration::from_millis(after_ms));
+            drop(ctx);
+            std::process::exit(code);
+        }
+        Mode::Stubborn => {
+            for sig in [Signal::SIGINT, Signal::SIGTERM] {
+                // SAFETY: SIG_IGN runs no code in the handler, so nothing can be unsound.
+                unsafe { signal(sig, SigHandler::SigIgn) }?;
+            }
+            ctx.notify_ready()?;
+            loop {
+                std::thread::sleep(Duration::from_secs(1));
+            }
+        }
+    }
+}
+
+fn echo(ctx: &ProcessContext) -> Result<()> {
+    let clouds = ctx.subscriber(&topics::CAMERA_CLOUD)?;
+    let frames = ctx.subscriber(&topics::TACTILE_FRAME)?;
+    let cloud_echo = ctx.publisher(&CLOUD_ECHO)?;
+    let contacts = ctx.publisher(&topics::TACTILE_CONTACTS)?;
+    ctx.notify_ready()?;
+    let sources = [Source::new(&clouds), Source::new(&frames)];
+    let mut failure = None;
+    EventLoop::new()
+        .tick(Duration::from_millis(100))
+        .run(&sources, |wake| {
+            let result = match wake {
+                Wake::Data(0) => clouds
+                    .drain(|msg| {
+                        let sent = cloud_echo.publish(|out| {
+                            *out = *msg.payload;
+                            out.header.push_stamp(
+                                Stage::Probe,
+                                StageEvent::Receive,
+                                msg.received_ns,
+                            );
+                        });
+                        if let Err(e) = sent {
+                            failure = Some(e);
+                        }
+                    })
+                    .map(|_| ()),
+                Wake::Data(_) => frames
+                    .drain(|msg| {
+                        let frame = msg.payload;
+                        let sent = contacts.publish(|out| {
+                            out.header = frame.header;
+                            for (finger, c) in out.fingers.iter_mut().enumerate().take(FINGERS) {
+                                let sum: u64 = frame.pads[..PADS]
+                                    .iter()
+                                    .filter(|p| p.finger as usize == finger)
+                                    .flat_map(|p| p.used().iter().map(|&v| u64::from(v)))
+                                    .sum();
+                                c.valid = u32::from(sum > 0);
+                                c.force = sum as f64 / 1000.0;
+                                c.point = frame.pads[2 * finger].pose.position;
+                                c.normal = [0.0, 0.0, 1.0];
+                            }
+                        });
+                        if let Err(e) = sent {
+                            failure = Some(e);
+                        }
+                    })
+                    .map(|_| ()),
+                Wake::Missed(_) => Ok(()),
+                Wake::Tick => ctx.dump_metrics(),
+            };
+            if let Err(e) = result {
+                failure = Some(e);
+            }
+            if failure.is_some() {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            }
+        })?;
+    match failure {
+        Some(e) => Err(e.into()),
+        None => Ok(()),
+    }
+}

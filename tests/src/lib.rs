@@ -1,0 +1,61 @@
+//! Helpers for the cross-process tests: finding the built binaries, unique instances, and
+//! waiting for conditions with a deadline.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::{Duration, Instant};
+
+use shared_types::{PointCloud, QoS, Topic};
+
+/// Where the fixture republishes the clouds it receives, unchanged but for its stamps.
+pub const CLOUD_ECHO: Topic<PointCloud> = Topic::new(
+    "fixture/cloud-echo",
+    QoS {
+        max_publishers: 2,
+        max_subscribers: 4,
+        buffer: 2,
+        history: 0,
+    },
+);
+
+/// A built binary of the workspace, next to the running test's profile directory.
+pub fn binary(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    // target/<profile>/deps/<test> -> target/<profile>/<name>
+    let dir = exe
+        .parent()
+        .and_then(|d| d.parent())
+        .expect("profile directory");
+    let path = dir.join(name);
+    assert!(
+        path.exists(),
+        "{} is not built: run `cargo build --workspace --bins` first (`make test` does)",
+        path.display()
+    );
+    path
+}
+
+/// An instance name no other test (or test run) uses.
+pub fn unique_instance(tag: &str) -> String {
+    static NEXT: AtomicU32 = AtomicU32::new(0);
+    format!(
+        "t{}-{}-{}",
+        std::process::id(),
+        tag,
+        NEXT.fetch_add(1, Ordering::Relaxed)
+    )
+}
+
+/// Polls `check` every 10 ms until it returns Some or `timeout` passes.
+pub fn wait_for<T>(timeout: Duration, mut check: impl FnMut() -> Option<T>) -> Option<T> {
+    let end = Instant::now() + timeout;
+    loop {
+        if let Some(v) = check() {
+            return Some(v);
+        }
+        if Instant::now() >= end {
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
