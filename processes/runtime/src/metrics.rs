@@ -183,6 +183,20 @@ impl MetricsDump {
     }
 }
 
+/// Stage-name prefix of the transport benchmark's measurements.
+pub const BENCH_PREFIX: &str = "bench";
+
+/// The stage name under which the transport benchmark records `scenario` over `transport`.
+pub fn bench_stage(scenario: &str, transport: &str) -> String {
+    format!("{BENCH_PREFIX}/{scenario}/{transport}")
+}
+
+/// Splits a name made by [`bench_stage`] into (scenario, transport).
+pub fn parse_bench_stage(name: &str) -> Option<(&str, &str)> {
+    let rest = name.strip_prefix(BENCH_PREFIX)?.strip_prefix('/')?;
+    rest.split_once('/')
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -210,5 +224,12 @@ mod tests {
         assert_eq!(back.rejected["x"], 1);
         assert_eq!(back.cpu["hop/x"].per_message(), Some(10.0));
         assert_eq!(MetricsDump::load_dir(dir.path()).unwrap().len(), 1);
+    }
+
+    #[test]
+    fn bench_names_round_trip() {
+        let name = bench_stage("tactile-rtt", "uds");
+        assert_eq!(parse_bench_stage(&name), Some(("tactile-rtt", "uds")));
+        assert_eq!(parse_bench_stage("hop/camera/cloud"), None);
     }
 }

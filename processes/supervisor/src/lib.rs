@@ -1,1 +1,10 @@
+//! The `glance` supervisor: reads a pipeline config, starts the processes in dependency order,
+//! watches and restarts them, stops them all at the end, and reports per-stage latency.
 
+pub mod bench;
+pub mod child;
+pub mod config;
+pub mod exec;
+pub mod report;
+pub mod run;
+pub mod supervise;

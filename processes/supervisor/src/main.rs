@@ -1,1 +1,187 @@
-fn main() {}
+//! `glance`: start, supervise and stop a Glance pipeline, and report its latency.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use glance_supervisor::bench;
+use glance_supervisor::config::Pipeline;
+use glance_supervisor::run::{RunOptions, print_latency, run_pipeline};
+use glance_supervisor::supervise::Ending;
+
+/// The latency pipeline used by `glance bench` when no config is given.
+const LATENCY_CONFIG: &str = include_str!("../../../configs/latency.toml");
+
+#[derive(Parser)]
+#[command(
+    name = "glance",
+    version,
+    about = "Supervisor of the Glance grasp-exploration pipeline",
+    long_about = "Supervisor of the Glance grasp-exploration pipeline.\n\n\
+        Glance runs as independent processes (driver, tactile, GPIS, planner) that pass \
+        fixed-layout buffers over iceoryx2 shared memory. `glance` starts them in dependency \
+        order from a pipeline config, waits for each to report ready, restarts crashed ones, \
+        forwards Ctrl-C, stops them all at the end and prints a per-stage latency table. \
+        Every run writes a folder (default runs/<date-time>-<pipeline>/) with logs/, \
+        latency.csv, latency.json, processes.json and run.json.",
+    after_help = "Examples:\n  glance bench                      compare iceoryx2 and a Unix socket\n  \
+        glance run configs/latency.toml   supervise the pipeline in a config\n  \
+        glance check configs/latency.toml validate a config and show the start order\n  \
+        glance clean                      remove shared memory left by killed processes"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the pipeline of CONFIG until its jobs finish (or until Ctrl-C when it has none).
+    Run {
+        /// Pipeline config (TOML: [pipeline] and [[process]] tables).
+        config: PathBuf,
+        #[command(flatten)]
+        options: RunFlags,
+    },
+    /// Measure transport latency between real processes: a 64 KiB point-cloud hop and a
+    /// tactile frame -> contacts round trip, over iceoryx2 (event-driven, and spinning before
+    /// blocking) and over a copying Unix socket, with ratios against the socket.
+    Bench {
+        /// Benchmark pipeline config; default: the built-in one (configs/latency.toml).
+        config: Option<PathBuf>,
+        #[command(flatten)]
+        options: RunFlags,
+    },
+    /// Check a pipeline config (keys, names, dependencies, executables, numbers) and print the
+    /// start order, without starting anything.
+    Check { config: PathBuf },
+    /// Remove the shared memory and node records that dead processes left under an instance.
+    Clean {
+        /// Instance to clean; default GLANCE_INSTANCE, then `glance`.
+        #[arg(long)]
+        instance: Option<String>,
+    },
+}
+
+#[derive(Args)]
+struct RunFlags {
+    /// Run folder to write into (created if missing).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// iceoryx2 instance (shared-memory prefix); pipelines under different instances never
+    /// see each other. Default: the config's, then GLANCE_INSTANCE, then `glance`.
+    #[arg(long, value_name = "NAME")]
+    instance: Option<String>,
+}
+
+impl From<RunFlags> for RunOptions {
+    fn from(flags: RunFlags) -> Self {
+        RunOptions {
+            out: flags.out,
+            instance: flags.instance,
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    glance_runtime::logging::init();
+    match dispatch(Cli::parse().command) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn dispatch(command: Command) -> Result<ExitCode> {
+    match command {
+        Command::Run { config, options } => {
+            let pipeline = Pipeline::load(&config)?;
+            supervise(&pipeline, options.into(), false)
+        }
+        Command::Bench { config, options } => {
+            let pipeline = match config {
+                Some(path) => Pipeline::load(&path)?,
+                None => Pipeline::parse(
+                    LATENCY_CONFIG,
+                    Path::new("<built-in configs/latency.toml>"),
+                    Path::new("."),
+                )?,
+            };
+            supervise(&pipeline, options.into(), true)
+        }
+        Command::Check { config } => {
+            let pipeline = Pipeline::load(&config)?;
+            println!("{}: ok. Start order:", config.display());
+            for &i in &pipeline.start_order {
+                let p = &pipeline.processes[i];
+                let after: Vec<_> = p
+                    .after
+                    .iter()
+                    .map(|&d| pipeline.processes[d].name.as_str())
+                    .collect();
+                println!(
+                    "  {:<16} {:?} {}{}",
+                    p.name,
+                    p.role,
+                    p.exec.display(),
+                    if after.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" (after {})", after.join(", "))
+                    }
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Clean { instance } => {
+            let instance = match instance {
+                Some(name) => glance_runtime::Instance::new(&name)?,
+                None => glance_runtime::Instance::from_env()?,
+            };
+            let done = glance_runtime::remove_stale_resources(&instance)?;
+            println!(
+                "instance '{}': removed {} dead node(s), {} alive, {} could not be removed",
+                instance.name(),
+                done.removed,
+                done.alive,
+                done.failed
+            );
+            Ok(if done.failed == 0 {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+    }
+}
+
+fn supervise(pipeline: &Pipeline, options: RunOptions, with_bench: bool) -> Result<ExitCode> {
+    let outcome = run_pipeline(pipeline, &options).context("the run could not start")?;
+    print_latency(&outcome.latency);
+    if with_bench {
+        let rows = bench::rows(&outcome.latency);
+        let table = bench::format_markdown(&rows);
+        println!(
+            "\nTransport comparison (ratios against the copying Unix socket, same run):\n{table}"
+        );
+        let path = outcome.run_dir.join("bench.md");
+        std::fs::write(&path, &table).with_context(|| format!("writing {}", path.display()))?;
+        let json = serde_json::to_string_pretty(&rows)?;
+        std::fs::write(outcome.run_dir.join("bench.json"), json)?;
+    }
+    println!("\nrun folder: {}", outcome.run_dir.display());
+    Ok(match outcome.ending {
+        Ending::Completed => ExitCode::SUCCESS,
+        Ending::Interrupted(sig) => {
+            println!("interrupted by signal {sig}");
+            ExitCode::from(128u8.saturating_add(sig as u8))
+        }
+        Ending::Failed { process, reason } => {
+            eprintln!("error: required process '{process}' failed: {reason}");
+            ExitCode::FAILURE
+        }
+    })
+}

@@ -1,0 +1,121 @@
+//! Spawning one child process: its environment, its log file, its own process group (so the
+//! terminal's Ctrl-C reaches only the supervisor, which forwards it), and a parent-death
+//! signal so a child never outlives a supervisor that was killed.
+
+use std::fs::OpenOptions;
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+
+use glance_runtime::env;
+use nix::sys::signal::{Signal, killpg};
+use nix::unistd::Pid;
+
+use crate::config::ProcessSpec;
+
+/// What every child of one run shares.
+#[derive(Debug, Clone)]
+pub struct RunPaths {
+    pub instance: String,
+    pub run_dir: PathBuf,
+    pub metrics_dir: PathBuf,
+    pub ready_dir: PathBuf,
+    pub log_dir: PathBuf,
+}
+
+impl RunPaths {
+    /// Creates the run's sub-folders.
+    pub fn create(run_dir: &Path, instance: &str) -> std::io::Result<Self> {
+        let paths = Self {
+            instance: instance.to_owned(),
+            run_dir: run_dir.to_owned(),
+            metrics_dir: run_dir.join("metrics"),
+            ready_dir: run_dir.join(".ready"),
+            log_dir: run_dir.join("logs"),
+        };
+        for dir in [&paths.metrics_dir, &paths.ready_dir, &paths.log_dir] {
+            std::fs::create_dir_all(dir)?;
+        }
+        Ok(paths)
+    }
+
+    pub fn log_file(&self, name: &str) -> PathBuf {
+        self.log_dir.join(format!("{name}.log"))
+    }
+
+    /// The readiness file of start number `start` of process `name`.
+    pub fn ready_file(&self, name: &str, start: u32) -> PathBuf {
+        self.ready_dir.join(format!("{name}.{start}"))
+    }
+}
+
+/// A running child and the readiness file it will create.
+#[derive(Debug)]
+pub struct RunningChild {
+    pub child: Child,
+    pub ready_file: PathBuf,
+}
+
+impl RunningChild {
+    /// Spawns start number `start` of `spec`, appending its output to its log file.
+    pub fn spawn(spec: &ProcessSpec, paths: &RunPaths, start: u32) -> std::io::Result<Self> {
+        let ready_file = paths.ready_file(&spec.name, start);
+        let _ = std::fs::remove_file(&ready_file);
+        let log = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(paths.log_file(&spec.name))?;
+        let mut cmd = Command::new(&spec.exec);
+        cmd.args(&spec.args)
+            .envs(&spec.env)
+            .env(env::INSTANCE, &paths.instance)
+            .env(env::PROCESS, &spec.name)
+            .env(env::READY_FILE, &ready_file)
+            .env(env::METRICS_DIR, &paths.metrics_dir)
+            .env(env::RUN_DIR, &paths.run_dir)
+            .stdin(Stdio::null())
+            .stdout(log.try_clone()?)
+            .stderr(log)
+            .process_group(0);
+        let supervisor = nix::unistd::getpid();
+        // SAFETY: the closure runs between fork and exec and only makes async-signal-safe
+        // system calls (prctl, getppid).
+        unsafe {
+            cmd.pre_exec(move || {
+                nix::sys::prctl::set_pdeathsig(Signal::SIGTERM)?;
+                // The supervisor may have died before prctl took effect.
+                if nix::unistd::getppid() != supervisor {
+                    return Err(std::io::Error::other("supervisor exited during spawn"));
+                }
+                Ok(())
+            });
+        }
+        let child = cmd.spawn()?;
+        Ok(Self { child, ready_file })
+    }
+
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    pub fn is_ready(&self) -> bool {
+        self.ready_file.exists()
+    }
+
+    /// Sends `signal` to the child's whole process group.
+    pub fn signal(&self, signal: Signal) {
+        // The group may already be gone; that is what we want.
+        let _ = killpg(Pid::from_raw(self.child.id() as i32), signal);
+    }
+
+    pub fn try_wait(&mut self) -> Option<ExitStatus> {
+        self.child.try_wait().ok().flatten()
+    }
+}
+
+/// The last `lines` lines of a log file, for error messages.
+pub fn log_tail(path: &Path, lines: usize) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let all: Vec<&str> = text.lines().collect();
+    all[all.len().saturating_sub(lines)..].join("\n")
+}

@@ -1,0 +1,75 @@
+//! Finding a process's executable: absolute paths as given, paths with a `/` relative to the
+//! config's folder, bare names next to the running `glance` binary first, then on `PATH`.
+
+use std::os::unix::fs::PermissionsExt;
+use std::path::{Path, PathBuf};
+
+fn is_executable(path: &Path) -> bool {
+    path.metadata()
+        .map(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+        .unwrap_or(false)
+}
+
+/// Resolves `exec`, or says where it looked.
+pub fn resolve_executable(exec: &str, config_dir: &Path) -> Result<PathBuf, String> {
+    if exec.is_empty() {
+        return Err("is empty".into());
+    }
+    if exec.contains('/') {
+        let path = if Path::new(exec).is_absolute() {
+            PathBuf::from(exec)
+        } else {
+            config_dir.join(exec)
+        };
+        return if is_executable(&path) {
+            Ok(path)
+        } else {
+            Err(format!(
+                "'{}' does not exist or is not executable",
+                path.display()
+            ))
+        };
+    }
+    let own_dir = std::env::current_exe()
+        .ok()
+        .and_then(|p| p.parent().map(Path::to_owned));
+    let path_dirs = std::env::var_os("PATH")
+        .map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
+        .unwrap_or_default();
+    let mut searched = Vec::new();
+    for dir in own_dir.into_iter().chain(path_dirs) {
+        let candidate = dir.join(exec);
+        if is_executable(&candidate) {
+            return Ok(candidate);
+        }
+        searched.push(dir.display().to_string());
+    }
+    Err(format!(
+        "'{exec}' was not found next to glance or on PATH (searched {}); build it with `cargo build --release --workspace`",
+        searched.join(", ")
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_absolute_relative_and_path_executables() {
+        assert_eq!(
+            resolve_executable("/bin/sh", Path::new("/")).unwrap(),
+            PathBuf::from("/bin/sh")
+        );
+        assert_eq!(
+            resolve_executable("bin/sh", Path::new("/")).unwrap(),
+            PathBuf::from("/bin/sh")
+        );
+        assert!(resolve_executable("sh", Path::new("/nowhere")).is_ok());
+        let e = resolve_executable("glance-no-such-binary", Path::new("/")).unwrap_err();
+        assert!(e.contains("glance-no-such-binary"), "{e}");
+        assert!(
+            resolve_executable("/etc/hostname", Path::new("/")).is_err(),
+            "not executable"
+        );
+    }
+}

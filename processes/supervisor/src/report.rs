@@ -1,0 +1,135 @@
+//! The per-stage latency table: every process's histograms merged by stage name, printed and
+//! written to the run folder as CSV and JSON.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use glance_runtime::metrics::new_histogram;
+use glance_runtime::{CpuUsage, MetricsDump};
+use hdrhistogram::Histogram;
+use serde::Serialize;
+
+/// One stage's latency summary, nanoseconds.
+#[derive(Debug, Clone, Serialize)]
+pub struct StageRow {
+    pub stage: String,
+    pub count: u64,
+    pub p50_ns: u64,
+    pub p90_ns: u64,
+    pub p99_ns: u64,
+    pub p999_ns: u64,
+    pub max_ns: u64,
+    /// CPU time per message, when the stage measured it.
+    pub cpu_ns_per_msg: Option<f64>,
+}
+
+/// Histograms and CPU usage of every stage, merged over processes (and restarts).
+#[derive(Debug, Default)]
+pub struct Latency {
+    pub histograms: BTreeMap<String, Histogram<u64>>,
+    pub cpu: BTreeMap<String, Vec<CpuUsage>>,
+    pub rejected: BTreeMap<String, u64>,
+}
+
+impl Latency {
+    /// Merges every dump in `metrics_dir`.
+    pub fn collect(metrics_dir: &Path) -> Result<Self, String> {
+        let dumps = MetricsDump::load_dir(metrics_dir).map_err(|e| e.to_string())?;
+        let mut out = Self::default();
+        for dump in &dumps {
+            for name in dump.histograms.keys() {
+                let h = dump.histogram(name)?.expect("key taken from the dump");
+                out.histograms
+                    .entry(name.clone())
+                    .or_insert_with(new_histogram)
+                    .add(&h)
+                    .map_err(|e| {
+                        format!("merging histogram '{name}' of {}: {e:?}", dump.process)
+                    })?;
+            }
+            for (name, usage) in &dump.cpu {
+                out.cpu.entry(name.clone()).or_default().push(*usage);
+            }
+            for (topic, n) in &dump.rejected {
+                *out.rejected.entry(topic.clone()).or_default() += n;
+            }
+        }
+        Ok(out)
+    }
+
+    /// CPU nanoseconds per message of `stage`, summed over the processes that took part.
+    pub fn cpu_per_message(&self, stage: &str) -> Option<f64> {
+        let usages = self.cpu.get(stage)?;
+        let per: Vec<f64> = usages.iter().filter_map(CpuUsage::per_message).collect();
+        (!per.is_empty()).then(|| per.iter().sum())
+    }
+
+    pub fn rows(&self) -> Vec<StageRow> {
+        self.histograms
+            .iter()
+            .map(|(stage, h)| StageRow {
+                stage: stage.clone(),
+                count: h.len(),
+                p50_ns: h.value_at_quantile(0.50),
+                p90_ns: h.value_at_quantile(0.90),
+                p99_ns: h.value_at_quantile(0.99),
+                p999_ns: h.value_at_quantile(0.999),
+                max_ns: h.max(),
+                cpu_ns_per_msg: self.cpu_per_message(stage),
+            })
+            .collect()
+    }
+
+    /// Writes `latency.csv` and `latency.json` into `dir`.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        let rows = self.rows();
+        let mut csv =
+            String::from("stage,count,p50_ns,p90_ns,p99_ns,p99.9_ns,max_ns,cpu_ns_per_msg\n");
+        for r in &rows {
+            let cpu = r
+                .cpu_ns_per_msg
+                .map(|c| format!("{c:.0}"))
+                .unwrap_or_default();
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{},{},{},{}",
+                r.stage, r.count, r.p50_ns, r.p90_ns, r.p99_ns, r.p999_ns, r.max_ns, cpu
+            );
+        }
+        std::fs::write(dir.join("latency.csv"), csv)?;
+        let json = serde_json::json!({ "stages": rows, "rejected": self.rejected });
+        std::fs::write(
+            dir.join("latency.json"),
+            serde_json::to_string_pretty(&json).expect("rows serialise"),
+        )
+    }
+}
+
+/// Microseconds with one decimal.
+pub fn us(ns: u64) -> String {
+    format!("{:.1}", ns as f64 / 1000.0)
+}
+
+/// The table as aligned text, latencies in microseconds.
+pub fn format_table(rows: &[StageRow]) -> String {
+    let width = rows.iter().map(|r| r.stage.len()).max().unwrap_or(5).max(5);
+    let mut out = format!(
+        "{:<width$} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10}\n",
+        "stage", "count", "p50 us", "p90 us", "p99 us", "p99.9 us", "max us"
+    );
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "{:<width$} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10}",
+            r.stage,
+            r.count,
+            us(r.p50_ns),
+            us(r.p90_ns),
+            us(r.p99_ns),
+            us(r.p999_ns),
+            us(r.max_ns)
+        );
+    }
+    out
+}

@@ -1,0 +1,150 @@
+//! One supervised run: instance and stale-resource checks, the run folder, supervision, and
+//! the reports written at the end.
+
+use std::path::{Path, PathBuf};
+
+use glance_runtime::Instance;
+use serde_json::json;
+use tracing::info;
+
+use crate::child::RunPaths;
+use crate::config::Pipeline;
+use crate::report::{Latency, format_table};
+use crate::supervise::{Ending, Supervisor};
+
+/// Errors that prevent a run from starting or reporting.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Runtime(#[from] glance_runtime::RuntimeError),
+    #[error(
+        "instance '{instance}' already has {alive} live node(s): another pipeline is running under it. \
+         Stop it, or pass --instance NAME to run beside it"
+    )]
+    InstanceBusy { instance: String, alive: usize },
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("collecting metrics: {0}")]
+    Metrics(String),
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// Options of a run that the command line sets.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Run folder; default `runs/<date-time>-<pipeline>/`.
+    pub out: Option<PathBuf>,
+    /// Instance; default the config's, then `GLANCE_INSTANCE`, then `glance`.
+    pub instance: Option<String>,
+}
+
+/// What a finished run leaves behind.
+#[derive(Debug)]
+pub struct RunOutcome {
+    pub ending: Ending,
+    pub run_dir: PathBuf,
+    pub latency: Latency,
+}
+
+/// The instance a run uses: flag, then config, then environment, then the default.
+pub fn choose_instance(
+    pipeline: &Pipeline,
+    flag: Option<&str>,
+) -> Result<Instance, glance_runtime::RuntimeError> {
+    match flag.or(pipeline.section.instance.as_deref()) {
+        Some(name) => Instance::new(name),
+        None => Instance::from_env(),
+    }
+}
+
+fn default_run_dir(name: &str) -> PathBuf {
+    let stamp = jiff::Zoned::now().strftime("%Y%m%d-%H%M%S").to_string();
+    let base = PathBuf::from("runs").join(format!("{stamp}-{name}"));
+    let mut dir = base.clone();
+    let mut n = 2;
+    while dir.exists() {
+        dir = PathBuf::from(format!("{}-{n}", base.display()));
+        n += 1;
+    }
+    dir
+}
+
+/// Cleans stale resources, runs the pipeline to its end and writes the latency reports.
+pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutcome, RunError> {
+    let instance = choose_instance(pipeline, options.instance.as_deref())?;
+    let cleanup = glance_runtime::remove_stale_resources(&instance)?;
+    if cleanup.removed > 0 {
+        info!(
+            instance = instance.name(),
+            "removed the resources of {} dead node(s)", cleanup.removed
+        );
+    }
+    if cleanup.alive > 0 {
+        return Err(RunError::InstanceBusy {
+            instance: instance.name().to_owned(),
+            alive: cleanup.alive,
+        });
+    }
+    let run_dir = options
+        .out
+        .clone()
+        .unwrap_or_else(|| default_run_dir(&pipeline.section.name));
+    let paths = RunPaths::create(&run_dir, instance.name()).map_err(io(&run_dir))?;
+    info!(
+        pipeline = %pipeline.section.name,
+        instance = instance.name(),
+        "run folder {}",
+        run_dir.display()
+    );
+    let started = jiff::Timestamp::now();
+    let supervisor = Supervisor::new(pipeline, &paths).map_err(io(&run_dir))?;
+    let ending = supervisor.run();
+    let latency = Latency::collect(&paths.metrics_dir).map_err(RunError::Metrics)?;
+    latency.write(&run_dir).map_err(io(&run_dir))?;
+    let summary = json!({
+        "pipeline": pipeline.section.name,
+        "config": pipeline.source,
+        "instance": instance.name(),
+        "started": started.to_string(),
+        "finished": jiff::Timestamp::now().to_string(),
+        "ending": format!("{ending:?}"),
+        "rejected": latency.rejected,
+    });
+    let summary_path = run_dir.join("run.json");
+    std::fs::write(
+        &summary_path,
+        serde_json::to_string_pretty(&summary).expect("summary serialises"),
+    )
+    .map_err(io(&summary_path))?;
+    Ok(RunOutcome {
+        ending,
+        run_dir,
+        latency,
+    })
+}
+
+/// Prints the latency table and the rejection counts.
+pub fn print_latency(latency: &Latency) {
+    let rows = latency.rows();
+    if rows.is_empty() {
+        println!("no latency was recorded");
+    } else {
+        println!(
+            "\nPer-stage latency (microseconds):\n{}",
+            format_table(&rows)
+        );
+    }
+    for (topic, n) in &latency.rejected {
+        println!("rejected payloads on {topic}: {n}");
+    }
+}
