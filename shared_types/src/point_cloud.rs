@@ -32,8 +32,7 @@ impl PointCloud {
     /// Bytes of the payload up to and including the last valid point: what a copying
     /// transport has to move.
     pub fn used_len(&self) -> usize {
-        core::mem::offset_of!(PointCloud, points)
-            + self.points().len() * core::mem::size_of::<[f32; 3]>()
+        core::mem::offset_of!(PointCloud, points) + core::mem::size_of_val(self.points())
     }
 }
 

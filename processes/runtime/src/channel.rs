@@ -273,7 +273,7 @@ impl<T: Payload> Subscriber<T> {
         let n = self.rejected.get() + 1;
         self.rejected.set(n);
         self.metrics.borrow_mut().count_rejected(self.topic);
-        if n <= REJECTIONS_LOGGED || n % 1000 == 0 {
+        if n <= REJECTIONS_LOGGED || n.is_multiple_of(1000) {
             warn!(topic = self.topic, rejected = n, "dropped a payload: {err}");
         }
     }

@@ -2,7 +2,6 @@
 //! with per-source deadlines, an optional periodic tick, and an optional short spin before
 //! blocking (a measured tuning knob: it trades CPU for wake-up latency).
 
-use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
 use iceoryx2::port::listener::Listener;
@@ -134,32 +133,23 @@ impl EventLoop {
             ),
             None => None,
         };
-        let by_id: HashMap<_, _> = guards
-            .iter()
-            .enumerate()
-            .map(|(i, g)| (WaitSetAttachmentId::from_guard(g), i))
-            .collect();
-
         loop {
-            if !self.spin.is_zero() {
-                if let Some(exit) = self.spin_once(sources, &mut callback) {
-                    return Ok(exit);
-                }
+            if !self.spin.is_zero()
+                && let Some(exit) = self.spin_once(sources, &mut callback)
+            {
+                return Ok(exit);
             }
             let mut flow = Flow::Continue;
             let result = waitset
                 .wait_and_process_once(|id| {
                     if tick_guard.as_ref().is_some_and(|t| id.has_event_from(t)) {
                         flow = callback(Wake::Tick);
-                    } else if let Some(&i) = by_id.get(&id) {
-                        let wake = if id.has_missed_deadline(&guards[i]) {
-                            Wake::Missed(i)
-                        } else {
-                            // Consume the notification, or the WaitSet wakes at once again.
-                            let _ = sources[i].wakeable.listener().try_wait(|_| {});
-                            Wake::Data(i)
-                        };
-                        flow = callback(wake);
+                    } else if let Some(i) = guards.iter().position(|g| id.has_event_from(g)) {
+                        // Consume the notification, or the WaitSet wakes at once again.
+                        let _ = sources[i].wakeable.listener().try_wait(|_| {});
+                        flow = callback(Wake::Data(i));
+                    } else if let Some(i) = guards.iter().position(|g| id.has_missed_deadline(g)) {
+                        flow = callback(Wake::Missed(i));
                     }
                     match flow {
                         Flow::Continue => CallbackProgression::Continue,

@@ -1,0 +1,46 @@
+# Glance: `make run` (set-up, build, the main job) and `make test` (set-up, lint, all tests).
+
+CARGO ?= cargo
+RELEASE_BIN := target/release
+DEBUG_BIN := target/debug
+
+.PHONY: run test bench setup build lint help
+
+help:
+	@echo "make run    set up, build (release) and run the main job (for now: glance bench)"
+	@echo "make test   set up, check formatting and clippy, build and run every test"
+	@echo "make bench  criterion micro-benchmarks, then the cross-process latency benchmark"
+	@echo "make setup  install what the build needs when it is missing (libclang-dev)"
+
+# iceoryx2 (bindgen) and qhull need libclang. Install it with apt-get when it is missing, or
+# say exactly what to install.
+setup:
+	@command -v $(CARGO) >/dev/null || { echo "error: cargo not found; install the Rust toolchain (https://rustup.rs)"; exit 1; }
+	@if ldconfig -p 2>/dev/null | grep -Eq 'libclang(-[0-9.]+)?\.so'; then :; \
+	elif command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ]; then \
+		echo "libclang is missing: installing libclang-dev with apt-get"; \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null; \
+	elif command -v apt-get >/dev/null && command -v sudo >/dev/null; then \
+		echo "libclang is missing: installing libclang-dev with sudo apt-get"; \
+		sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null; \
+	else \
+		echo "error: libclang is missing. Install libclang-dev (Debian/Ubuntu: apt-get install libclang-dev; Fedora: dnf install clang-devel)"; exit 1; \
+	fi
+
+build: setup
+	$(CARGO) build --release --workspace --bins
+
+run: build
+	$(RELEASE_BIN)/glance bench
+
+lint: setup
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+
+test: lint
+	$(CARGO) build --workspace --bins
+	$(CARGO) test --workspace
+
+bench: build
+	$(CARGO) bench -p glance-benches
+	$(RELEASE_BIN)/glance bench

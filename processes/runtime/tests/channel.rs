@@ -1,0 +1,136 @@
+//! Channels within one process: publish, has_samples, drain, the event loop's wake-ups.
+
+use std::time::Duration;
+
+use glance_runtime::event_loop::Source;
+use glance_runtime::{EventLoop, Flow, Instance, ProcessContext, Wake};
+use shared_types::{Stage, topics};
+
+fn context(tag: &str) -> ProcessContext {
+    let instance = Instance::new(&format!("rt{}-{tag}", std::process::id())).unwrap();
+    ProcessContext::new("test", Stage::Probe, instance).unwrap()
+}
+
+#[test]
+fn has_samples_sees_a_published_sample() {
+    let ctx = context("has");
+    let sub = ctx.subscriber(&topics::TACTILE_CONTACTS).unwrap();
+    let publisher = ctx.publisher(&topics::TACTILE_CONTACTS).unwrap();
+    assert!(!sub.has_samples());
+    publisher.publish(|c| c.header.seq = 5).unwrap();
+    assert!(
+        sub.has_samples(),
+        "a sent sample is not seen by has_samples"
+    );
+    let mut seen = Vec::new();
+    sub.drain(|m| seen.push(m.payload.header.seq)).unwrap();
+    assert_eq!(seen, [5]);
+    assert!(!sub.has_samples());
+}
+
+#[test]
+fn event_loop_reports_data_then_a_missed_deadline() {
+    let ctx = context("loop");
+    let sub = ctx.subscriber(&topics::TACTILE_CONTACTS).unwrap();
+    let publisher = ctx.publisher(&topics::TACTILE_CONTACTS).unwrap();
+    publisher.publish(|c| c.header.seq = 1).unwrap();
+    let mut wakes = Vec::new();
+    let mut got = Vec::new();
+    let sources = [Source::with_deadline(&sub, Duration::from_millis(30))];
+    let exit = EventLoop::new()
+        .run(&sources, |wake| {
+            wakes.push(wake);
+            if wake == Wake::Data(0) {
+                sub.drain(|m| got.push(m.payload.header.seq)).unwrap();
+            }
+            if matches!(wake, Wake::Missed(0)) {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            }
+        })
+        .unwrap();
+    assert_eq!(exit, glance_runtime::LoopExit::Stopped);
+    assert_eq!(got, [1]);
+    assert_eq!(wakes.first(), Some(&Wake::Data(0)));
+    assert_eq!(wakes.last(), Some(&Wake::Missed(0)));
+}
+
+#[test]
+fn spinning_loop_takes_data_and_ticks() {
+    let ctx = context("spin");
+    let sub = ctx.subscriber(&topics::TACTILE_CONTACTS).unwrap();
+    let publisher = ctx.publisher(&topics::TACTILE_CONTACTS).unwrap();
+    let mut got = Vec::new();
+    let mut ticks = 0;
+    let sources = [Source::new(&sub)];
+    EventLoop::new()
+        .spin(Duration::from_micros(200))
+        .tick(Duration::from_millis(5))
+        .run(&sources, |wake| {
+            match wake {
+                Wake::Tick => {
+                    ticks += 1;
+                    publisher.publish(|c| c.header.seq = ticks).unwrap();
+                }
+                Wake::Data(0) => {
+                    sub.drain(|m| got.push(m.payload.header.seq)).unwrap();
+                }
+                _ => {}
+            }
+            if got.len() >= 3 {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            }
+        })
+        .unwrap();
+    assert_eq!(
+        got,
+        [1, 2, 3],
+        "every published sample arrives once, in order"
+    );
+}
+
+/// Opens `topic` as a peer built with another layout would: same name, other attribute.
+fn foreign_service(instance: &Instance, topic: &str, version: &str) -> impl Sized {
+    use iceoryx2::prelude::*;
+    use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
+    let node = NodeBuilder::new()
+        .config(&instance.iceoryx_config())
+        .create::<ipc::Service>()
+        .unwrap();
+    let spec = AttributeSpecifier::new()
+        .define(
+            &AttributeKey::new(shared_types::LAYOUT_ATTRIBUTE.as_bytes()).unwrap(),
+            &AttributeValue::new(version.as_bytes()).unwrap(),
+        )
+        .unwrap();
+    let service = node
+        .service_builder(&ServiceName::new(topic).unwrap())
+        .publish_subscribe::<shared_types::ContactSet>()
+        .max_publishers(2)
+        .max_subscribers(6)
+        .subscriber_max_buffer_size(16)
+        .history_size(0)
+        .enable_safe_overflow(true)
+        .create_with_attributes(&spec)
+        .unwrap();
+    (node, service)
+}
+
+#[test]
+fn a_peer_with_another_layout_version_is_refused_clearly() {
+    let ctx = context("layout");
+    let _foreign = foreign_service(ctx.instance(), topics::TACTILE_CONTACTS.name, "999");
+    let err = ctx.subscriber(&topics::TACTILE_CONTACTS).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        matches!(err, glance_runtime::RuntimeError::LayoutMismatch { .. }),
+        "{text}"
+    );
+    assert!(
+        text.contains("tactile/contacts") && text.contains("glance.layout_version=1"),
+        "{text}"
+    );
+}
