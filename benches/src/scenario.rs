@@ -4,10 +4,7 @@ use glance_runtime::clock::process_cpu_ns;
 use glance_runtime::metrics::bench_stage;
 use glance_runtime::{CpuUsage, Metrics};
 use shared_types::point_cloud::CLOUD_CAPACITY;
-use shared_types::tactile::{PAD_COLS, PADS};
-use shared_types::{
-    ContactSet, FINGERS, Header, PadKind, PointCloud, Pose, StageEvent, TactileFrame,
-};
+use shared_types::{ContactSet, FINGERS, Header, PointCloud, Pose, StageEvent, TactileFrame};
 
 /// A transport under test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -93,18 +90,10 @@ pub fn fill_frame(frame: &mut TactileFrame, seq: u64, measured: bool) {
     frame.header.seq = seq;
     frame.header.trial = Scenario::TactileRtt as u32;
     frame.header.attempt = u32::from(measured);
-    for (i, pad) in frame.pads[..PADS].iter_mut().enumerate() {
-        let kind = if i % 2 == 0 {
-            PadKind::Proximal
-        } else {
-            PadKind::Distal
-        };
-        pad.kind = kind.as_u32();
-        pad.finger = (i / 2) as u32;
-        pad.rows = kind.rows() as u32;
-        pad.cols = PAD_COLS as u32;
-        pad.pose = Pose::IDENTITY;
-        pad.taxels[(seq as usize + i) % (kind.rows() * PAD_COLS)] = 2048;
+    frame.set_standard_pads();
+    for (i, pad) in frame.pads.iter_mut().enumerate() {
+        let used = (pad.rows * pad.cols) as usize;
+        pad.taxels[(seq as usize + i) % used] = 2048;
     }
 }
 

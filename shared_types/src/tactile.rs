@@ -57,6 +57,24 @@ pub struct TactilePad {
 }
 
 impl TactilePad {
+    /// Pad `index` of the SDH2 layout: pad `2f` is the proximal and `2f + 1` the distal pad of
+    /// finger `f`; shape set from the kind, taxels zero, pose identity.
+    pub fn standard(index: usize) -> Self {
+        let kind = if index.is_multiple_of(2) {
+            PadKind::Proximal
+        } else {
+            PadKind::Distal
+        };
+        Self {
+            pose: Pose::IDENTITY,
+            kind: kind.as_u32(),
+            finger: (index / 2) as u32,
+            rows: kind.rows() as u32,
+            cols: PAD_COLS as u32,
+            taxels: [0; PAD_TAXELS],
+        }
+    }
+
     /// The used taxels (call after `validate`).
     pub fn used(&self) -> &[u16] {
         &self.taxels[..((self.rows * self.cols) as usize).min(PAD_TAXELS)]
@@ -70,6 +88,15 @@ impl TactilePad {
 pub struct TactileFrame {
     pub header: Header,
     pub pads: [TactilePad; PADS],
+}
+
+impl TactileFrame {
+    /// Gives every pad its place in the SDH2 layout ([`TactilePad::standard`]).
+    pub fn set_standard_pads(&mut self) {
+        for (i, pad) in self.pads.iter_mut().enumerate() {
+            *pad = TactilePad::standard(i);
+        }
+    }
 }
 
 impl Payload for TactileFrame {

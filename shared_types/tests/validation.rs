@@ -6,7 +6,6 @@ use proptest::prelude::*;
 use shared_types::gpis::GPIS_CAPACITY;
 use shared_types::header::MAX_STAMPS;
 use shared_types::point_cloud::CLOUD_CAPACITY;
-use shared_types::tactile::{PAD_COLS, PADS};
 use shared_types::*;
 
 fn error_text<T: Payload>(p: &T) -> String {
@@ -17,18 +16,7 @@ fn error_text<T: Payload>(p: &T) -> String {
 
 fn good_frame() -> TactileFrame {
     let mut f = TactileFrame::zeroed();
-    for (i, pad) in f.pads[..PADS].iter_mut().enumerate() {
-        let kind = if i % 2 == 0 {
-            PadKind::Proximal
-        } else {
-            PadKind::Distal
-        };
-        pad.kind = kind.as_u32();
-        pad.finger = (i / 2) as u32;
-        pad.rows = kind.rows() as u32;
-        pad.cols = PAD_COLS as u32;
-        pad.pose = Pose::IDENTITY;
-    }
+    f.set_standard_pads();
     f
 }
 

@@ -7,8 +7,8 @@ use std::time::Duration;
 use glance_runtime::{Instance, MetricsDump, ProcessContext, env};
 use glance_tests::{CLOUD_ECHO, binary, unique_instance, wait_for};
 use shared_types::point_cloud::CLOUD_CAPACITY;
-use shared_types::tactile::{PAD_COLS, PADS};
-use shared_types::{ContactSet, PadKind, PointCloud, Pose, Stage, StageEvent, topics};
+use shared_types::tactile::PADS;
+use shared_types::{ContactSet, PointCloud, Pose, Stage, StageEvent, topics};
 
 const TIMEOUT: Duration = Duration::from_secs(10);
 
@@ -130,16 +130,8 @@ fn tactile_frame_round_trip_gives_contacts() {
     frames
         .publish(|f| {
             f.header.seq = 42;
+            f.set_standard_pads();
             for (i, pad) in f.pads[..PADS].iter_mut().enumerate() {
-                let kind = if i % 2 == 0 {
-                    PadKind::Proximal
-                } else {
-                    PadKind::Distal
-                };
-                pad.kind = kind.as_u32();
-                pad.finger = (i / 2) as u32;
-                pad.rows = kind.rows() as u32;
-                pad.cols = PAD_COLS as u32;
                 pad.pose = Pose {
                     position: [i as f64, 0.5, -1.0],
                     orientation: [0.0, 0.0, 0.0, 1.0],

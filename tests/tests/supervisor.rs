@@ -12,8 +12,7 @@ use glance_tests::{binary, unique_instance, wait_for};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
 use serde_json::Value;
-use shared_types::tactile::{PAD_COLS, PADS};
-use shared_types::{ContactSet, PadKind, Stage, topics};
+use shared_types::{ContactSet, Stage, topics};
 
 const TIMEOUT: Duration = Duration::from_secs(15);
 
@@ -121,17 +120,8 @@ fn round_trip(ctx: &ProcessContext, seq: u64) -> bool {
         frames
             .publish(|f| {
                 f.header.seq = seq;
-                for (i, pad) in f.pads[..PADS].iter_mut().enumerate() {
-                    let kind = if i % 2 == 0 {
-                        PadKind::Proximal
-                    } else {
-                        PadKind::Distal
-                    };
-                    pad.kind = kind.as_u32();
-                    pad.finger = (i / 2) as u32;
-                    pad.rows = kind.rows() as u32;
-                    pad.cols = PAD_COLS as u32;
-                    pad.pose = shared_types::Pose::IDENTITY;
+                f.set_standard_pads();
+                for pad in &mut f.pads {
                     pad.taxels[0] = 100;
                 }
             })

@@ -67,9 +67,11 @@ mod tests {
         assert!(resolve_executable("sh", Path::new("/nowhere")).is_ok());
         let e = resolve_executable("glance-no-such-binary", Path::new("/")).unwrap_err();
         assert!(e.contains("glance-no-such-binary"), "{e}");
-        assert!(
-            resolve_executable("/etc/hostname", Path::new("/")).is_err(),
-            "not executable"
-        );
+        let dir = tempfile::tempdir().unwrap();
+        let plain = dir.path().join("plain");
+        std::fs::write(&plain, "").unwrap();
+        std::fs::set_permissions(&plain, std::fs::Permissions::from_mode(0o644)).unwrap();
+        let e = resolve_executable(plain.to_str().unwrap(), Path::new("/")).unwrap_err();
+        assert!(e.contains("not executable"), "{e}");
     }
 }
