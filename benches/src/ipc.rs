@@ -4,8 +4,7 @@
 use std::cell::RefCell;
 use std::time::Duration;
 
-use glance_runtime::event_loop::Source;
-use glance_runtime::{EventLoop, Flow, ProcessContext, RuntimeError, Wake};
+use glance_runtime::{EventLoop, Flow, ProcessContext, RuntimeError, Source, Wake};
 use shared_types::{ContactSet, PointCloud, QoS, StageEvent, TactileFrame, Topic};
 use tracing::{info, warn};
 

@@ -2,8 +2,7 @@
 
 use std::time::Duration;
 
-use glance_runtime::event_loop::Source;
-use glance_runtime::{EventLoop, Flow, Instance, ProcessContext, Wake};
+use glance_runtime::{EventLoop, Flow, Instance, ProcessContext, Source, Wake};
 use shared_types::{Stage, topics};
 
 fn context(tag: &str) -> ProcessContext {

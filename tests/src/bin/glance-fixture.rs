@@ -5,8 +5,7 @@ use std::time::Duration;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
-use glance_runtime::event_loop::Source;
-use glance_runtime::{EventLoop, Flow, ProcessContext, Wake};
+use glance_runtime::{EventLoop, Flow, ProcessContext, Source, Wake};
 use glance_tests::CLOUD_ECHO;
 use nix::sys::signal::{SigHandler, Signal, signal};
 use shared_types::tactile::PADS;
