@@ -1,0 +1,111 @@
+//! Settings of the shape model, every value with its unit.
+
+use serde::Deserialize;
+
+use crate::error::GpisError;
+
+/// Observation noise variances, in squared target units (targets are -1, 0, +1).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Noise {
+    pub camera: f64,
+    pub tactile: f64,
+    pub free_space: f64,
+    /// The +1 points on the scene box and the -1 centroid point.
+    pub anchor: f64,
+}
+
+/// How the model is built.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GpisConfig {
+    pub noise: Noise,
+    /// Camera points kept after voxel downsampling, at most.
+    pub voxel_budget: usize,
+    /// Scene box margin around the camera cloud, metres: at least `margin_min_m`, and
+    /// `margin_ratio` times the cloud's largest extent (the hidden side can be that deep).
+    pub margin_min_m: f64,
+    pub margin_ratio: f64,
+    /// +1 points per box edge (a grid of this many squared on each face).
+    pub boundary_per_edge: usize,
+    /// Cells per axis of the centre-of-mass grid.
+    pub com_grid: usize,
+    /// Cells per axis of the mesh grid.
+    pub mesh_grid: usize,
+    /// Most support points the model may hold (the `gpis/model` payload capacity).
+    pub capacity: usize,
+}
+
+impl Default for GpisConfig {
+    fn default() -> Self {
+        Self {
+            noise: Noise {
+                camera: 4e-4,
+                tactile: 1e-4,
+                free_space: 1e-3,
+                anchor: 1e-3,
+            },
+            voxel_budget: 400,
+            margin_min_m: 0.03,
+            margin_ratio: 0.6,
+            boundary_per_edge: 5,
+            com_grid: 16,
+            mesh_grid: 40,
+            capacity: shared_types::gpis::GPIS_CAPACITY,
+        }
+    }
+}
+
+impl GpisConfig {
+    /// Refuses values the model cannot work with.
+    pub fn check(&self) -> Result<(), GpisError> {
+        let bad = |field, problem: String| Err(GpisError::Config { field, problem });
+        for (field, v) in [
+            ("noise.camera", self.noise.camera),
+            ("noise.tactile", self.noise.tactile),
+            ("noise.free_space", self.noise.free_space),
+            ("noise.anchor", self.noise.anchor),
+        ] {
+            if v.is_nan() || v <= 0.0 || v.is_infinite() {
+                return bad(field, format!("{v} must be a positive variance"));
+            }
+        }
+        if !(self.margin_min_m > 0.0 && self.margin_min_m.is_finite()) {
+            return bad(
+                "margin_min_m",
+                format!("{} must be positive", self.margin_min_m),
+            );
+        }
+        if !(self.margin_ratio >= 0.0 && self.margin_ratio.is_finite()) {
+            return bad(
+                "margin_ratio",
+                format!("{} must be zero or positive", self.margin_ratio),
+            );
+        }
+        if self.voxel_budget == 0 {
+            return bad("voxel_budget", "must be at least 1".into());
+        }
+        if self.boundary_per_edge < 2 {
+            return bad(
+                "boundary_per_edge",
+                "must be at least 2 (the corners)".into(),
+            );
+        }
+        for (field, v) in [("com_grid", self.com_grid), ("mesh_grid", self.mesh_grid)] {
+            if !(4..=256).contains(&v) {
+                return bad(field, format!("{v} must be within 4..=256"));
+            }
+        }
+        if self.capacity == 0 || self.capacity > shared_types::gpis::GPIS_CAPACITY {
+            return bad(
+                "capacity",
+                format!(
+                    "{} must be within 1..={}",
+                    self.capacity,
+                    shared_types::gpis::GPIS_CAPACITY
+                ),
+            );
+        }
+        Ok(())
+    }
+}

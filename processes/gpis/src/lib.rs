@@ -1,0 +1,26 @@
+//! The shape model of Glance: a Gaussian-process implicit surface (GPIS) over the scene box.
+//! Camera points and touches are surface points (0), fingertips that found nothing are outside
+//! (+1), the scene box is outside and the data's centroid inside, so the zero level set is a
+//! closed surface. Observations extend the Cholesky factor in O(n^2) each.
+
+pub mod cholesky;
+pub mod com;
+pub mod config;
+pub mod error;
+pub mod kernel;
+pub mod mesh;
+pub mod metrics;
+pub mod model;
+pub mod observation;
+pub mod ply;
+pub mod scene;
+pub mod snapshot;
+
+pub use com::{CentreOfMass, centre_of_mass};
+pub use config::{GpisConfig, Noise};
+pub use error::GpisError;
+pub use mesh::{SurfaceMesh, extract};
+pub use metrics::{SurfaceDistance, surface_distance, trimesh};
+pub use model::{Gpis, Prediction, checked_cloud};
+pub use observation::{Kind, Observation, voxel_downsample};
+pub use scene::SceneBox;

@@ -1,0 +1,179 @@
+//! The zero level set as a triangle mesh with per-vertex variance, by surface nets.
+//!
+//! Surface nets written here rather than taken from `fast-surface-nets` (it brings a second
+//! glam version, which the project avoids) or `mcubes` (an unwelded triangle soup, so neither
+//! closedness nor shared vertices). The grid is padded with an outside layer, so the mesh is
+//! closed even where the surface meets the scene box.
+
+use std::collections::HashMap;
+
+use crate::model::Gpis;
+
+/// A triangle mesh with the model's variance at each vertex.
+#[derive(Debug, Clone, Default)]
+pub struct SurfaceMesh {
+    pub vertices: Vec<[f64; 3]>,
+    pub triangles: Vec<[u32; 3]>,
+    pub variance: Vec<f64>,
+}
+
+impl SurfaceMesh {
+    /// True when every edge is shared by an even, non-zero number of triangles (no holes).
+    pub fn is_closed(&self) -> bool {
+        let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
+        for t in &self.triangles {
+            for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        !edges.is_empty() && edges.values().all(|&n| n % 2 == 0)
+    }
+
+    /// Mean of the per-vertex variance.
+    pub fn mean_variance(&self) -> f64 {
+        if self.variance.is_empty() {
+            return 0.0;
+        }
+        self.variance.iter().sum::<f64>() / self.variance.len() as f64
+    }
+}
+
+/// Value given to the padding layer: clearly outside.
+const OUTSIDE: f64 = 1.0;
+
+/// Extracts the zero level set of the mean on an `n`^3 grid over the scene box.
+pub fn extract(model: &Gpis, n: usize) -> SurfaceMesh {
+    let scene = model.scene();
+    let step = scene.extent().map(|e| e / (n - 1) as f64);
+    // Padded grid of (n + 2)^3 samples; index 0 and n + 1 are the outside layer.
+    let m = n + 2;
+    let idx = |i: usize, j: usize, k: usize| (i * m + j) * m + k;
+    let position = |i: usize, j: usize, k: usize| {
+        [
+            scene.min[0] + (i as f64 - 1.0) * step[0],
+            scene.min[1] + (j as f64 - 1.0) * step[1],
+            scene.min[2] + (k as f64 - 1.0) * step[2],
+        ]
+    };
+    let mut values = vec![OUTSIDE; m * m * m];
+    for i in 1..=n {
+        for j in 1..=n {
+            for k in 1..=n {
+                values[idx(i, j, k)] = model.mean(&position(i, j, k));
+            }
+        }
+    }
+
+    // One vertex per cell whose corners change sign, at the mean of its edge crossings.
+    let cells = m - 1;
+    let cidx = |i: usize, j: usize, k: usize| (i * cells + j) * cells + k;
+    let mut cell_vertex = vec![u32::MAX; cells * cells * cells];
+    let mut vertices = Vec::new();
+    const CORNERS: [[usize; 3]; 8] = [
+        [0, 0, 0],
+        [1, 0, 0],
+        [0, 1, 0],
+        [1, 1, 0],
+        [0, 0, 1],
+        [1, 0, 1],
+        [0, 1, 1],
+        [1, 1, 1],
+    ];
+    const EDGES: [(usize, usize); 12] = [
+        (0, 1),
+        (2, 3),
+        (4, 5),
+        (6, 7),
+        (0, 2),
+        (1, 3),
+        (4, 6),
+        (5, 7),
+        (0, 4),
+        (1, 5),
+        (2, 6),
+        (3, 7),
+    ];
+    for i in 0..cells {
+        for j in 0..cells {
+            for k in 0..cells {
+                let corner = |c: usize| {
+                    let [di, dj, dk] = CORNERS[c];
+                    (
+                        values[idx(i + di, j + dj, k + dk)],
+                        position(i + di, j + dj, k + dk),
+                    )
+                };
+                let samples: [(f64, [f64; 3]); 8] = std::array::from_fn(corner);
+                let inside = samples.iter().filter(|(v, _)| *v < 0.0).count();
+                if inside == 0 || inside == 8 {
+                    continue;
+                }
+                let (mut sum, mut crossings) = ([0.0; 3], 0.0);
+                for (a, b) in EDGES {
+                    let ((va, pa), (vb, pb)) = (samples[a], samples[b]);
+                    if (va < 0.0) != (vb < 0.0) {
+                        let t = va / (va - vb);
+                        for ax in 0..3 {
+                            sum[ax] += pa[ax] + t * (pb[ax] - pa[ax]);
+                        }
+                        crossings += 1.0;
+                    }
+                }
+                cell_vertex[cidx(i, j, k)] = vertices.len() as u32;
+                vertices.push(sum.map(|s| s / crossings));
+            }
+        }
+    }
+
+    // One quad per grid edge that changes sign, joining the four cells around it.
+    let mut triangles = Vec::new();
+    for i in 0..m {
+        for j in 0..m {
+            for k in 0..m {
+                let here = values[idx(i, j, k)] < 0.0;
+                for axis in 0..3 {
+                    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                    let mut next = [i, j, k];
+                    next[axis] += 1;
+                    if next[axis] >= m {
+                        continue;
+                    }
+                    let there = values[idx(next[0], next[1], next[2])] < 0.0;
+                    if here == there {
+                        continue;
+                    }
+                    let base = [i, j, k];
+                    // Edges on the padding layer never change sign; these guards keep the
+                    // four neighbouring cells inside the grid regardless.
+                    if base[u] == 0 || base[v] == 0 || base[u] >= cells || base[v] >= cells {
+                        continue;
+                    }
+                    let cell = |du: usize, dv: usize| {
+                        let mut c = base;
+                        c[u] -= du;
+                        c[v] -= dv;
+                        cell_vertex[cidx(c[0], c[1], c[2])]
+                    };
+                    let quad = [cell(1, 1), cell(0, 1), cell(0, 0), cell(1, 0)];
+                    let quad = if here {
+                        quad
+                    } else {
+                        [quad[0], quad[3], quad[2], quad[1]]
+                    };
+                    triangles.push([quad[0], quad[1], quad[2]]);
+                    triangles.push([quad[0], quad[2], quad[3]]);
+                }
+            }
+        }
+    }
+    let variance = model
+        .predict_batch(&vertices)
+        .into_iter()
+        .map(|p| p.variance)
+        .collect();
+    SurfaceMesh {
+        vertices,
+        triangles,
+        variance,
+    }
+}

@@ -1,0 +1,126 @@
+//! What the model learns from: camera points and touches on the surface (target 0), fingertips
+//! that closed on nothing (free space, +1), and the anchors that close the surface.
+
+use std::collections::BTreeMap;
+
+use crate::config::Noise;
+
+/// Where an observation came from; sets its target and noise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// A camera point on the near side: on the surface.
+    Camera,
+    /// A contact found by touch: on the surface.
+    Tactile,
+    /// A fingertip that closed without contact: outside the object.
+    FreeSpace,
+    /// A point on the scene box: outside.
+    Boundary,
+    /// The centroid of the camera data: inside.
+    Centroid,
+}
+
+impl Kind {
+    /// The implicit-surface target: -1 inside, 0 on the surface, +1 outside.
+    pub fn target(self) -> f64 {
+        match self {
+            Kind::Camera | Kind::Tactile => 0.0,
+            Kind::FreeSpace | Kind::Boundary => 1.0,
+            Kind::Centroid => -1.0,
+        }
+    }
+
+    pub fn noise(self, noise: &Noise) -> f64 {
+        match self {
+            Kind::Camera => noise.camera,
+            Kind::Tactile => noise.tactile,
+            Kind::FreeSpace => noise.free_space,
+            Kind::Boundary | Kind::Centroid => noise.anchor,
+        }
+    }
+}
+
+/// One support point of the model.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Observation {
+    pub point: [f64; 3],
+    pub kind: Kind,
+}
+
+/// Reduces `points` to at most `budget` by a voxel grid: the voxel size grows until the
+/// occupied voxels fit, and each voxel keeps the point nearest its points' mean. The result is
+/// ordered by voxel, so the same input gives the same output.
+pub fn voxel_downsample(points: &[[f64; 3]], budget: usize) -> Vec<[f64; 3]> {
+    if points.len() <= budget {
+        return points.to_vec();
+    }
+    let min = points.iter().fold([f64::INFINITY; 3], |m, p| {
+        [m[0].min(p[0]), m[1].min(p[1]), m[2].min(p[2])]
+    });
+    let max = points.iter().fold([f64::NEG_INFINITY; 3], |m, p| {
+        [m[0].max(p[0]), m[1].max(p[1]), m[2].max(p[2])]
+    });
+    let extent = (0..3)
+        .map(|a| max[a] - min[a])
+        .fold(0.0, f64::max)
+        .max(1e-9);
+    // Start from a size that would fit `budget` voxels in a full cube, then grow.
+    let mut size = extent / (budget as f64).cbrt();
+    loop {
+        let voxels = bucket(points, &min, size);
+        if voxels.len() <= budget {
+            return voxels
+                .values()
+                .map(|members| representative(points, members))
+                .collect();
+        }
+        size *= 1.15;
+    }
+}
+
+fn bucket(points: &[[f64; 3]], min: &[f64; 3], size: f64) -> BTreeMap<[i64; 3], Vec<usize>> {
+    let mut voxels: BTreeMap<[i64; 3], Vec<usize>> = BTreeMap::new();
+    for (i, p) in points.iter().enumerate() {
+        let key = [0, 1, 2].map(|a| ((p[a] - min[a]) / size).floor() as i64);
+        voxels.entry(key).or_default().push(i);
+    }
+    voxels
+}
+
+fn representative(points: &[[f64; 3]], members: &[usize]) -> [f64; 3] {
+    let n = members.len() as f64;
+    let mean = members.iter().fold([0.0; 3], |m, &i| {
+        [
+            m[0] + points[i][0] / n,
+            m[1] + points[i][1] / n,
+            m[2] + points[i][2] / n,
+        ]
+    });
+    let d2 = |p: &[f64; 3]| (0..3).map(|a| (p[a] - mean[a]).powi(2)).sum::<f64>();
+    let best = members
+        .iter()
+        .copied()
+        .min_by(|&a, &b| d2(&points[a]).total_cmp(&d2(&points[b])))
+        .expect("a voxel has members");
+    points[best]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn downsampling_respects_the_budget_and_keeps_input_points() {
+        let points: Vec<[f64; 3]> = (0..5000)
+            .map(|i| {
+                let t = i as f64 * 0.01;
+                [t.cos() * 0.05, t.sin() * 0.05, (i % 50) as f64 * 0.002]
+            })
+            .collect();
+        let kept = voxel_downsample(&points, 300);
+        assert!(kept.len() <= 300 && kept.len() > 100, "{}", kept.len());
+        assert!(kept.iter().all(|k| points.contains(k)));
+        assert_eq!(kept, voxel_downsample(&points, 300), "deterministic");
+    }
+}

@@ -1,0 +1,45 @@
+//! The `gpis/model` payload: what the planner needs to evaluate the mean on its own.
+
+use shared_types::GpisModel;
+
+use crate::com::CentreOfMass;
+use crate::model::Gpis;
+
+/// Writes the model into a (zeroed, shared-memory) payload. The caller guarantees the model
+/// fits: [`crate::GpisConfig::capacity`] is at most the payload capacity.
+pub fn write_payload(model: &Gpis, com: Option<&CentreOfMass>, out: &mut GpisModel) {
+    let n = model.len().min(out.points.len());
+    out.count = n as u32;
+    out.kernel_radius = model.kernel().radius();
+    for (dst, o) in out.points.iter_mut().zip(model.observations()) {
+        *dst = o.point;
+    }
+    out.weights[..n].copy_from_slice(&model.weights()[..n]);
+    out.bounds_min = model.scene().min;
+    out.bounds_max = model.scene().max;
+    match com {
+        Some(c) => {
+            out.com_mean = c.mean;
+            out.com_cov = c.covariance;
+        }
+        None => {
+            out.com_mean = model
+                .observations()
+                .iter()
+                .find(|o| o.kind == crate::Kind::Centroid)
+                .map_or([0.0; 3], |o| o.point);
+            out.com_cov = [[0.0; 3]; 3];
+        }
+    }
+}
+
+/// The mean of a payload's model at `p` (what a consumer evaluates).
+pub fn payload_mean(model: &GpisModel, p: &[f64; 3]) -> f64 {
+    let kernel = crate::kernel::ThinPlate::new(model.kernel_radius);
+    let n = (model.count as usize).min(model.points.len());
+    model.points[..n]
+        .iter()
+        .zip(&model.weights[..n])
+        .map(|(x, w)| w * kernel.between(p, x))
+        .sum()
+}

@@ -1,0 +1,263 @@
+//! The shape model against known shapes: a sphere seen from one side and then touched on the
+//! far side, a cylinder's centre of mass, incremental equal to batch, and bad input.
+
+use glance_gpis::{
+    Gpis, GpisConfig, GpisError, Kind, Observation, centre_of_mass, checked_cloud, extract,
+    surface_distance,
+};
+use nalgebra::{DMatrix, DVector};
+use parry3d::shape::Ball;
+
+const R: f64 = 0.05;
+
+/// A small deterministic generator, so the test data is the same on every run.
+struct Lcg(u64);
+
+impl Lcg {
+    fn unit(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn gauss(&mut self) -> f64 {
+        let (u, v) = (self.unit().max(1e-12), self.unit());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+/// Points on the sphere of radius R whose direction satisfies `keep`, with noise `sd`.
+fn sphere_points(
+    n: usize,
+    sd: f64,
+    rng: &mut Lcg,
+    keep: impl Fn(&[f64; 3]) -> bool,
+) -> Vec<[f64; 3]> {
+    let mut out = Vec::new();
+    while out.len() < n {
+        let d = [rng.gauss(), rng.gauss(), rng.gauss()];
+        let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let u = d.map(|v| v / norm);
+        if keep(&u) {
+            let r = R + sd * rng.gauss();
+            out.push(u.map(|v| v * r));
+        }
+    }
+    out
+}
+
+fn sphere_truth() -> parry3d::shape::TriMesh {
+    let (v, i) = Ball::new(R as f32).to_trimesh(48, 24);
+    parry3d::shape::TriMesh::new(v, i).unwrap()
+}
+
+#[test]
+fn touching_the_far_side_halves_the_hausdorff_distance_of_a_sphere() {
+    let mut rng = Lcg(7);
+    // The camera looks along -x: it sees the x > 0 half.
+    let near = sphere_points(1500, 0.001, &mut rng, |u| u[0] > 0.0);
+    let mut model = Gpis::from_camera(&near, GpisConfig::default()).unwrap();
+    let truth = sphere_truth();
+    let far_probe: Vec<[f64; 3]> = sphere_points(200, 0.0, &mut rng, |u| u[0] < -0.3);
+
+    let before_mesh = extract(&model, 40);
+    assert!(
+        before_mesh.is_closed(),
+        "the mesh of the one-sided model is not closed"
+    );
+    let before = surface_distance(&before_mesh, &truth).unwrap();
+    let far_var_before: f64 = model
+        .predict_batch(&far_probe)
+        .iter()
+        .map(|p| p.variance)
+        .sum::<f64>();
+
+    for p in sphere_points(60, 0.0005, &mut rng, |u| u[0] < 0.0) {
+        model.add_contact(p).unwrap();
+    }
+    let after_mesh = extract(&model, 40);
+    assert!(
+        after_mesh.is_closed(),
+        "the mesh after touching is not closed"
+    );
+    let after = surface_distance(&after_mesh, &truth).unwrap();
+    let far_var_after: f64 = model
+        .predict_batch(&far_probe)
+        .iter()
+        .map(|p| p.variance)
+        .sum::<f64>();
+    println!(
+        "hausdorff {:.4} -> {:.4} m, mean distance {:.4} -> {:.4} m, far-side variance {:.3e} -> {:.3e}",
+        before.hausdorff, after.hausdorff, before.mean, after.mean, far_var_before, far_var_after
+    );
+    assert!(
+        after.hausdorff <= 0.5 * before.hausdorff,
+        "{before:?} -> {after:?}"
+    );
+    assert!(far_var_after < far_var_before);
+}
+
+#[test]
+fn surface_normals_point_outwards() {
+    let mut rng = Lcg(3);
+    let all = sphere_points(800, 0.0, &mut rng, |_| true);
+    let model = Gpis::from_camera(&all, GpisConfig::default()).unwrap();
+    for p in sphere_points(20, 0.0, &mut rng, |_| true) {
+        let n = model.normal(&p).unwrap();
+        let radial = p.map(|v| v / R);
+        let cos = n[0] * radial[0] + n[1] * radial[1] + n[2] * radial[2];
+        assert!(
+            cos > 0.9,
+            "normal {n:?} at {p:?} is {:.1} deg off radial",
+            cos.acos().to_degrees()
+        );
+        assert!(model.mean(&p).abs() < 0.1);
+    }
+    assert!(model.mean(&[0.0; 3]) < 0.0, "the centre is inside");
+}
+
+#[test]
+fn incremental_model_equals_a_batch_fit() {
+    let mut rng = Lcg(11);
+    let near = sphere_points(600, 0.001, &mut rng, |u| u[2] > 0.0);
+    let mut model = Gpis::from_camera(&near, GpisConfig::default()).unwrap();
+    for (i, p) in sphere_points(30, 0.0, &mut rng, |u| u[2] < 0.0)
+        .into_iter()
+        .enumerate()
+    {
+        if i % 3 == 0 {
+            model.add_free_space(p.map(|v| v * 1.15)).unwrap();
+        } else {
+            model.add_contact(p).unwrap();
+        }
+    }
+    let obs: &[Observation] = model.observations();
+    let n = obs.len();
+    let kernel = *model.kernel();
+    let noise = model.config().noise;
+    let k = DMatrix::from_fn(n, n, |i, j| {
+        kernel.between(&obs[i].point, &obs[j].point)
+            + if i == j {
+                obs[i].kind.noise(&noise)
+            } else {
+                0.0
+            }
+    });
+    let y = DVector::from_iterator(n, obs.iter().map(|o| o.kind.target()));
+    let chol = k.cholesky().expect("batch factor");
+    let alpha = chol.solve(&y);
+    for q in sphere_points(25, 0.01, &mut rng, |_| true) {
+        let ks = DVector::from_iterator(n, obs.iter().map(|o| kernel.between(&q, &o.point)));
+        let mean = ks.dot(&alpha);
+        let var = kernel.prior_variance() - ks.dot(&chol.solve(&ks));
+        let p = model.predict(&q);
+        assert!(
+            (p.mean - mean).abs() <= 1e-8 * mean.abs().max(1.0),
+            "mean {} vs {}",
+            p.mean,
+            mean
+        );
+        assert!(
+            (p.variance - var).abs() <= 1e-8 * var.abs().max(kernel.prior_variance()),
+            "variance {} vs {}",
+            p.variance,
+            var
+        );
+    }
+}
+
+#[test]
+fn centre_of_mass_of_a_cylinder_seen_from_both_sides() {
+    // The chips can: radius 37.5 mm, height 242 mm, standing on z = 0, axis at (0.1, -0.05).
+    let (rad, h, cx, cy) = (0.0375, 0.242, 0.1, -0.05);
+    let mut rng = Lcg(5);
+    let mut side = |keep: &dyn Fn(f64) -> bool, n: usize| {
+        let mut pts = Vec::new();
+        while pts.len() < n {
+            let a = rng.unit() * std::f64::consts::TAU;
+            if keep(a.cos()) {
+                pts.push([cx + rad * a.cos(), cy + rad * a.sin(), h * rng.unit()]);
+            }
+        }
+        pts
+    };
+    let near = side(&|c| c > 0.0, 1200);
+    let far = side(&|c| c < 0.0, 80);
+    let mut top = Vec::new();
+    for i in 0..40 {
+        let (a, r) = (i as f64 * 0.7, rad * (i as f64 / 40.0).sqrt());
+        top.push([cx + r * a.cos(), cy + r * a.sin(), h]);
+    }
+    let mut model = Gpis::from_camera(&[near, top].concat(), GpisConfig::default()).unwrap();
+    for p in far {
+        model.add_contact(p).unwrap();
+    }
+    let com = centre_of_mass(&model, 24).expect("some cells are inside");
+    let truth = [cx, cy, h / 2.0];
+    let err = (0..3)
+        .map(|a| (com.mean[a] - truth[a]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    println!(
+        "COM {:?}, error {:.4} m, covariance diagonal {:?}",
+        com.mean,
+        err,
+        [0, 1, 2].map(|a| com.covariance[a][a])
+    );
+    assert!(err < 0.005, "COM {:?} is {err} m from {truth:?}", com.mean);
+    assert!((0..3).all(|a| com.covariance[a][a] >= 0.0));
+}
+
+#[test]
+fn bad_input_gets_clear_errors() {
+    let cfg = GpisConfig::default();
+    assert_eq!(
+        Gpis::from_camera(&[], cfg).unwrap_err(),
+        GpisError::EmptyCloud
+    );
+    let same = vec![[0.1, 0.2, 0.3]; 50];
+    let e = Gpis::from_camera(&same, cfg).unwrap_err();
+    assert_eq!(e, GpisError::Degenerate { count: 50 });
+    assert!(e.to_string().contains("zero extent"));
+    let e = checked_cloud(&[[0.0, 0.0, 0.0], [f32::NAN, 0.0, 0.0]]).unwrap_err();
+    assert!(matches!(e, GpisError::NonFinite { index: 1, .. }), "{e}");
+    let e = Gpis::from_camera(&[[0.0, 0.0, 0.0], [0.1, f64::INFINITY, 0.0]], cfg).unwrap_err();
+    assert!(e.to_string().contains("point 1"), "{e}");
+
+    let small = GpisConfig {
+        capacity: 120,
+        ..cfg
+    };
+    let mut rng = Lcg(1);
+    let pts = sphere_points(500, 0.0, &mut rng, |_| true);
+    let e = Gpis::from_camera(&pts, small).unwrap_err();
+    assert!(
+        matches!(e, GpisError::OverCapacity { capacity: 120, .. }),
+        "{e}"
+    );
+
+    let mut model = Gpis::from_camera(&pts, cfg).unwrap();
+    let n = model.len();
+    let e = model.add_contact([5.0, 0.0, 0.0]).unwrap_err();
+    assert!(e.to_string().contains("outside the scene box"), "{e}");
+    let e = model.add_contact([f64::NAN, 0.0, 0.0]).unwrap_err();
+    assert!(matches!(e, GpisError::NonFinite { .. }), "{e}");
+    assert_eq!(
+        model.len(),
+        n,
+        "refused observations leave the model unchanged"
+    );
+    assert!(model.predict(&[0.0; 3]).mean.is_finite());
+    let e = Gpis::from_camera(
+        &pts,
+        GpisConfig {
+            voxel_budget: 0,
+            ..cfg
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("voxel_budget"), "{e}");
+    assert_eq!(Kind::FreeSpace.target(), 1.0);
+}
