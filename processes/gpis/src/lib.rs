@@ -15,6 +15,8 @@ pub mod observation;
 pub mod ply;
 pub mod scene;
 pub mod snapshot;
+pub mod tracker;
+pub mod trial_log;
 
 pub use com::{CentreOfMass, centre_of_mass};
 pub use config::{GpisConfig, Noise};
@@ -24,3 +26,4 @@ pub use metrics::{SurfaceDistance, surface_distance, trimesh};
 pub use model::{Gpis, Prediction, checked_cloud};
 pub use observation::{Kind, Observation, voxel_downsample};
 pub use scene::SceneBox;
+pub use tracker::{TrackError, Tracker};

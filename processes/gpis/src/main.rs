@@ -1,1 +1,216 @@
-fn main() {}
+//! `glance-gpis`: the shape-model process. Builds the GPIS from `camera/cloud`, adds each
+//! attempt's final contacts (on `hand/state` done), publishes `gpis/model` after every update,
+//! resets on `trial/control`, and rebuilds from its trial log when restarted mid-trial.
+
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use glance_gpis::tracker::Tracker;
+use glance_gpis::trial_log::TrialLog;
+use glance_gpis::{GpisConfig, centre_of_mass, extract, ply, snapshot};
+use glance_runtime::clock::monotonic_ns;
+use glance_runtime::{EventLoop, Flow, ProcessContext, Publisher, RuntimeError, Source, Wake, env};
+use shared_types::{GpisModel, Header, Stage, StageEvent, topics};
+use tracing::{info, warn};
+
+#[derive(Parser)]
+#[command(
+    about = "Glance shape-model process (GPIS)",
+    long_about = "Glance shape-model process. Without a subcommand it joins the pipeline: it \
+        builds a Gaussian-process implicit surface from camera/cloud, adds every attempt's \
+        contacts (surface) and empty fingertips (free space) when hand/state reports the close \
+        done, publishes gpis/model, and keeps a trial log in $GLANCE_RUN_DIR/gpis/ from which \
+        it rebuilds its model after a restart."
+)]
+struct Cli {
+    /// Model settings (TOML with the fields of GpisConfig); default: built-in values.
+    #[arg(long, global = true, value_name = "FILE")]
+    config: Option<PathBuf>,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Rebuild a model from a trial log and write its mesh as PLY (variance as colour).
+    Export {
+        /// A trial log written by the process (runs/.../gpis/trial-N.jsonl).
+        #[arg(long)]
+        log: PathBuf,
+        /// PLY file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn load_config(path: Option<&Path>) -> Result<GpisConfig> {
+    let Some(path) = path else {
+        return Ok(GpisConfig::default());
+    };
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let config: GpisConfig =
+        toml::from_str(&text).with_context(|| format!("{}", path.display()))?;
+    config
+        .check()
+        .with_context(|| format!("{}", path.display()))?;
+    Ok(config)
+}
+
+fn main() -> Result<()> {
+    glance_runtime::logging::init();
+    let cli = Cli::parse();
+    let config = load_config(cli.config.as_deref())?;
+    match cli.command {
+        None => run(config),
+        Some(Command::Export { log, out }) => export(config, &log, &out),
+    }
+}
+
+fn export(config: GpisConfig, log: &Path, out: &Path) -> Result<()> {
+    let entries = TrialLog::read(log)?;
+    let mut tracker = Tracker::new(config, None);
+    tracker
+        .replay_entries(&entries)
+        .with_context(|| format!("replaying {}", log.display()))?;
+    let model = tracker
+        .model()
+        .with_context(|| format!("{}: the log holds no camera cloud", log.display()))?;
+    let mesh = extract(model, config.mesh_grid);
+    ply::write_ply(out, &mesh).with_context(|| format!("writing {}", out.display()))?;
+    println!(
+        "{}: {} support points, mesh of {} vertices and {} triangles (closed: {}), mean variance {:.3e}",
+        out.display(),
+        model.len(),
+        mesh.vertices.len(),
+        mesh.triangles.len(),
+        mesh.is_closed(),
+        mesh.mean_variance()
+    );
+    Ok(())
+}
+
+/// Publishes the current model with the header of the input that changed it.
+fn publish(
+    ctx: &ProcessContext,
+    models: &Publisher<GpisModel>,
+    tracker: &Tracker,
+    header: Header,
+    received_ns: u64,
+) -> Result<(), RuntimeError> {
+    let Some(model) = tracker.model() else {
+        return Ok(());
+    };
+    let com = centre_of_mass(model, model.config().com_grid);
+    if com.is_none() {
+        warn!("no part of the scene is inside the model; publishing the centroid as COM");
+    }
+    models.publish(|out| {
+        out.header = header;
+        out.header
+            .push_stamp(Stage::Gpis, StageEvent::Receive, received_ns);
+        snapshot::write_payload(model, com.as_ref(), out);
+        out.header
+            .push_stamp(Stage::Gpis, StageEvent::Done, monotonic_ns());
+    })?;
+    ctx.metrics().record(
+        "stage/gpis/update",
+        monotonic_ns().saturating_sub(received_ns),
+    );
+    info!(
+        trial = header.trial,
+        attempt = header.attempt,
+        points = model.len(),
+        "published the model"
+    );
+    Ok(())
+}
+
+fn run(config: GpisConfig) -> Result<()> {
+    let ctx = ProcessContext::from_env("gpis", Stage::Gpis)?;
+    let log_dir = std::env::var_os(env::RUN_DIR).map(|d| PathBuf::from(d).join("gpis"));
+    if log_dir.is_none() {
+        warn!(
+            "{} is not set: no trial log, so a restart cannot rebuild the model",
+            env::RUN_DIR
+        );
+    }
+    let control = ctx.subscriber(&topics::TRIAL_CONTROL)?;
+    let clouds = ctx.subscriber(&topics::CAMERA_CLOUD)?;
+    let contacts = ctx.subscriber(&topics::TACTILE_CONTACTS)?;
+    let states = ctx.subscriber(&topics::HAND_STATE)?;
+    let models = ctx.publisher(&topics::GPIS_MODEL)?;
+    ctx.notify_ready()?;
+
+    let mut resumed = Tracker::new(config, log_dir);
+    if resumed.resume()? {
+        let header = Header {
+            trial: resumed.trial().unwrap_or_default(),
+            attempt: resumed.applied().last().copied().unwrap_or_default(),
+            ..Header::default()
+        };
+        publish(&ctx, &models, &resumed, header, monotonic_ns())?;
+    }
+    let tracker = RefCell::new(resumed);
+    let failure: RefCell<Option<RuntimeError>> = RefCell::new(None);
+    // Bad input is logged and skipped; only IPC failures stop the process.
+    let changed = |result: Result<bool, glance_gpis::TrackError>,
+                   header: Header,
+                   received_ns: u64| match result {
+        Ok(true) => {
+            if let Err(e) = publish(&ctx, &models, &tracker.borrow(), header, received_ns) {
+                failure.borrow_mut().get_or_insert(e);
+            }
+        }
+        Ok(false) => {}
+        Err(e) => warn!(
+            trial = header.trial,
+            attempt = header.attempt,
+            "input not applied: {e}"
+        ),
+    };
+    let sources = [
+        Source::new(&control),
+        Source::new(&clouds),
+        Source::new(&contacts),
+        Source::new(&states),
+    ];
+    EventLoop::new()
+        .tick(Duration::from_secs(1))
+        .run(&sources, |wake| {
+            let drained = match wake {
+                Wake::Data(0) => control.drain(|m| {
+                    let result = tracker.borrow_mut().on_control(m.payload);
+                    changed(result, m.payload.header, m.received_ns);
+                }),
+                Wake::Data(1) => clouds.drain(|m| {
+                    let result = tracker
+                        .borrow_mut()
+                        .on_cloud(m.payload.header.trial, m.payload.points());
+                    changed(result, m.payload.header, m.received_ns);
+                }),
+                Wake::Data(2) => contacts.drain(|m| tracker.borrow_mut().on_contacts(m.payload)),
+                Wake::Data(_) => states.drain(|m| {
+                    let result = tracker.borrow_mut().on_hand_state(m.payload);
+                    changed(result, m.payload.header, m.received_ns);
+                }),
+                Wake::Missed(_) => Ok(0),
+                Wake::Tick => ctx.dump_metrics().map(|_| 0),
+            };
+            if let Err(e) = drained {
+                failure.borrow_mut().get_or_insert(e);
+            }
+            if failure.borrow().is_some() {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            }
+        })?;
+    match failure.into_inner() {
+        Some(e) => Err(e.into()),
+        None => Ok(()),
+    }
+}

@@ -65,18 +65,22 @@ pub fn voxel_downsample(points: &[[f64; 3]], budget: usize) -> Vec<[f64; 3]> {
         .map(|a| max[a] - min[a])
         .fold(0.0, f64::max)
         .max(1e-9);
-    // Start from a size that would fit `budget` voxels in a full cube, then grow.
-    let mut size = extent / (budget as f64).cbrt();
-    loop {
+    // Bisect the voxel size (geometrically) for the finest grid whose occupied voxels fit.
+    let (mut fine, mut coarse) = (extent / budget as f64, extent * 2.0);
+    let mut best = bucket(points, &min, coarse);
+    for _ in 0..24 {
+        let size = (fine * coarse).sqrt();
         let voxels = bucket(points, &min, size);
         if voxels.len() <= budget {
-            return voxels
-                .values()
-                .map(|members| representative(points, members))
-                .collect();
+            coarse = size;
+            best = voxels;
+        } else {
+            fine = size;
         }
-        size *= 1.15;
     }
+    best.values()
+        .map(|members| representative(points, members))
+        .collect()
 }
 
 fn bucket(points: &[[f64; 3]], min: &[f64; 3], size: f64) -> BTreeMap<[i64; 3], Vec<usize>> {
@@ -119,7 +123,11 @@ mod tests {
             })
             .collect();
         let kept = voxel_downsample(&points, 300);
-        assert!(kept.len() <= 300 && kept.len() > 100, "{}", kept.len());
+        assert!(
+            kept.len() <= 300 && kept.len() > 250,
+            "uses most of the budget: {}",
+            kept.len()
+        );
         assert!(kept.iter().all(|k| points.contains(k)));
         assert_eq!(kept, voxel_downsample(&points, 300), "deterministic");
     }

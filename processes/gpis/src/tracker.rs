@@ -1,0 +1,355 @@
+//! The GPIS process's state machine, free of IPC: which trial runs, the model of it, the
+//! latest contacts of each attempt, and when an attempt's touches enter the model (when the
+//! driver reports the attempt's close as done). Every input is logged before it is applied.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::PathBuf;
+
+use shared_types::{ContactSet, FingerContact, HandState, HandStatus, Phase, TrialControl};
+
+use crate::config::GpisConfig;
+use crate::error::GpisError;
+use crate::model::{Gpis, checked_cloud};
+use crate::observation::{Kind, Observation};
+use crate::trial_log::{Entry, LogError, TrialLog};
+
+/// Why an input could not be applied.
+#[derive(Debug, thiserror::Error)]
+pub enum TrackError {
+    #[error(transparent)]
+    Model(#[from] GpisError),
+    #[error(transparent)]
+    Log(#[from] LogError),
+}
+
+/// File in the log folder naming the trial in progress.
+const CURRENT_TRIAL: &str = "current-trial";
+
+/// The model and the bookkeeping around it.
+#[derive(Debug)]
+pub struct Tracker {
+    config: GpisConfig,
+    log_dir: Option<PathBuf>,
+    trial: Option<u32>,
+    model: Option<Gpis>,
+    log: Option<TrialLog>,
+    latest: BTreeMap<u32, [FingerContact; shared_types::FINGERS]>,
+    applied: BTreeSet<u32>,
+    /// A cloud that arrived before its trial's start (e.g. from history after a restart).
+    early_cloud: Option<(u32, Vec<[f64; 3]>)>,
+}
+
+impl Tracker {
+    /// `log_dir`: where trial logs live (none: no persistence, no recovery).
+    pub fn new(config: GpisConfig, log_dir: Option<PathBuf>) -> Self {
+        Self {
+            config,
+            log_dir,
+            trial: None,
+            model: None,
+            log: None,
+            latest: BTreeMap::new(),
+            applied: BTreeSet::new(),
+            early_cloud: None,
+        }
+    }
+
+    pub fn model(&self) -> Option<&Gpis> {
+        self.model.as_ref()
+    }
+
+    pub fn trial(&self) -> Option<u32> {
+        self.trial
+    }
+
+    /// Attempts whose touches are in the model.
+    pub fn applied(&self) -> &BTreeSet<u32> {
+        &self.applied
+    }
+
+    /// A trial starts (reset, then replay its log if one exists: a restart mid-trial) or ends.
+    /// Returns true when a replayed model is ready to publish.
+    pub fn on_control(&mut self, control: &TrialControl) -> Result<bool, TrackError> {
+        match Phase::try_from(control.phase) {
+            Ok(Phase::Start) if self.trial != Some(control.header.trial) => {
+                self.start(control.header.trial)
+            }
+            _ => Ok(false),
+        }
+    }
+
+    /// After a restart: continues the trial the previous run of the process was in (named in
+    /// the log folder's `current-trial`), rebuilding its model. Returns true when it did.
+    pub fn resume(&mut self) -> Result<bool, TrackError> {
+        let Some(dir) = &self.log_dir else {
+            return Ok(false);
+        };
+        let path = dir.join(CURRENT_TRIAL);
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            return Ok(false);
+        };
+        match text.trim().parse::<u32>() {
+            Ok(trial) => self.start(trial),
+            Err(_) => {
+                tracing::warn!("{}: not a trial number: {text:?}", path.display());
+                Ok(false)
+            }
+        }
+    }
+
+    fn start(&mut self, trial: u32) -> Result<bool, TrackError> {
+        self.trial = Some(trial);
+        self.model = None;
+        self.log = None;
+        self.latest.clear();
+        self.applied.clear();
+        let replayed = self.replay(trial)?;
+        match self.early_cloud.take() {
+            Some((t, points)) if t == trial && self.model.is_none() => {
+                self.record(Entry::Camera { points })?;
+                Ok(true)
+            }
+            _ => Ok(replayed),
+        }
+    }
+
+    fn replay(&mut self, trial: u32) -> Result<bool, TrackError> {
+        let Some(dir) = self.log_dir.clone() else {
+            return Ok(false);
+        };
+        let path = TrialLog::path_for(&dir, trial);
+        let entries = TrialLog::read(&path)?;
+        self.replay_entries(&entries)?;
+        self.log = Some(TrialLog::open(&path)?);
+        let current = dir.join(CURRENT_TRIAL);
+        std::fs::write(&current, trial.to_string()).map_err(|source| LogError::Io {
+            path: current,
+            source,
+        })?;
+        if !entries.is_empty() {
+            tracing::info!(
+                trial,
+                entries = entries.len(),
+                "rebuilt the model from {}",
+                path.display()
+            );
+        }
+        Ok(self.model.is_some())
+    }
+
+    /// Applies logged entries in order (without logging them again).
+    pub fn replay_entries(&mut self, entries: &[Entry]) -> Result<(), GpisError> {
+        entries.iter().try_for_each(|e| self.apply(e))
+    }
+
+    fn apply(&mut self, entry: &Entry) -> Result<(), GpisError> {
+        match entry {
+            Entry::Camera { points } => {
+                self.model = Some(Gpis::from_camera(points, self.config)?);
+                self.applied.clear();
+            }
+            Entry::Attempt {
+                attempt,
+                contacts,
+                free_space,
+            } => {
+                if let Some(model) = &mut self.model {
+                    let touches = contacts.iter().map(|&p| (p, Kind::Tactile));
+                    for (point, kind) in
+                        touches.chain(free_space.iter().map(|&p| (p, Kind::FreeSpace)))
+                    {
+                        // A touch the model cannot take (outside the scene box, or the model is
+                        // full) is skipped, so one bad point never blocks a replay.
+                        if let Err(e) = model.add(Observation { point, kind }) {
+                            tracing::warn!(attempt, "skipped a {kind:?} point: {e}");
+                        }
+                    }
+                }
+                self.applied.insert(*attempt);
+            }
+        }
+        Ok(())
+    }
+
+    /// Applies an input, then logs it: what the log holds always replays.
+    fn record(&mut self, entry: Entry) -> Result<(), TrackError> {
+        self.apply(&entry)?;
+        if let Some(log) = &mut self.log {
+            log.append(&entry)?;
+        }
+        Ok(())
+    }
+
+    /// The first camera cloud of the current trial builds its model; returns true when it did.
+    /// Later clouds of the trial (or the same one again, from history after a restart) are
+    /// ignored, and a cloud that comes before its trial's start waits for it.
+    pub fn on_cloud(&mut self, trial: u32, points: &[[f32; 3]]) -> Result<bool, TrackError> {
+        let points = checked_cloud(points)?;
+        match self.trial {
+            None => {
+                self.early_cloud = Some((trial, points));
+                Ok(false)
+            }
+            Some(t) if t != trial || self.model.is_some() => Ok(false),
+            Some(_) => {
+                self.record(Entry::Camera { points })?;
+                Ok(true)
+            }
+        }
+    }
+
+    /// Keeps the latest contacts of each attempt of the current trial.
+    pub fn on_contacts(&mut self, set: &ContactSet) {
+        if self.trial == Some(set.header.trial) && !self.applied.contains(&set.header.attempt) {
+            self.latest.insert(set.header.attempt, set.fingers);
+        }
+    }
+
+    /// When the driver reports an attempt's close as done, its latest contacts enter the model
+    /// (contacts as surface points, fingers without contact as free space), once. Returns true
+    /// when the model changed.
+    pub fn on_hand_state(&mut self, state: &HandState) -> Result<bool, TrackError> {
+        let attempt = state.header.attempt;
+        if self.trial != Some(state.header.trial)
+            || HandStatus::try_from(state.status) != Ok(HandStatus::Done)
+            || self.applied.contains(&attempt)
+            || self.model.is_none()
+        {
+            return Ok(false);
+        }
+        let Some(fingers) = self.latest.remove(&attempt) else {
+            return Ok(false);
+        };
+        let (contacts, free_space) =
+            fingers
+                .iter()
+                .fold((Vec::new(), Vec::new()), |(mut c, mut f), finger| {
+                    if finger.valid == 1 {
+                        c.push(finger.point);
+                    } else {
+                        f.push(finger.fingertip);
+                    }
+                    (c, f)
+                });
+        self.record(Entry::Attempt {
+            attempt,
+            contacts,
+            free_space,
+        })?;
+        Ok(true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bytemuck::Zeroable;
+    use shared_types::Method;
+
+    fn control(trial: u32) -> TrialControl {
+        let mut c = TrialControl::zeroed();
+        c.header.trial = trial;
+        c.phase = Phase::Start.as_u32();
+        c.method = Method::Bo.as_u32();
+        c
+    }
+
+    fn cloud() -> Vec<[f32; 3]> {
+        (0..400)
+            .map(|i| {
+                let (a, b) = (i as f32 * 0.37, (i % 20) as f32 / 20.0 * 1.5);
+                [
+                    0.05 * b.cos() * a.cos(),
+                    0.05 * b.cos() * a.sin(),
+                    0.05 * b.sin(),
+                ]
+            })
+            .collect()
+    }
+
+    fn attempt(trial: u32, attempt: u32) -> (ContactSet, HandState) {
+        let mut set = ContactSet::zeroed();
+        set.header.trial = trial;
+        set.header.attempt = attempt;
+        set.fingers[0].valid = 1;
+        set.fingers[0].point = [0.0, 0.0, -0.05];
+        set.fingers[0].normal = [0.0, 0.0, -1.0];
+        set.fingers[1].fingertip = [0.0, 0.09, -0.02];
+        set.fingers[2].fingertip = [0.09, 0.0, -0.02];
+        let mut state = HandState::zeroed();
+        state.header = set.header;
+        state.status = HandStatus::Done.as_u32();
+        (set, state)
+    }
+
+    #[test]
+    fn touches_enter_once_and_a_restart_rebuilds_the_same_model() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut t = Tracker::new(GpisConfig::default(), Some(dir.path().to_owned()));
+        assert!(!t.on_control(&control(4)).unwrap());
+        assert!(t.on_cloud(4, &cloud()).unwrap());
+        let base = t.model().unwrap().len();
+        let (set, state) = attempt(4, 1);
+        t.on_contacts(&set);
+        assert!(t.on_hand_state(&state).unwrap());
+        assert!(!t.on_hand_state(&state).unwrap(), "an attempt enters once");
+        assert_eq!(
+            t.model().unwrap().len(),
+            base + 3,
+            "one contact and two free-space fingertips"
+        );
+        let (other, other_state) = attempt(5, 2);
+        t.on_contacts(&other);
+        assert!(
+            !t.on_hand_state(&other_state).unwrap(),
+            "another trial's data is ignored"
+        );
+
+        let mut restarted = Tracker::new(GpisConfig::default(), Some(dir.path().to_owned()));
+        assert!(restarted.resume().unwrap(), "the log rebuilds a model");
+        assert_eq!(restarted.trial(), Some(4));
+        assert!(
+            !restarted.on_control(&control(4)).unwrap(),
+            "the start it already knows changes nothing"
+        );
+        let (a, b) = (t.model().unwrap(), restarted.model().unwrap());
+        assert_eq!(a.len(), b.len());
+        assert!(
+            a.observations() == b.observations(),
+            "replayed observations differ"
+        );
+        assert!(a.weights() == b.weights(), "replayed weights differ");
+        assert!(restarted.applied().contains(&1));
+        assert!(
+            !restarted.on_hand_state(&state).unwrap(),
+            "no attempt is counted twice after a restart"
+        );
+    }
+
+    #[test]
+    fn a_cloud_before_its_start_waits_and_repeats_are_ignored() {
+        let mut t = Tracker::new(GpisConfig::default(), None);
+        assert!(
+            !t.on_cloud(6, &cloud()).unwrap(),
+            "no trial has started yet"
+        );
+        assert!(
+            t.on_control(&control(6)).unwrap(),
+            "the early cloud builds the model at the start"
+        );
+        let n = t.model().unwrap().len();
+        assert!(!t.on_cloud(6, &cloud()).unwrap());
+        assert_eq!(t.model().unwrap().len(), n);
+    }
+
+    #[test]
+    fn a_new_trial_starts_from_nothing() {
+        let mut t = Tracker::new(GpisConfig::default(), None);
+        t.on_control(&control(1)).unwrap();
+        t.on_cloud(1, &cloud()).unwrap();
+        t.on_control(&control(2)).unwrap();
+        assert!(t.model().is_none());
+        assert!(t.on_cloud(2, &[[f32::NAN, 0.0, 0.0]]).is_err());
+        assert!(t.model().is_none(), "a bad cloud builds nothing");
+    }
+}
