@@ -32,7 +32,8 @@ impl IncrementalCholesky {
         self.n == 0
     }
 
-    fn row(&self, i: usize) -> &[f64] {
+    /// Row i of L: L[i][0..=i].
+    pub fn row(&self, i: usize) -> &[f64] {
         let start = i * (i + 1) / 2;
         &self.packed[start..start + i + 1]
     }

@@ -109,3 +109,32 @@ impl GpisConfig {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_config_is_the_default() {
+        let text = include_str!("../../../configs/gpis.toml");
+        let parsed: GpisConfig = toml::from_str(text).unwrap();
+        assert_eq!(parsed, GpisConfig::default());
+        parsed.check().unwrap();
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        let mut c = GpisConfig::default();
+        c.noise.tactile = -1.0;
+        assert!(c.check().unwrap_err().to_string().contains("noise.tactile"));
+        let c = GpisConfig {
+            mesh_grid: 2,
+            ..GpisConfig::default()
+        };
+        assert!(c.check().unwrap_err().to_string().contains("mesh_grid"));
+        let e = toml::from_str::<GpisConfig>("colour = 1")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("colour"), "{e}");
+    }
+}

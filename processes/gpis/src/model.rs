@@ -8,6 +8,9 @@ use crate::kernel::ThinPlate;
 use crate::observation::{Kind, Observation, voxel_downsample};
 use crate::scene::SceneBox;
 
+/// Queries per block of a batch prediction.
+const BLOCK: usize = 64;
+
 /// Mean and variance of the implicit function at a point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Prediction {
@@ -237,9 +240,64 @@ impl Gpis {
         }
     }
 
-    /// Predictions at many points.
+    /// Predictions at many points: in blocks whose forward substitution streams whole rows
+    /// (vectorisable), split over the machine's cores. Same results as [`Gpis::predict`].
     pub fn predict_batch(&self, points: &[[f64; 3]]) -> Vec<Prediction> {
-        points.iter().map(|p| self.predict(p)).collect()
+        let mut out = vec![
+            Prediction {
+                mean: 0.0,
+                variance: 0.0
+            };
+            points.len()
+        ];
+        if points.is_empty() {
+            return out;
+        }
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(points.len().div_ceil(BLOCK));
+        let chunk = points.len().div_ceil(threads);
+        std::thread::scope(|scope| {
+            for (queries, dst) in points.chunks(chunk).zip(out.chunks_mut(chunk)) {
+                scope.spawn(move || self.predict_blocks(queries, dst));
+            }
+        });
+        out
+    }
+
+    fn predict_blocks(&self, queries: &[[f64; 3]], out: &mut [Prediction]) {
+        let n = self.len();
+        // Row i holds k(x_i, q_j) for the block's queries, then (L^-1 K*)[i][j].
+        let mut rows = vec![0.0; n * BLOCK];
+        for (block, dst) in queries.chunks(BLOCK).zip(out.chunks_mut(BLOCK)) {
+            for (i, o) in self.observations.iter().enumerate() {
+                let row = &mut rows[i * BLOCK..(i + 1) * BLOCK];
+                for (r, q) in row.iter_mut().zip(block) {
+                    *r = self.kernel.between(&o.point, q);
+                }
+            }
+            for (j, d) in dst.iter_mut().enumerate() {
+                d.mean = (0..n).map(|i| self.weights[i] * rows[i * BLOCK + j]).sum();
+            }
+            for i in 0..n {
+                let l = self.factor.row(i);
+                let (solved, rest) = rows.split_at_mut(i * BLOCK);
+                let row = &mut rest[..BLOCK];
+                for (k, lik) in l[..i].iter().enumerate() {
+                    let prev = &solved[k * BLOCK..(k + 1) * BLOCK];
+                    for (r, p) in row.iter_mut().zip(prev) {
+                        *r -= lik * p;
+                    }
+                }
+                let pivot = l[i];
+                row.iter_mut().for_each(|r| *r /= pivot);
+            }
+            let prior = self.kernel.prior_variance();
+            for (j, d) in dst.iter_mut().enumerate() {
+                let explained: f64 = (0..n).map(|i| rows[i * BLOCK + j].powi(2)).sum();
+                d.variance = (prior - explained).max(0.0);
+            }
+        }
     }
 
     /// Gradient of the mean (points outwards across the surface).

@@ -169,6 +169,25 @@ fn incremental_model_equals_a_batch_fit() {
 }
 
 #[test]
+fn batch_predictions_equal_single_ones() {
+    let mut rng = Lcg(13);
+    let model = Gpis::from_camera(
+        &sphere_points(700, 0.001, &mut rng, |u| u[1] > 0.0),
+        GpisConfig::default(),
+    )
+    .unwrap();
+    let queries = sphere_points(300, 0.02, &mut rng, |_| true);
+    for (q, b) in queries.iter().zip(model.predict_batch(&queries)) {
+        let p = model.predict(q);
+        assert!(
+            (p.mean - b.mean).abs() < 1e-12 && (p.variance - b.variance).abs() < 1e-12,
+            "{p:?} vs {b:?}"
+        );
+    }
+    assert!(model.predict_batch(&[]).is_empty());
+}
+
+#[test]
 fn centre_of_mass_of_a_cylinder_seen_from_both_sides() {
     // The chips can: radius 37.5 mm, height 242 mm, standing on z = 0, axis at (0.1, -0.05).
     let (rad, h, cx, cy) = (0.0375, 0.242, 0.1, -0.05);
