@@ -1,0 +1,14 @@
+//! Grasp quality and grasp search for Glance: friction-cone wrenches, the Ferrari-Canny
+//! epsilon (qhull), the probability of force closure under explicit noise, a GP surrogate with
+//! Expected Improvement behind an ask/tell optimiser, the Gaussian-sampling baseline, priors
+//! from pre-exploration grasps, and the target y = lambda * PFC - sum f_IS^2.
+
+pub mod pfc;
+pub mod quality;
+pub mod surface;
+pub mod wrench;
+
+pub use pfc::{ComEstimate, NoiseModel, PfcConfig, nominal_epsilon, probability_of_force_closure};
+pub use quality::ferrari_canny;
+pub use surface::{Sphere, Surface};
+pub use wrench::{ConeModel, Contact, grasp_wrenches};

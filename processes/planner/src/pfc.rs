@@ -1,0 +1,233 @@
+//! Probability of force closure: the share of N_S perturbed copies of a grasp whose
+//! Ferrari-Canny epsilon exceeds a threshold. Normals, contact points, friction and the centre
+//! of mass are drawn from Gaussians around their estimates.
+
+use rand::{Rng, RngExt};
+use rand_distr::StandardNormal;
+
+use crate::quality::ferrari_canny;
+use crate::surface::Surface;
+use crate::wrench::{ConeModel, Contact, grasp_wrenches, tangents};
+
+/// How perturbations are applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoiseModel {
+    /// Contact moved along the surface (sampled, then projected onto the model, normal taken
+    /// there) and the normal tilted by an angle about a random tangent axis.
+    Physical,
+    /// The paper read literally: Gaussian noise added to contact coordinates and to normal
+    /// components (then renormalised), no surface.
+    Literal,
+}
+
+/// PFC settings, each with its unit.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PfcConfig {
+    pub model: NoiseModel,
+    /// N_S.
+    pub samples: usize,
+    /// A sample counts as force closure when epsilon exceeds this (delta).
+    pub epsilon_threshold: f64,
+    /// Mean finger-object friction (the simulator's), dimensionless.
+    pub friction_mean: f64,
+    pub friction_sd: f64,
+    /// Physical: tilt angle sd, radians. Literal: sd of each normal component.
+    pub normal_sd: f64,
+    /// Contact position sd, metres.
+    pub contact_sd_m: f64,
+    /// Friction cone edges.
+    pub cone_edges: usize,
+    /// Soft-finger torsion (friction x patch radius), metres; None: point contacts.
+    pub torsion_m: Option<f64>,
+}
+
+impl PfcConfig {
+    /// Defaults that score an ideal grasp near 1: contact sd 5 mm, normal tilt sd 0.1 rad,
+    /// friction 0.8 +- 0.1.
+    pub const fn physical() -> Self {
+        Self {
+            model: NoiseModel::Physical,
+            samples: 10,
+            epsilon_threshold: 0.01,
+            friction_mean: 0.8,
+            friction_sd: 0.1,
+            normal_sd: 0.1,
+            contact_sd_m: 0.005,
+            cone_edges: 8,
+            torsion_m: None,
+        }
+    }
+
+    /// The paper's values read literally: sigma_n^2 = pi/8, sigma_c^2 = 0.0025 (m^2),
+    /// sigma_mu^2 = 0.125.
+    pub fn paper_literal() -> Self {
+        Self {
+            model: NoiseModel::Literal,
+            friction_mean: 0.5,
+            friction_sd: 0.125f64.sqrt(),
+            normal_sd: (std::f64::consts::PI / 8.0).sqrt(),
+            contact_sd_m: 0.0025f64.sqrt(),
+            ..Self::physical()
+        }
+    }
+
+    pub fn cone(&self) -> ConeModel {
+        ConeModel {
+            edges: self.cone_edges,
+            torsion_m: self.torsion_m,
+        }
+    }
+}
+
+impl Default for PfcConfig {
+    fn default() -> Self {
+        Self::physical()
+    }
+}
+
+/// The centre-of-mass estimate: mean and covariance (m, m^2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ComEstimate {
+    pub mean: [f64; 3],
+    pub covariance: [[f64; 3]; 3],
+}
+
+impl ComEstimate {
+    pub fn certain(mean: [f64; 3]) -> Self {
+        Self {
+            mean,
+            covariance: [[0.0; 3]; 3],
+        }
+    }
+
+    /// A draw from N(mean, covariance) (Cholesky of the 3x3; a non-positive-definite
+    /// covariance falls back to its clamped diagonal).
+    fn sample(&self, rng: &mut impl Rng) -> [f64; 3] {
+        let c = nalgebra::Matrix3::from_fn(|r, s| self.covariance[r][s]);
+        let z = nalgebra::Vector3::from_fn(|_, _| rng.sample::<f64, _>(StandardNormal));
+        let d = match c.cholesky() {
+            Some(l) => l.l() * z,
+            None => nalgebra::Vector3::new(
+                c[(0, 0)].max(0.0).sqrt() * z[0],
+                c[(1, 1)].max(0.0).sqrt() * z[1],
+                c[(2, 2)].max(0.0).sqrt() * z[2],
+            ),
+        };
+        [
+            self.mean[0] + d[0],
+            self.mean[1] + d[1],
+            self.mean[2] + d[2],
+        ]
+    }
+}
+
+fn rotate(v: &[f64; 3], axis: &[f64; 3], angle: f64) -> [f64; 3] {
+    // Rodrigues, with axis perpendicular to v.
+    let (s, c) = angle.sin_cos();
+    let k = axis;
+    let cross = [
+        k[1] * v[2] - k[2] * v[1],
+        k[2] * v[0] - k[0] * v[2],
+        k[0] * v[1] - k[1] * v[0],
+    ];
+    [0, 1, 2].map(|i| v[i] * c + cross[i] * s)
+}
+
+fn normalise(v: [f64; 3]) -> [f64; 3] {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if n > 1e-12 { v.map(|x| x / n) } else { v }
+}
+
+/// One perturbed copy of the contacts and their frictions.
+fn perturb(
+    contacts: &[Contact],
+    config: &PfcConfig,
+    surface: Option<&dyn Surface>,
+    rng: &mut impl Rng,
+) -> (Vec<Contact>, Vec<f64>) {
+    let mut out = Vec::with_capacity(contacts.len());
+    let mut friction = Vec::with_capacity(contacts.len());
+    for c in contacts {
+        // Draw every variate whatever the model uses, so the draws do not depend on the values.
+        let dp = [
+            rng.sample::<f64, _>(StandardNormal),
+            rng.sample::<f64, _>(StandardNormal),
+            rng.sample::<f64, _>(StandardNormal),
+        ]
+        .map(|z| z * config.contact_sd_m);
+        let dn = [
+            rng.sample::<f64, _>(StandardNormal),
+            rng.sample::<f64, _>(StandardNormal),
+            rng.sample::<f64, _>(StandardNormal),
+        ];
+        let axis_angle = rng.random::<f64>() * std::f64::consts::TAU;
+        let mu = (config.friction_mean + config.friction_sd * rng.sample::<f64, _>(StandardNormal))
+            .max(0.0);
+        friction.push(mu);
+        let moved = [c.point[0] + dp[0], c.point[1] + dp[1], c.point[2] + dp[2]];
+        let contact = match config.model {
+            NoiseModel::Literal => Contact {
+                point: moved,
+                normal: normalise([0, 1, 2].map(|i| c.normal[i] + config.normal_sd * dn[i])),
+            },
+            NoiseModel::Physical => {
+                let (point, normal) = surface
+                    .and_then(|s| s.project(&moved))
+                    .unwrap_or((moved, c.normal));
+                let (t1, t2) = tangents(&normal);
+                let (sa, ca) = axis_angle.sin_cos();
+                let axis = [0, 1, 2].map(|i| ca * t1[i] + sa * t2[i]);
+                Contact {
+                    point,
+                    normal: normalise(rotate(&normal, &axis, config.normal_sd * dn[0])),
+                }
+            }
+        };
+        out.push(contact);
+    }
+    (out, friction)
+}
+
+/// PFC of `contacts` with torques scaled by `length` (the object's largest radius, m).
+pub fn probability_of_force_closure(
+    contacts: &[Contact],
+    com: &ComEstimate,
+    length: f64,
+    surface: Option<&dyn Surface>,
+    config: &PfcConfig,
+    rng: &mut impl Rng,
+) -> f64 {
+    if contacts.is_empty() || config.samples == 0 {
+        return 0.0;
+    }
+    let cone = config.cone();
+    let mut closed = 0;
+    for _ in 0..config.samples {
+        let (sampled, friction) = perturb(contacts, config, surface, rng);
+        let centre = com.sample(rng);
+        let wrenches = grasp_wrenches(&sampled, &friction, &centre, length, &cone);
+        if ferrari_canny(&wrenches) > config.epsilon_threshold {
+            closed += 1;
+        }
+    }
+    closed as f64 / config.samples as f64
+}
+
+/// Epsilon of the unperturbed grasp with the mean friction.
+pub fn nominal_epsilon(
+    contacts: &[Contact],
+    com: &[f64; 3],
+    length: f64,
+    config: &PfcConfig,
+) -> f64 {
+    let friction = vec![config.friction_mean; contacts.len()];
+    ferrari_canny(&grasp_wrenches(
+        contacts,
+        &friction,
+        com,
+        length,
+        &config.cone(),
+    ))
+}
