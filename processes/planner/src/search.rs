@@ -1,0 +1,242 @@
+//! Ask/tell optimisers over a box: Bayesian optimisation with Expected Improvement, and the
+//! Gaussian-sampling baseline. The same objects run in tests and in the planner process.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+
+use crate::domain::Domain;
+use crate::ei::expected_improvement;
+use crate::surrogate::{Hyper, Surrogate};
+
+/// Proposes queries and learns from their values (maximisation).
+pub trait Optimizer {
+    /// The next query, inside the domain.
+    fn ask(&mut self) -> Vec<f64>;
+    /// The value observed at `x`.
+    fn tell(&mut self, x: &[f64], y: f64);
+    /// The best observation so far.
+    fn best(&self) -> Option<(&[f64], f64)>;
+}
+
+/// Every observation, for `best`.
+#[derive(Debug, Clone, Default)]
+struct History {
+    xs: Vec<Vec<f64>>,
+    ys: Vec<f64>,
+}
+
+impl History {
+    fn push(&mut self, x: &[f64], y: f64) {
+        self.xs.push(x.to_vec());
+        self.ys.push(y);
+    }
+
+    fn best(&self) -> Option<(&[f64], f64)> {
+        let i = (0..self.ys.len()).max_by(|&a, &b| self.ys[a].total_cmp(&self.ys[b]))?;
+        Some((&self.xs[i], self.ys[i]))
+    }
+}
+
+/// How EI is maximised and the surrogate fitted.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoConfig {
+    pub hyper: Hyper,
+    /// Refit hyperparameters by marginal likelihood (every `refit_every` observations).
+    pub fit_marginal_likelihood: bool,
+    pub refit_every: usize,
+    /// Uniform random EI candidates per ask, plus as many around the best observations.
+    pub candidates: usize,
+    /// Best candidates polished by the local search.
+    pub local_starts: usize,
+    /// Initial and final step of the local compass search, unit-cube units.
+    pub local_step: f64,
+    pub local_tolerance: f64,
+}
+
+impl Default for BoConfig {
+    fn default() -> Self {
+        Self {
+            hyper: Hyper::PAPER,
+            fit_marginal_likelihood: false,
+            refit_every: 5,
+            candidates: 1000,
+            local_starts: 4,
+            local_step: 0.1,
+            local_tolerance: 1e-3,
+        }
+    }
+}
+
+/// Bayesian optimisation with a GP surrogate and Expected Improvement.
+#[derive(Debug, Clone)]
+pub struct BayesOpt {
+    domain: Domain,
+    config: BoConfig,
+    surrogate: Surrogate,
+    history: History,
+    rng: ChaCha8Rng,
+}
+
+impl BayesOpt {
+    pub fn new(domain: Domain, config: BoConfig, seed: u64) -> Self {
+        Self {
+            surrogate: Surrogate::new(config.hyper),
+            domain,
+            config,
+            history: History::default(),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    pub fn surrogate(&self) -> &Surrogate {
+        &self.surrogate
+    }
+
+    fn ei(&self, u: &[f64], best: f64) -> f64 {
+        let (mean, sd) = self.surrogate.predict(u);
+        expected_improvement(mean, sd, best)
+    }
+
+    /// Coordinate (compass) search inside the unit cube from `start`.
+    fn polish(&self, start: Vec<f64>, best: f64) -> (Vec<f64>, f64) {
+        let mut x = start;
+        let mut value = self.ei(&x, best);
+        let mut step = self.config.local_step;
+        while step >= self.config.local_tolerance {
+            let mut improved = false;
+            for d in 0..x.len() {
+                for sign in [1.0, -1.0] {
+                    let mut trial = x.clone();
+                    trial[d] = (trial[d] + sign * step).clamp(0.0, 1.0);
+                    let v = self.ei(&trial, best);
+                    if v > value {
+                        (x, value, improved) = (trial, v, true);
+                    }
+                }
+            }
+            if !improved {
+                step *= 0.5;
+            }
+        }
+        (x, value)
+    }
+}
+
+impl Optimizer for BayesOpt {
+    fn ask(&mut self) -> Vec<f64> {
+        let d = self.domain.dim();
+        let Some((best_x, best)) = self.history.best() else {
+            let u: Vec<f64> = (0..d).map(|_| self.rng.random::<f64>()).collect();
+            return self.domain.from_unit(&u);
+        };
+        let best_u = self.domain.to_unit(best_x);
+        let mut candidates: Vec<Vec<f64>> = (0..self.config.candidates)
+            .map(|_| (0..d).map(|_| self.rng.random::<f64>()).collect())
+            .collect();
+        for _ in 0..self.config.candidates {
+            let scale = 0.02 + 0.1 * self.rng.random::<f64>();
+            let near: Vec<f64> = best_u
+                .iter()
+                .map(|v| (v + scale * self.rng.sample::<f64, _>(StandardNormal)).clamp(0.0, 1.0))
+                .collect();
+            candidates.push(near);
+        }
+        let mut scored: Vec<(f64, Vec<f64>)> = candidates
+            .into_iter()
+            .map(|u| (self.ei(&u, best), u))
+            .collect();
+        scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let chosen = scored
+            .into_iter()
+            .take(self.config.local_starts.max(1))
+            .map(|(_, u)| self.polish(u, best))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(u, _)| u)
+            .expect("at least one start");
+        self.domain.from_unit(&chosen)
+    }
+
+    fn tell(&mut self, x: &[f64], y: f64) {
+        self.history.push(x, y);
+        self.surrogate.add(self.domain.to_unit(x), y);
+        let n = self.surrogate.len();
+        if self.config.fit_marginal_likelihood && n.is_multiple_of(self.config.refit_every.max(1)) {
+            self.surrogate.fit_marginal_likelihood();
+        }
+    }
+
+    fn best(&self) -> Option<(&[f64], f64)> {
+        self.history.best()
+    }
+}
+
+/// The baseline: each query a Gaussian sample around a centre, clamped to the box.
+#[derive(Debug, Clone)]
+pub struct GaussianSearch {
+    domain: Domain,
+    centre: Vec<f64>,
+    sd: Vec<f64>,
+    history: History,
+    rng: ChaCha8Rng,
+}
+
+impl GaussianSearch {
+    /// Samples around `centre` with per-dimension `sd`.
+    pub fn new(domain: Domain, centre: Vec<f64>, sd: Vec<f64>, seed: u64) -> Self {
+        Self {
+            domain,
+            centre,
+            sd,
+            history: History::default(),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    /// Centre of the box, sd a quarter of each side.
+    pub fn centred(domain: Domain, seed: u64) -> Self {
+        let centre = domain
+            .lower
+            .iter()
+            .zip(&domain.upper)
+            .map(|(l, u)| 0.5 * (l + u))
+            .collect();
+        let sd = domain
+            .lower
+            .iter()
+            .zip(&domain.upper)
+            .map(|(l, u)| 0.25 * (u - l))
+            .collect();
+        Self::new(domain, centre, sd, seed)
+    }
+
+    /// Draws around an explicit centre (the grasp baseline moves the thumb's centre per query).
+    pub fn sample_around(&mut self, centre: &[f64]) -> Vec<f64> {
+        let x: Vec<f64> = centre
+            .iter()
+            .zip(&self.sd)
+            .map(|(c, s)| c + s * self.rng.sample::<f64, _>(StandardNormal))
+            .collect();
+        self.domain.clamp(&x)
+    }
+
+    pub fn rng(&mut self) -> &mut ChaCha8Rng {
+        &mut self.rng
+    }
+}
+
+impl Optimizer for GaussianSearch {
+    fn ask(&mut self) -> Vec<f64> {
+        let centre = self.centre.clone();
+        self.sample_around(&centre)
+    }
+
+    fn tell(&mut self, x: &[f64], y: f64) {
+        self.history.push(x, y);
+    }
+
+    fn best(&self) -> Option<(&[f64], f64)> {
+        self.history.best()
+    }
+}
