@@ -3,20 +3,29 @@
 //! Expected Improvement behind an ask/tell optimiser, the Gaussian-sampling baseline, priors
 //! from pre-exploration grasps, and the target y = lambda * PFC - sum f_IS^2.
 
+pub mod baseline;
+pub mod config;
 pub mod domain;
 pub mod ei;
 pub mod pfc;
+pub mod prior;
 pub mod quality;
+pub mod query;
 pub mod search;
 pub mod surface;
 pub mod surrogate;
+pub mod target;
 pub mod wrench;
 
+pub use baseline::GraspBaseline;
+pub use config::PlannerConfig;
 pub use domain::{Domain, DomainError};
 pub use ei::expected_improvement;
 pub use pfc::{ComEstimate, NoiseModel, PfcConfig, nominal_epsilon, probability_of_force_closure};
+pub use prior::{Evaluation, Prior, PriorConfig, pre_explore};
 pub use quality::ferrari_canny;
 pub use search::{BayesOpt, BoConfig, GaussianSearch, Optimizer};
 pub use surface::{Sphere, Surface};
 pub use surrogate::{Hyper, Surrogate};
+pub use target::{ImplicitMean, target};
 pub use wrench::{ConeModel, Contact, grasp_wrenches};

@@ -203,15 +203,35 @@ pub fn probability_of_force_closure(
         return 0.0;
     }
     let cone = config.cone();
-    let mut closed = 0;
-    for _ in 0..config.samples {
-        let (sampled, friction) = perturb(contacts, config, surface, rng);
-        let centre = com.sample(rng);
-        let wrenches = grasp_wrenches(&sampled, &friction, &centre, length, &cone);
-        if ferrari_canny(&wrenches) > config.epsilon_threshold {
-            closed += 1;
-        }
-    }
+    // Draw every sample first (one RNG, fixed order: deterministic), then build the hulls on
+    // all cores: qhull dominates the cost, and each thread builds its own (Qh is not Send).
+    let wrench_sets: Vec<Vec<[f64; 6]>> = (0..config.samples)
+        .map(|_| {
+            let (sampled, friction) = perturb(contacts, config, surface, rng);
+            let centre = com.sample(rng);
+            grasp_wrenches(&sampled, &friction, &centre, length, &cone)
+        })
+        .collect();
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(wrench_sets.len());
+    let chunk = wrench_sets.len().div_ceil(threads);
+    let closed: usize = std::thread::scope(|scope| {
+        let handles: Vec<_> = wrench_sets
+            .chunks(chunk)
+            .map(|sets| {
+                scope.spawn(move || {
+                    sets.iter()
+                        .filter(|w| ferrari_canny(w) > config.epsilon_threshold)
+                        .count()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a hull thread never panics"))
+            .sum()
+    });
     closed as f64 / config.samples as f64
 }
 

@@ -1,0 +1,65 @@
+//! Grasp quality and search costs: PFC with N_S = 10 for three contacts, and one BO ask() in
+//! 12-D at 10, 60 and 300 observations.
+
+use std::time::Duration;
+
+use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
+use glance_planner::{
+    BayesOpt, BoConfig, ComEstimate, Contact, Domain, Optimizer, PfcConfig, Sphere,
+    probability_of_force_closure,
+};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn pfc(c: &mut Criterion) {
+    let r = 0.05;
+    let contacts: Vec<Contact> = (0..3)
+        .map(|k| {
+            let a = k as f64 * std::f64::consts::TAU / 3.0;
+            let n = [a.cos(), a.sin(), 0.0];
+            Contact {
+                point: n.map(|v| v * r),
+                normal: n,
+            }
+        })
+        .collect();
+    let sphere = Sphere {
+        centre: [0.0; 3],
+        radius: r,
+    };
+    let com = ComEstimate {
+        mean: [0.0; 3],
+        covariance: [[1e-6, 0.0, 0.0], [0.0, 1e-6, 0.0], [0.0, 0.0, 1e-6]],
+    };
+    let config = PfcConfig::physical();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    c.bench_function("pfc_ns10_3_contacts", |b| {
+        b.iter(|| {
+            probability_of_force_closure(&contacts, &com, r, Some(&sphere), &config, &mut rng)
+        })
+    });
+}
+
+fn ask(c: &mut Criterion) {
+    let domain = Domain::new(vec![0.0; 12], vec![1.0; 12]).expect("valid box");
+    let mut group = c.benchmark_group("bo_ask_12d");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(3));
+    for n in [10, 60, 300] {
+        let mut bo = BayesOpt::new(domain.clone(), BoConfig::default(), 2);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..n {
+            let x: Vec<f64> = (0..12).map(|_| rng.random::<f64>()).collect();
+            let y = -x.iter().map(|v| (v - 0.3).powi(2)).sum::<f64>();
+            bo.tell(&x, y);
+        }
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter_batched(|| bo.clone(), |mut bo| bo.ask(), BatchSize::LargeInput)
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, pfc, ask);
+criterion_main!(benches);
