@@ -1,10 +1,9 @@
 //! The benchmark over iceoryx2: the same code serves the event-driven and the spinning
 //! transport; only the spin before blocking differs.
 
-use std::cell::RefCell;
 use std::time::Duration;
 
-use glance_runtime::{EventLoop, Flow, ProcessContext, RuntimeError, Source, Wake};
+use glance_runtime::{EventLoop, FirstError, Flow, ProcessContext, Source, Wake};
 use shared_types::{ContactSet, PointCloud, QoS, StageEvent, TactileFrame, Topic};
 use tracing::{info, warn};
 
@@ -43,46 +42,20 @@ const SPIN: Channels = Channels {
 };
 
 impl Channels {
-    /// The services of an iceoryx2 transport (None for the socket).
-    pub fn of(transport: Transport) -> Option<&'static Channels> {
+    /// The services of an iceoryx2 transport; the socket has none.
+    pub fn of(transport: Transport) -> anyhow::Result<&'static Channels> {
         match transport {
-            Transport::Iceoryx2Event => Some(&EVENT),
-            Transport::Iceoryx2Spin => Some(&SPIN),
-            Transport::Uds => None,
+            Transport::Iceoryx2Event => Ok(&EVENT),
+            Transport::Iceoryx2Spin => Ok(&SPIN),
+            Transport::Uds => anyhow::bail!("{} is not an iceoryx2 transport", transport.label()),
         }
-    }
-}
-
-/// Keeps the first error met inside loop callbacks; the loop stops once there is one.
-#[derive(Default)]
-struct FirstError(RefCell<Option<RuntimeError>>);
-
-impl FirstError {
-    fn keep(&self, result: Result<(), RuntimeError>) {
-        if let Err(e) = result {
-            self.0.borrow_mut().get_or_insert(e);
-        }
-    }
-
-    /// What the loop should do next.
-    fn flow(&self) -> Flow {
-        if self.0.borrow().is_some() {
-            Flow::Stop
-        } else {
-            Flow::Continue
-        }
-    }
-
-    fn into_result(self) -> Result<(), RuntimeError> {
-        self.0.into_inner().map_or(Ok(()), Err)
     }
 }
 
 /// Echo peer: acks every cloud (recording its one-way latency) and answers every frame with
 /// its contact set, until SIGTERM.
 pub fn echo(ctx: &ProcessContext, transport: Transport, spin: Duration) -> anyhow::Result<()> {
-    let ch = Channels::of(transport)
-        .ok_or_else(|| anyhow::anyhow!("{} is not an iceoryx2 transport", transport.label()))?;
+    let ch = Channels::of(transport)?;
     let clouds = ctx.subscriber(&ch.cloud)?;
     let frames = ctx.subscriber(&ch.frame)?;
     let acks = ctx.publisher(&ch.ack)?;
@@ -139,8 +112,7 @@ pub fn drive(
     spin: Duration,
     plan: &Plan,
 ) -> anyhow::Result<()> {
-    let ch = Channels::of(transport)
-        .ok_or_else(|| anyhow::anyhow!("{} is not an iceoryx2 transport", transport.label()))?;
+    let ch = Channels::of(transport)?;
     let cloud_pub = ctx.publisher(&ch.cloud)?;
     let frame_pub = ctx.publisher(&ch.frame)?;
     let acks = ctx.subscriber(&ch.ack)?;

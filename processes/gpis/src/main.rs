@@ -12,7 +12,9 @@ use glance_gpis::tracker::Tracker;
 use glance_gpis::trial_log::TrialLog;
 use glance_gpis::{GpisConfig, centre_of_mass, extract, ply, snapshot};
 use glance_runtime::clock::monotonic_ns;
-use glance_runtime::{EventLoop, Flow, ProcessContext, Publisher, RuntimeError, Source, Wake, env};
+use glance_runtime::{
+    EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, Source, Wake, env,
+};
 use shared_types::{GpisModel, Header, Stage, StageEvent, topics};
 use tracing::{info, warn};
 
@@ -155,15 +157,19 @@ fn run(config: GpisConfig) -> Result<()> {
         publish(&ctx, &models, &resumed, header, monotonic_ns())?;
     }
     let tracker = RefCell::new(resumed);
-    let failure: RefCell<Option<RuntimeError>> = RefCell::new(None);
+    let failure = FirstError::default();
     // Bad input is logged and skipped; only IPC failures stop the process.
     let changed = |result: Result<bool, glance_gpis::TrackError>,
                    header: Header,
                    received_ns: u64| match result {
         Ok(true) => {
-            if let Err(e) = publish(&ctx, &models, &tracker.borrow(), header, received_ns) {
-                failure.borrow_mut().get_or_insert(e);
-            }
+            failure.keep(publish(
+                &ctx,
+                &models,
+                &tracker.borrow(),
+                header,
+                received_ns,
+            ));
         }
         Ok(false) => {}
         Err(e) => warn!(
@@ -200,17 +206,8 @@ fn run(config: GpisConfig) -> Result<()> {
                 Wake::Missed(_) => Ok(0),
                 Wake::Tick => ctx.dump_metrics().map(|_| 0),
             };
-            if let Err(e) = drained {
-                failure.borrow_mut().get_or_insert(e);
-            }
-            if failure.borrow().is_some() {
-                Flow::Stop
-            } else {
-                Flow::Continue
-            }
+            failure.keep(drained);
+            failure.flow()
         })?;
-    match failure.into_inner() {
-        Some(e) => Err(e.into()),
-        None => Ok(()),
-    }
+    Ok(failure.into_result()?)
 }

@@ -18,6 +18,6 @@ pub use channel::{Publisher, Received, Subscriber};
 pub use cleanup::{StaleCleanup, remove_stale_resources};
 pub use context::ProcessContext;
 pub use error::RuntimeError;
-pub use event_loop::{EventLoop, Flow, LoopExit, Source, Wake, Wakeable};
+pub use event_loop::{EventLoop, FirstError, Flow, LoopExit, Source, Wake, Wakeable};
 pub use instance::Instance;
 pub use metrics::{CpuUsage, Metrics, MetricsDump};

@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
-use glance_runtime::{EventLoop, Flow, ProcessContext, Source, Wake};
+use glance_runtime::{EventLoop, FirstError, ProcessContext, Source, Wake};
 use glance_tests::CLOUD_ECHO;
 use nix::sys::signal::{SigHandler, Signal, signal};
 use shared_types::tactile::PADS;
@@ -66,30 +66,27 @@ fn echo(ctx: &ProcessContext) -> Result<()> {
     let contacts = ctx.publisher(&topics::TACTILE_CONTACTS)?;
     ctx.notify_ready()?;
     let sources = [Source::new(&clouds), Source::new(&frames)];
-    let mut failure = None;
+    let failure = FirstError::default();
     EventLoop::new()
         .tick(Duration::from_millis(100))
         .run(&sources, |wake| {
             let result = match wake {
                 Wake::Data(0) => clouds
                     .drain(|msg| {
-                        let sent = cloud_echo.publish(|out| {
+                        failure.keep(cloud_echo.publish(|out| {
                             *out = *msg.payload;
                             out.header.push_stamp(
                                 Stage::Probe,
                                 StageEvent::Receive,
                                 msg.received_ns,
                             );
-                        });
-                        if let Err(e) = sent {
-                            failure = Some(e);
-                        }
+                        }));
                     })
                     .map(|_| ()),
                 Wake::Data(_) => frames
                     .drain(|msg| {
                         let frame = msg.payload;
-                        let sent = contacts.publish(|out| {
+                        failure.keep(contacts.publish(|out| {
                             out.header = frame.header;
                             for (finger, c) in out.fingers.iter_mut().enumerate().take(FINGERS) {
                                 let sum: u64 = frame.pads[..PADS]
@@ -102,26 +99,14 @@ fn echo(ctx: &ProcessContext) -> Result<()> {
                                 c.point = frame.pads[2 * finger].pose.position;
                                 c.normal = [0.0, 0.0, 1.0];
                             }
-                        });
-                        if let Err(e) = sent {
-                            failure = Some(e);
-                        }
+                        }));
                     })
                     .map(|_| ()),
                 Wake::Missed(_) => Ok(()),
                 Wake::Tick => ctx.dump_metrics(),
             };
-            if let Err(e) = result {
-                failure = Some(e);
-            }
-            if failure.is_some() {
-                Flow::Stop
-            } else {
-                Flow::Continue
-            }
+            failure.keep(result);
+            failure.flow()
         })?;
-    match failure {
-        Some(e) => Err(e.into()),
-        None => Ok(()),
-    }
+    Ok(failure.into_result()?)
 }
