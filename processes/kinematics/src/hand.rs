@@ -1,0 +1,220 @@
+//! The hand model built from a URDF: one chain per finger, the coupled knuckle, and forward
+//! kinematics of fingertips and tactile pads.
+
+use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
+use urdf_rs::{Joint, JointType, Robot};
+
+use crate::error::KinematicsError;
+use crate::finger::{Finger, FingerChain, Revolute};
+
+/// The 7 actuated joints, in the order of `HandCommand::joint_targets`.
+pub const JOINT_NAMES: [&str; 7] = [
+    "knuckle",
+    "thumb_proximal",
+    "thumb_distal",
+    "finger1_proximal",
+    "finger1_distal",
+    "finger3_proximal",
+    "finger3_distal",
+];
+
+/// Angles of the 7 actuated joints, radians.
+pub type JointAngles = [f64; 7];
+
+/// Half the finger's thickness (28 mm): the inner pad surface sits this far along link +y.
+const PAD_OFFSET_M: f64 = 0.014;
+
+/// The SDH2 hand in its palm frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HandModel {
+    chains: [FingerChain; 3],
+}
+
+fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
+        UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
+    )
+}
+
+fn find<'a>(robot: &'a Robot, name: &str) -> Result<&'a Joint, KinematicsError> {
+    robot
+        .joints
+        .iter()
+        .find(|j| j.name == name)
+        .ok_or_else(|| KinematicsError::MissingJoint(name.to_owned()))
+}
+
+fn type_name(t: &JointType) -> String {
+    format!("{t:?}").to_lowercase()
+}
+
+fn revolute(joint: &Joint) -> Result<Revolute, KinematicsError> {
+    if !matches!(joint.joint_type, JointType::Revolute) {
+        return Err(KinematicsError::WrongType {
+            joint: joint.name.clone(),
+            found: type_name(&joint.joint_type),
+            expected: "revolute",
+        });
+    }
+    let (lower, upper) = (joint.limit.lower, joint.limit.upper);
+    if !(lower.is_finite() && upper.is_finite() && lower < upper) {
+        return Err(KinematicsError::BadLimits {
+            joint: joint.name.clone(),
+            lower,
+            upper,
+        });
+    }
+    if joint.limit.velocity.is_nan() || joint.limit.velocity <= 0.0 {
+        return Err(KinematicsError::BadVelocity {
+            joint: joint.name.clone(),
+            velocity: joint.limit.velocity,
+        });
+    }
+    let axis = Vector3::new(joint.axis.xyz[0], joint.axis.xyz[1], joint.axis.xyz[2]);
+    let axis = Unit::try_new(axis, 1e-9)
+        .filter(|a| a.iter().all(|v| v.is_finite()))
+        .ok_or_else(|| KinematicsError::BadAxis {
+            joint: joint.name.clone(),
+        })?;
+    Ok(Revolute {
+        origin: pose(&joint.origin),
+        axis,
+        lower,
+        upper,
+    })
+}
+
+fn fixed(joint: &Joint) -> Result<Isometry3<f64>, KinematicsError> {
+    if !matches!(joint.joint_type, JointType::Fixed) {
+        return Err(KinematicsError::WrongType {
+            joint: joint.name.clone(),
+            found: type_name(&joint.joint_type),
+            expected: "fixed",
+        });
+    }
+    Ok(pose(&joint.origin))
+}
+
+fn chain(robot: &Robot, finger: Finger) -> Result<FingerChain, KinematicsError> {
+    let name = finger.name();
+    let (mount, knuckle_sign) = match finger {
+        Finger::Thumb => {
+            let origin = fixed(find(robot, "thumb_mount")?)?;
+            let mount = Revolute {
+                origin,
+                axis: Vector3::z_axis(),
+                lower: 0.0,
+                upper: 0.0,
+            };
+            (mount, 0.0)
+        }
+        Finger::Finger1 => (revolute(find(robot, "knuckle")?)?, 1.0),
+        Finger::Finger3 => {
+            let joint = find(robot, "finger3_knuckle")?;
+            let coupled = joint
+                .mimic
+                .as_ref()
+                .is_some_and(|m| m.joint == "knuckle" && m.multiplier == Some(-1.0));
+            if !coupled {
+                return Err(KinematicsError::BadMimic {
+                    joint: joint.name.clone(),
+                    expected: "knuckle with multiplier -1",
+                });
+            }
+            (revolute(joint)?, -1.0)
+        }
+    };
+    let proximal_joint = find(robot, &format!("{name}_proximal"))?;
+    let distal_joint = find(robot, &format!("{name}_distal"))?;
+    if distal_joint.parent.link != proximal_joint.child.link {
+        return Err(KinematicsError::WrongParent {
+            joint: distal_joint.name.clone(),
+            parent: distal_joint.parent.link.clone(),
+            expected: proximal_joint.child.link.clone(),
+        });
+    }
+    let proximal = revolute(proximal_joint)?;
+    let distal = revolute(distal_joint)?;
+    let tip = fixed(find(robot, &format!("{name}_tip"))?)?.translation;
+    Ok(FingerChain {
+        finger,
+        proximal_length: distal.origin.translation.vector.norm(),
+        distal_length: tip.vector.norm(),
+        mount,
+        knuckle_sign,
+        proximal,
+        distal,
+        tip,
+    })
+}
+
+impl HandModel {
+    /// Parses and checks an SDH2 URDF.
+    pub fn from_urdf(text: &str) -> Result<Self, KinematicsError> {
+        let robot =
+            urdf_rs::read_from_string(text).map_err(|e| KinematicsError::Urdf(e.to_string()))?;
+        Ok(Self {
+            chains: [
+                chain(&robot, Finger::Thumb)?,
+                chain(&robot, Finger::Finger1)?,
+                chain(&robot, Finger::Finger3)?,
+            ],
+        })
+    }
+
+    /// The URDF shipped in `configs/sdh2.urdf`.
+    pub fn sdh2() -> Result<Self, KinematicsError> {
+        Self::from_urdf(crate::SDH2_URDF)
+    }
+
+    pub fn chain(&self, finger: Finger) -> &FingerChain {
+        &self.chains[finger as usize]
+    }
+
+    fn angles(q: &JointAngles, finger: Finger) -> (f64, f64, f64) {
+        let (p, d) = finger.flexion_joints();
+        (q[0], q[p], q[d])
+    }
+
+    /// Fingertip positions in the palm frame (thumb, finger 1, finger 3).
+    pub fn fingertips(&self, q: &JointAngles) -> [Point3<f64>; 3] {
+        Finger::ALL.map(|f| {
+            let (k, p, d) = Self::angles(q, f);
+            self.chain(f).frames(k, p, d).tip
+        })
+    }
+
+    /// Tactile pad poses in the palm frame: pad 2f proximal, 2f + 1 distal of finger f, each
+    /// at the middle of the link's inner face with its z axis along the inward normal.
+    pub fn pad_poses(&self, q: &JointAngles) -> [Isometry3<f64>; 6] {
+        let to_face = |length: f64| {
+            Isometry3::from_parts(
+                Translation3::new(0.0, PAD_OFFSET_M, length / 2.0),
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::FRAC_PI_2),
+            )
+        };
+        let mut pads = [Isometry3::identity(); 6];
+        for f in Finger::ALL {
+            let (k, p, d) = Self::angles(q, f);
+            let chain = self.chain(f);
+            let frames = chain.frames(k, p, d);
+            pads[2 * f as usize] = frames.proximal * to_face(chain.proximal_length);
+            pads[2 * f as usize + 1] = frames.distal * to_face(chain.distal_length);
+        }
+        pads
+    }
+
+    /// Every joint angle clamped into its limits.
+    pub fn clamp(&self, q: &JointAngles) -> JointAngles {
+        let mut out = *q;
+        let (lo, hi) = self.chain(Finger::Finger1).knuckle_limits();
+        out[0] = q[0].clamp(lo, hi);
+        for f in Finger::ALL {
+            let (p, d) = f.flexion_joints();
+            out[p] = self.chain(f).proximal.clamp(q[p]);
+            out[d] = self.chain(f).distal.clamp(q[d]);
+        }
+        out
+    }
+}

@@ -1,0 +1,16 @@
+//! Kinematics of the Schunk SDH2 hand: the URDF in `configs/sdh2.urdf` loaded with urdf-rs and
+//! checked, forward kinematics of fingertips and tactile pads, and per-finger inverse
+//! kinematics that returns the closest reachable point and how far it is from the target.
+
+pub mod error;
+pub mod finger;
+pub mod hand;
+pub mod ik;
+
+pub use error::KinematicsError;
+pub use finger::{Finger, FingerChain};
+pub use hand::{HandModel, JOINT_NAMES, JointAngles};
+pub use ik::{FingerSolution, HandSolution};
+
+/// The SDH2 URDF shipped with Glance.
+pub const SDH2_URDF: &str = include_str!("../../../configs/sdh2.urdf");
