@@ -124,7 +124,11 @@ impl HandModel {
     /// Joint angles for fingertip targets (thumb, finger 1, finger 3) in the palm frame: the
     /// knuckle follows finger 1's target, finger 3 shares it.
     pub fn solve(&self, targets: &[Point3<f64>; 3]) -> HandSolution {
-        let knuckle = self.knuckle_towards(&targets[1]);
+        self.solve_with_knuckle(self.knuckle_towards(&targets[1]), targets)
+    }
+
+    /// Joint angles for fingertip targets with the knuckle already chosen.
+    pub fn solve_with_knuckle(&self, knuckle: f64, targets: &[Point3<f64>; 3]) -> HandSolution {
         let fingers = [Finger::Thumb, Finger::Finger1, Finger::Finger3]
             .map(|f| self.solve_finger(f, knuckle, &targets[f as usize]));
         let mut joints = [0.0; 7];

@@ -6,11 +6,13 @@ pub mod error;
 pub mod finger;
 pub mod hand;
 pub mod ik;
+pub mod query;
 
 pub use error::KinematicsError;
 pub use finger::{Finger, FingerChain};
 pub use hand::{HandModel, JOINT_NAMES, JointAngles};
 pub use ik::{FingerSolution, HandSolution};
+pub use query::HandTarget;
 
 /// The SDH2 URDF shipped with Glance.
 pub const SDH2_URDF: &str = include_str!("../../../configs/sdh2.urdf");

@@ -134,3 +134,94 @@ fn invalid_urdfs_get_clear_errors() {
     assert!(e.to_string().contains("velocity"), "{e}");
     assert!(e.to_string().starts_with("URDF"), "{e}");
 }
+
+mod query {
+    use glance_kinematics::query::{APPROACH, DIM, FINGER1, GRASP_POINT, THUMB};
+    use glance_kinematics::{HandModel, JointAngles};
+    use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn a_query_becomes_a_wrist_pose_and_joints_that_reach_its_targets() {
+        let hand = HandModel::sdh2().unwrap();
+        let mut s = 9u64;
+        let mut reachable = 0;
+        let mut misses = Vec::new();
+        for _ in 0..60 {
+            let mut q: JointAngles = [0.0; 7];
+            q[0] = 0.1 + 1.3 * lcg(&mut s);
+            for (j, angle) in q.iter_mut().enumerate().skip(1) {
+                // proximal joints at odd indices, distal at even
+                *angle = if j % 2 == 1 {
+                    0.2 + 0.6 * lcg(&mut s)
+                } else {
+                    0.1 + 0.9 * lcg(&mut s)
+                };
+            }
+            let wrist = Isometry3::from_parts(
+                Translation3::new(lcg(&mut s) - 0.5, lcg(&mut s) - 0.5, 0.3),
+                UnitQuaternion::from_euler_angles(
+                    lcg(&mut s) - 0.5,
+                    lcg(&mut s) - 0.5,
+                    3.0 * lcg(&mut s),
+                ),
+            );
+            let x = hand.query_for(&wrist, &q);
+            let target = hand.target_for(&x);
+            assert!(
+                (target.wrist.rotation.angle_to(&wrist.rotation)).abs() < 1e-9,
+                "the wrist keeps the query's orientation"
+            );
+            misses.push(target.solution.max_distance());
+            if target.solution.max_distance() < 1e-9 {
+                reachable += 1;
+                let tips = hand.fingertips(&target.solution.joints);
+                for (tip, range) in [(tips[0], THUMB), (tips[1], FINGER1)] {
+                    let want = Point3::new(x[range.start], x[range.start + 1], x[range.start + 2]);
+                    assert!((target.wrist * tip - want).norm() < 1e-9);
+                }
+            }
+        }
+        misses.sort_by(f64::total_cmp);
+        println!(
+            "{reachable}/60 queries from real configurations reachable after the palm placement; misses: median {:.4} m, max {:.4} m",
+            misses[30], misses[59]
+        );
+        assert!(
+            reachable >= 30,
+            "most queries made from real configurations are reachable ({reachable}/60)"
+        );
+    }
+
+    #[test]
+    fn the_approach_offset_backs_the_palm_off_along_its_normal() {
+        let hand = HandModel::sdh2().unwrap();
+        let mut x = [0.0; DIM];
+        x[THUMB].copy_from_slice(&[0.0, -0.03, 0.1]);
+        x[FINGER1].copy_from_slice(&[0.0, 0.03, 0.1]);
+        let near = hand.target_for(&x).wrist;
+        x[APPROACH] = 0.02;
+        let far = hand.target_for(&x).wrist;
+        let shift = far.translation.vector - near.translation.vector;
+        assert!(
+            (shift - Vector3::new(0.0, 0.0, -0.02)).norm() < 1e-12,
+            "{shift}"
+        );
+        let midpoint = near.inverse() * Point3::new(0.0, 0.0, 0.1);
+        assert!(
+            (midpoint.y - GRASP_POINT[1]).abs() < 1e-12
+                && (midpoint.z - GRASP_POINT[2]).abs() < 1e-12
+        );
+        let thumb = near.inverse() * Point3::new(0.0, -0.03, 0.1);
+        assert!(
+            thumb.x.abs() < 1e-12,
+            "the thumb target lies in the thumb's plane"
+        );
+    }
+}

@@ -8,9 +8,10 @@ pub mod config;
 pub mod domain;
 pub mod ei;
 pub mod pfc;
+/// The 12-D query layout, owned by the kinematics that turns a query into a hand command.
+pub use glance_kinematics::query;
 pub mod prior;
 pub mod quality;
-pub mod query;
 pub mod search;
 pub mod surface;
 pub mod surrogate;

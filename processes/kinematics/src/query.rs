@@ -1,0 +1,92 @@
+//! The 12-D grasp query of the SDH2 (DESIGN section 4) and its translation into a wrist pose
+//! and 7 joint targets: thumb target xyz, finger-1 target xyz (world, metres), finger-3 target
+//! in its knuckle plane (metres), wrist Euler angles (roll, pitch, yaw, radians) and an
+//! approach offset along the palm normal (metres). The wrist position follows from the
+//! fingertip targets: the palm is placed so that the midpoint of the thumb and finger-1
+//! targets sits at the hand's nominal grasp point in height and depth (backed off by the
+//! approach offset), and sideways so that the thumb target lies in the thumb's flexion plane
+//! (the thumb has no knuckle, so that plane is the only place it can reach).
+
+use std::ops::Range;
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+use crate::finger::Finger;
+use crate::hand::HandModel;
+use crate::ik::HandSolution;
+
+/// Query dimension.
+pub const DIM: usize = 12;
+/// Thumb fingertip target, world frame.
+pub const THUMB: Range<usize> = 0..3;
+/// Finger-1 fingertip target, world frame.
+pub const FINGER1: Range<usize> = 3..6;
+/// Finger-3 target (in-plane y, z) in its knuckle plane.
+pub const FINGER3_PLANE: Range<usize> = 6..8;
+/// Wrist roll, pitch, yaw.
+pub const WRIST_EULER: Range<usize> = 8..11;
+/// Approach offset along the palm normal (positive: further from the object).
+pub const APPROACH: usize = 11;
+
+/// Where, in the palm frame, the midpoint of the thumb and finger-1 targets is placed (y and
+/// z): between the fingers' bases, at mid reach.
+pub const GRASP_POINT: [f64; 3] = [0.0165, -0.0095, 0.017 + 0.0865];
+
+/// A query turned into a hand command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandTarget {
+    /// Palm pose in the world.
+    pub wrist: Isometry3<f64>,
+    /// Joint angles and, per finger, the fingertip reached (palm frame) and its miss.
+    pub solution: HandSolution,
+}
+
+impl HandModel {
+    /// The wrist pose and joints for a 12-D query.
+    pub fn target_for(&self, x: &[f64; DIM]) -> HandTarget {
+        let p = |r: Range<usize>| Point3::new(x[r.start], x[r.start + 1], x[r.start + 2]);
+        let (thumb, finger1) = (p(THUMB), p(FINGER1));
+        let rotation = UnitQuaternion::from_euler_angles(
+            x[WRIST_EULER.start],
+            x[WRIST_EULER.start + 1],
+            x[WRIST_EULER.start + 2],
+        );
+        let midpoint = nalgebra::center(&thumb, &finger1);
+        let thumb_plane_x = self.chain(Finger::Thumb).mount.origin.translation.x;
+        let sideways = thumb_plane_x - (rotation.inverse() * (thumb - midpoint)).x;
+        let grasp = Vector3::new(sideways, GRASP_POINT[1], GRASP_POINT[2] + x[APPROACH]);
+        let wrist = Isometry3::from_parts(
+            Translation3::from(midpoint.coords - rotation * grasp),
+            rotation,
+        );
+        let to_palm = wrist.inverse();
+        let (thumb_palm, finger1_palm) = (to_palm * thumb, to_palm * finger1);
+        let knuckle = self.knuckle_towards(&finger1_palm);
+        let plane = self.chain(Finger::Finger3).frames(knuckle, 0.0, 0.0).base;
+        let finger3_palm =
+            plane * Point3::new(0.0, x[FINGER3_PLANE.start], x[FINGER3_PLANE.start + 1]);
+        HandTarget {
+            wrist,
+            solution: self.solve_with_knuckle(knuckle, &[thumb_palm, finger1_palm, finger3_palm]),
+        }
+    }
+
+    /// The query that asks for the fingertips of `joints` with the palm at `wrist` and no
+    /// approach offset (the inverse of [`HandModel::target_for`] for reachable queries).
+    pub fn query_for(&self, wrist: &Isometry3<f64>, joints: &crate::JointAngles) -> [f64; DIM] {
+        let tips = self.fingertips(joints);
+        let plane = self.chain(Finger::Finger3).frames(joints[0], 0.0, 0.0).base;
+        let in_plane = plane.inverse() * tips[2];
+        let (thumb, finger1) = (wrist * tips[0], wrist * tips[1]);
+        let (roll, pitch, yaw) = wrist.rotation.euler_angles();
+        let mut x = [0.0; DIM];
+        x[THUMB].copy_from_slice(thumb.coords.as_slice());
+        x[FINGER1].copy_from_slice(finger1.coords.as_slice());
+        x[FINGER3_PLANE.start] = in_plane.y;
+        x[FINGER3_PLANE.start + 1] = in_plane.z;
+        x[WRIST_EULER.start] = roll;
+        x[WRIST_EULER.start + 1] = pitch;
+        x[WRIST_EULER.start + 2] = yaw;
+        x
+    }
+}
