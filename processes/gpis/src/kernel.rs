@@ -28,6 +28,19 @@ impl ThinPlate {
         self.at(distance(a, b))
     }
 
+    /// sum_i w_i k(p, x_i): the GP mean from support points and weights.
+    pub fn weighted_sum<'a>(
+        &self,
+        p: &[f64; 3],
+        points: impl Iterator<Item = &'a [f64; 3]>,
+        weights: &[f64],
+    ) -> f64 {
+        points
+            .zip(weights)
+            .map(|(x, w)| w * self.between(p, x))
+            .sum()
+    }
+
     /// Prior variance k(0) = R^3.
     pub fn prior_variance(&self) -> f64 {
         self.radius.powi(3)

@@ -221,11 +221,8 @@ impl Gpis {
 
     /// Mean of the implicit function: negative inside, zero on the surface.
     pub fn mean(&self, p: &[f64; 3]) -> f64 {
-        self.observations
-            .iter()
-            .zip(&self.weights)
-            .map(|(o, w)| w * self.kernel.between(p, &o.point))
-            .sum()
+        self.kernel
+            .weighted_sum(p, self.observations.iter().map(|o| &o.point), &self.weights)
     }
 
     /// Mean and variance at `p`: O(n^2) for the variance.

@@ -37,9 +37,5 @@ pub fn write_payload(model: &Gpis, com: Option<&CentreOfMass>, out: &mut GpisMod
 pub fn payload_mean(model: &GpisModel, p: &[f64; 3]) -> f64 {
     let kernel = crate::kernel::ThinPlate::new(model.kernel_radius);
     let n = (model.count as usize).min(model.points.len());
-    model.points[..n]
-        .iter()
-        .zip(&model.weights[..n])
-        .map(|(x, w)| w * kernel.between(p, x))
-        .sum()
+    kernel.weighted_sum(p, model.points[..n].iter(), &model.weights[..n])
 }

@@ -107,42 +107,17 @@ fn bo_beats_gaussian_search_on_standard_functions() {
     );
     println!("|---|---:|---:|---:|---:|");
     for p in &problems {
-        let bo_ml = median(
-            seeds
-                .clone()
-                .map(|s| {
-                    run(
-                        &mut BayesOpt::new(p.domain.clone(), fitted, s),
-                        p.f,
-                        p.budget,
-                    )
-                })
-                .collect(),
-        );
-        let bo_paper = median(
-            seeds
-                .clone()
-                .map(|s| {
-                    run(
-                        &mut BayesOpt::new(p.domain.clone(), paper, s),
-                        p.f,
-                        p.budget,
-                    )
-                })
-                .collect(),
-        );
-        let gauss = median(
-            seeds
-                .clone()
-                .map(|s| {
-                    run(
-                        &mut GaussianSearch::centred(p.domain.clone(), s),
-                        p.f,
-                        p.budget,
-                    )
-                })
-                .collect(),
-        );
+        let median_best = |make: &dyn Fn(u64) -> Box<dyn Optimizer>| {
+            median(
+                seeds
+                    .clone()
+                    .map(|s| run(make(s).as_mut(), p.f, p.budget))
+                    .collect(),
+            )
+        };
+        let bo_ml = median_best(&|s| Box::new(BayesOpt::new(p.domain.clone(), fitted, s)));
+        let bo_paper = median_best(&|s| Box::new(BayesOpt::new(p.domain.clone(), paper, s)));
+        let gauss = median_best(&|s| Box::new(GaussianSearch::centred(p.domain.clone(), s)));
         println!(
             "| {} | {} | {bo_ml:.4} | {bo_paper:.4} | {gauss:.4} |",
             p.name, p.budget
