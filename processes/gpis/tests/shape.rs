@@ -62,32 +62,22 @@ fn touching_the_far_side_halves_the_hausdorff_distance_of_a_sphere() {
     let truth = sphere_truth();
     let far_probe: Vec<[f64; 3]> = sphere_points(200, 0.0, &mut rng, |u| u[0] < -0.3);
 
-    let before_mesh = extract(&model, 40);
-    assert!(
-        before_mesh.is_closed(),
-        "the mesh of the one-sided model is not closed"
-    );
-    let before = surface_distance(&before_mesh, &truth).unwrap();
-    let far_var_before: f64 = model
-        .predict_batch(&far_probe)
-        .iter()
-        .map(|p| p.variance)
-        .sum::<f64>();
-
+    // Distance to the truth (mesh must be closed) and summed variance on the far side.
+    let measure = |model: &Gpis, when: &str| {
+        let mesh = extract(model, 40);
+        assert!(mesh.is_closed(), "the mesh {when} is not closed");
+        let far_var: f64 = model
+            .predict_batch(&far_probe)
+            .iter()
+            .map(|p| p.variance)
+            .sum();
+        (surface_distance(&mesh, &truth).unwrap(), far_var)
+    };
+    let (before, far_var_before) = measure(&model, "of the one-sided model");
     for p in sphere_points(60, 0.0005, &mut rng, |u| u[0] < 0.0) {
         model.add_contact(p).unwrap();
     }
-    let after_mesh = extract(&model, 40);
-    assert!(
-        after_mesh.is_closed(),
-        "the mesh after touching is not closed"
-    );
-    let after = surface_distance(&after_mesh, &truth).unwrap();
-    let far_var_after: f64 = model
-        .predict_batch(&far_probe)
-        .iter()
-        .map(|p| p.variance)
-        .sum::<f64>();
+    let (after, far_var_after) = measure(&model, "after touching");
     println!(
         "hausdorff {:.4} -> {:.4} m, mean distance {:.4} -> {:.4} m, far-side variance {:.3e} -> {:.3e}",
         before.hausdorff, after.hausdorff, before.mean, after.mean, far_var_before, far_var_after
