@@ -34,7 +34,7 @@ pub use header::{Header, Stage, StageEvent, StageStamp};
 pub use payload::{LAYOUT_ATTRIBUTE, LAYOUT_VERSION, Payload};
 pub use point_cloud::PointCloud;
 pub use result::{ResultKind, TrialResult};
-pub use tactile::{PadKind, TactileFrame, TactilePad};
+pub use tactile::{PAD_COLS, PADS, PadKind, TAXEL_MAX, TactileFrame, TactilePad};
 pub use topics::{QoS, Topic};
 
 /// Number of fingers of the SDH2 hand (thumb, finger 1, finger 3), and so of contacts per grasp.

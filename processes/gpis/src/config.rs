@@ -138,3 +138,10 @@ mod tests {
         assert!(e.contains("colour"), "{e}");
     }
 }
+
+impl glance_runtime::Settings for GpisConfig {
+    type Error = GpisError;
+    fn check(&self) -> Result<(), GpisError> {
+        GpisConfig::check(self)
+    }
+}

@@ -48,24 +48,10 @@ enum Command {
     },
 }
 
-fn load_config(path: Option<&Path>) -> Result<GpisConfig> {
-    let Some(path) = path else {
-        return Ok(GpisConfig::default());
-    };
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let config: GpisConfig =
-        toml::from_str(&text).with_context(|| format!("{}", path.display()))?;
-    config
-        .check()
-        .with_context(|| format!("{}", path.display()))?;
-    Ok(config)
-}
-
 fn main() -> Result<()> {
     glance_runtime::logging::init();
     let cli = Cli::parse();
-    let config = load_config(cli.config.as_deref())?;
+    let config: GpisConfig = glance_runtime::load_settings(cli.config.as_deref())?;
     match cli.command {
         None => run(config),
         Some(Command::Export { log, out }) => export(config, &log, &out),

@@ -6,6 +6,7 @@ use urdf_rs::{Joint, JointType, Robot};
 
 use crate::error::KinematicsError;
 use crate::finger::{Finger, FingerChain, Revolute};
+use crate::pad::LINK_RADIUS;
 
 /// The 7 actuated joints, in the order of `HandCommand::joint_targets`.
 pub const JOINT_NAMES: [&str; 7] = [
@@ -20,9 +21,6 @@ pub const JOINT_NAMES: [&str; 7] = [
 
 /// Angles of the 7 actuated joints, radians.
 pub type JointAngles = [f64; 7];
-
-/// Half the finger's thickness (28 mm): the inner pad surface sits this far along link +y.
-const PAD_OFFSET_M: f64 = 0.014;
 
 /// The SDH2 hand in its palm frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -188,21 +186,35 @@ impl HandModel {
     /// Tactile pad poses in the palm frame: pad 2f proximal, 2f + 1 distal of finger f, each
     /// at the middle of the link's inner face with its z axis along the inward normal.
     pub fn pad_poses(&self, q: &JointAngles) -> [Isometry3<f64>; 6] {
-        let to_face = |length: f64| {
-            Isometry3::from_parts(
-                Translation3::new(0.0, PAD_OFFSET_M, length / 2.0),
-                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::FRAC_PI_2),
-            )
-        };
         let mut pads = [Isometry3::identity(); 6];
         for f in Finger::ALL {
             let (k, p, d) = Self::angles(q, f);
-            let chain = self.chain(f);
-            let frames = chain.frames(k, p, d);
-            pads[2 * f as usize] = frames.proximal * to_face(chain.proximal_length);
-            pads[2 * f as usize + 1] = frames.distal * to_face(chain.distal_length);
+            let frames = self.chain(f).frames(k, p, d);
+            pads[2 * f as usize] = frames.proximal * self.pad_in_link(2 * f as usize);
+            pads[2 * f as usize + 1] = frames.distal * self.pad_in_link(2 * f as usize + 1);
         }
         pads
+    }
+
+    /// Pose of pad `pad` (2f proximal, 2f + 1 distal of finger f) in its link's frame: on the
+    /// inner (+y) side of the link cylinder, halfway along it, z pointing out of the link.
+    pub fn pad_in_link(&self, pad: usize) -> Isometry3<f64> {
+        let chain = &self.chains[(pad / 2).min(2)];
+        let length = if pad.is_multiple_of(2) {
+            chain.proximal_length
+        } else {
+            chain.distal_length
+        };
+        Isometry3::from_parts(
+            Translation3::new(0.0, LINK_RADIUS, length / 2.0),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::FRAC_PI_2),
+        )
+    }
+
+    /// The fingertip of `finger` in the frame of its distal pad, so a reader of tactile frames
+    /// (which carry pad poses, not joint angles) can place the fingertip.
+    pub fn fingertip_in_distal_pad(&self, finger: Finger) -> Point3<f64> {
+        Point3::new(0.0, -self.chain(finger).distal_length / 2.0, -LINK_RADIUS)
     }
 
     /// Every joint angle clamped into its limits.

@@ -6,6 +6,8 @@ pub mod error;
 pub mod finger;
 pub mod hand;
 pub mod ik;
+pub mod pad;
+pub mod pose;
 pub mod query;
 
 pub use error::KinematicsError;

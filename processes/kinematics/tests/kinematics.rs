@@ -33,6 +33,21 @@ fn straight_fingers_reach_the_hand_dimensions() {
     );
 }
 
+#[test]
+fn the_fingertip_follows_from_the_distal_pad_pose() {
+    let hand = hand();
+    let q: JointAngles = [0.4, 0.3, 0.5, -0.2, 0.9, 0.6, 0.1];
+    let (tips, pads) = (hand.fingertips(&q), hand.pad_poses(&q));
+    for f in Finger::ALL {
+        let tip = pads[2 * f as usize + 1] * hand.fingertip_in_distal_pad(f);
+        assert!(
+            (tip - tips[f as usize]).norm() < 1e-12,
+            "{f:?}: {tip} vs {}",
+            tips[f as usize]
+        );
+    }
+}
+
 proptest! {
     #[test]
     fn ik_of_fk_returns_the_angles(
@@ -117,7 +132,7 @@ fn invalid_urdfs_get_clear_errors() {
     );
     let e = broken(|s| {
         s.replacen(
-            "<box size=\"0.029 0.028 0.0865\"/>",
+            "<cylinder radius=\"0.014\" length=\"0.0865\"/>",
             "<blob size=\"1\"/>",
             1,
         )

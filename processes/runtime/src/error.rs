@@ -41,6 +41,8 @@ pub enum RuntimeError {
     },
     #[error("{path}: {detail}")]
     MetricsFormat { path: PathBuf, detail: String },
+    #[error("{}: {detail}", path.display())]
+    Settings { path: PathBuf, detail: String },
 }
 
 impl RuntimeError {

@@ -13,6 +13,7 @@ pub mod event_loop;
 pub mod instance;
 pub mod logging;
 pub mod metrics;
+pub mod settings;
 
 pub use channel::{Publisher, Received, Subscriber};
 pub use cleanup::{StaleCleanup, remove_stale_resources};
@@ -21,3 +22,4 @@ pub use error::RuntimeError;
 pub use event_loop::{EventLoop, FirstError, Flow, LoopExit, Source, Wake, Wakeable};
 pub use instance::Instance;
 pub use metrics::{CpuUsage, Metrics, MetricsDump};
+pub use settings::{Settings, load_settings};

@@ -1,0 +1,263 @@
+//! Every setting of the simulated world, with the defaults a fresh run uses. Loaded from TOML
+//! (unknown keys refused) and checked before use.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+
+/// The whole simulator configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimConfig {
+    /// Seeds the sensor noise; a trial's seed is mixed in, so trials differ but repeat.
+    pub seed: u64,
+    pub physics: PhysicsConfig,
+    pub camera: CameraConfig,
+    pub taxels: TaxelConfig,
+    pub closing: ClosingConfig,
+    pub hold: HoldConfig,
+    /// Extra objects from OBJ meshes, by name.
+    pub objects: BTreeMap<String, MeshObject>,
+}
+
+/// Time step and contact settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PhysicsConfig {
+    /// Physics and control step, seconds (1 kHz like the hand's controller).
+    pub dt: f32,
+    pub solver_iterations: usize,
+    /// Friction coefficient of the pads and objects.
+    pub friction: f32,
+    /// A manifold point counts as touch at this separation or less, metres.
+    pub touch_distance: f32,
+}
+
+/// The fixed depth camera.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraConfig {
+    pub position: [f32; 3],
+    pub target: [f32; 3],
+    pub width: u32,
+    pub height: u32,
+    /// Horizontal field of view, degrees.
+    pub fov_deg: f32,
+    /// Standard deviation of the depth noise along each ray, metres.
+    pub noise_sd: f32,
+}
+
+/// How contact forces become taxel readings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TaxelConfig {
+    /// Spread of one contact's pressure over neighbouring taxels, in taxel pitches.
+    pub footprint: f64,
+    /// Standard deviation of the reading noise, counts.
+    pub noise_sd: f64,
+}
+
+/// The guarded close.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ClosingConfig {
+    /// Each flexion joint starts this much more open than its target, radians.
+    pub open_angle: f64,
+    /// Closing continues past the target by this fraction of the opening before giving up.
+    pub overshoot: f64,
+    /// Speed of the fastest joint, rad/s (the SDH2's 100 deg/s).
+    pub speed: f64,
+    /// How long the driver waits for the contacts of a frame, milliseconds.
+    pub deadline_ms: u64,
+    /// Position gain (N m/rad) and damping (N m s/rad) of the joint motors.
+    pub stiffness: f32,
+    pub damping: f32,
+}
+
+/// Squeeze, lift and shake.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HoldConfig {
+    /// Default holding force per finger, newtons (a command may give its own).
+    pub holding_force: f64,
+    pub squeeze_s: f32,
+    pub lift_height: f32,
+    pub lift_speed: f32,
+    pub settle_s: f32,
+    pub shake_frequency: f32,
+    /// Peak angular speed of the shake, rad/s.
+    pub shake_peak: f32,
+    pub shake_cycles: f32,
+    /// The object counts as held while it moved less than this in the hand, metres.
+    pub max_displacement: f32,
+}
+
+/// An object given as a mesh file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshObject {
+    pub mesh: PathBuf,
+    pub mass_kg: f32,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            physics: PhysicsConfig::default(),
+            camera: CameraConfig::default(),
+            taxels: TaxelConfig::default(),
+            closing: ClosingConfig::default(),
+            hold: HoldConfig::default(),
+            objects: BTreeMap::new(),
+        }
+    }
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        Self {
+            dt: 0.001,
+            solver_iterations: 8,
+            friction: 1.0,
+            touch_distance: 0.0005,
+        }
+    }
+}
+
+impl Default for CameraConfig {
+    fn default() -> Self {
+        Self {
+            position: [0.55, 0.0, 0.35],
+            target: [0.0, 0.0, 0.1],
+            width: 160,
+            height: 120,
+            fov_deg: 45.0,
+            noise_sd: 0.002,
+        }
+    }
+}
+
+impl Default for TaxelConfig {
+    fn default() -> Self {
+        Self {
+            footprint: 0.8,
+            noise_sd: 4.0,
+        }
+    }
+}
+
+impl Default for ClosingConfig {
+    fn default() -> Self {
+        Self {
+            open_angle: 0.35,
+            overshoot: 1.0,
+            speed: 1.745,
+            deadline_ms: 200,
+            stiffness: 20.0,
+            damping: 1.0,
+        }
+    }
+}
+
+impl Default for HoldConfig {
+    fn default() -> Self {
+        Self {
+            holding_force: 15.0,
+            squeeze_s: 0.3,
+            lift_height: 0.2,
+            lift_speed: 0.2,
+            settle_s: 0.3,
+            shake_frequency: 0.4,
+            shake_peak: 0.59,
+            shake_cycles: 3.0,
+            max_displacement: 0.02,
+        }
+    }
+}
+
+fn positive(field: &'static str, value: f64) -> Result<(), SimError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::Config {
+            field,
+            value: value.to_string(),
+            reason: "must be a positive number",
+        })
+    }
+}
+
+fn non_negative(field: &'static str, value: f64) -> Result<(), SimError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::Config {
+            field,
+            value: value.to_string(),
+            reason: "must be zero or a positive number",
+        })
+    }
+}
+
+impl SimConfig {
+    /// Refuses settings that would make the world meaningless (non-positive step, NaN, ...).
+    pub fn check(&self) -> Result<(), SimError> {
+        let p = &self.physics;
+        positive("physics.dt", f64::from(p.dt))?;
+        positive("physics.solver_iterations", p.solver_iterations as f64)?;
+        non_negative("physics.friction", f64::from(p.friction))?;
+        non_negative("physics.touch_distance", f64::from(p.touch_distance))?;
+        let c = &self.camera;
+        positive("camera.width", f64::from(c.width))?;
+        positive("camera.height", f64::from(c.height))?;
+        positive("camera.fov_deg", f64::from(c.fov_deg))?;
+        non_negative("camera.noise_sd", f64::from(c.noise_sd))?;
+        if c.fov_deg >= 170.0 {
+            return Err(SimError::Config {
+                field: "camera.fov_deg",
+                value: c.fov_deg.to_string(),
+                reason: "must be below 170 degrees",
+            });
+        }
+        let eye = rapier3d::math::Vector::from(c.position);
+        let view = rapier3d::math::Vector::from(c.target) - eye;
+        if !(eye.is_finite() && view.is_finite() && view.length() > 1e-3) {
+            return Err(SimError::Config {
+                field: "camera.target",
+                value: format!("{:?}", c.target),
+                reason: "must be finite and away from camera.position",
+            });
+        }
+        positive("taxels.footprint", self.taxels.footprint)?;
+        non_negative("taxels.noise_sd", self.taxels.noise_sd)?;
+        let k = &self.closing;
+        positive("closing.open_angle", k.open_angle)?;
+        non_negative("closing.overshoot", k.overshoot)?;
+        positive("closing.speed", k.speed)?;
+        positive("closing.deadline_ms", k.deadline_ms as f64)?;
+        positive("closing.stiffness", f64::from(k.stiffness))?;
+        non_negative("closing.damping", f64::from(k.damping))?;
+        let h = &self.hold;
+        positive("hold.holding_force", h.holding_force)?;
+        non_negative("hold.squeeze_s", f64::from(h.squeeze_s))?;
+        non_negative("hold.lift_height", f64::from(h.lift_height))?;
+        positive("hold.lift_speed", f64::from(h.lift_speed))?;
+        non_negative("hold.settle_s", f64::from(h.settle_s))?;
+        positive("hold.shake_frequency", f64::from(h.shake_frequency))?;
+        non_negative("hold.shake_peak", f64::from(h.shake_peak))?;
+        non_negative("hold.shake_cycles", f64::from(h.shake_cycles))?;
+        positive("hold.max_displacement", f64::from(h.max_displacement))?;
+        Ok(())
+    }
+}
+
+impl glance_runtime::Settings for SimConfig {
+    type Error = SimError;
+    fn check(&self) -> Result<(), SimError> {
+        SimConfig::check(self)
+    }
+}

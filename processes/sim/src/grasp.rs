@@ -1,0 +1,248 @@
+//! What the hand does with a command: the guarded close (the reflex loop, one tactile frame
+//! and one contact set per step), squeezing, and the lift and shake tests.
+
+use glance_kinematics::{Finger, JointAngles};
+use nalgebra::Isometry3;
+use rapier3d::math::Vector;
+use shared_types::{FINGERS, FingerContact, TactileFrame};
+
+use crate::convert::to_isometry;
+use crate::world::{Infeasible, SimWorld, park_pose};
+
+/// How a guarded close went.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CloseOutcome {
+    /// Steps (= tactile frames) the close took.
+    pub steps: u32,
+    /// Per finger, the step at which the tactile process first reported its contact.
+    pub first_contact: [Option<u32>; FINGERS],
+    /// Frames whose contacts did not arrive within the deadline.
+    pub missed: u32,
+    /// The contacts of the last frame.
+    pub contacts: [FingerContact; FINGERS],
+}
+
+/// Result of a lift or shake test.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoldOutcome {
+    /// How far the object moved in the hand during the test, metres.
+    pub displacement: f64,
+    pub held: bool,
+}
+
+/// The reflex: contacts for a frame, or `None` when they did not come within the deadline.
+pub trait Reflex {
+    fn contacts(&mut self, frame: &TactileFrame) -> Option<[FingerContact; FINGERS]>;
+}
+
+impl<F: FnMut(&TactileFrame) -> Option<[FingerContact; FINGERS]>> Reflex for F {
+    fn contacts(&mut self, frame: &TactileFrame) -> Option<[FingerContact; FINGERS]> {
+        self(frame)
+    }
+}
+
+/// Steps a finger may sit at the end of its closing path before it counts as done.
+const SETTLE_STEPS: u32 = 50;
+
+impl SimWorld {
+    fn steps_for(&self, seconds: f32) -> u32 {
+        (seconds / self.config.physics.dt).round() as u32
+    }
+
+    /// Moves the hand straight to `wrist` and joints `q` (a teleport: exploration holds the
+    /// object, and the pose is checked first).
+    pub fn place(&mut self, wrist: &Isometry3<f64>, q: &JointAngles) -> Result<(), Infeasible> {
+        let q = self.hand.model.clamp(q);
+        self.check_feasible(wrist, &q)?;
+        self.set_object_held(true);
+        self.hand.teleport(&mut self.physics, wrist, &q);
+        Ok(())
+    }
+
+    /// Takes the hand away from the object and puts the object back in place.
+    pub fn park(&mut self) {
+        self.set_object_held(true);
+        self.hand
+            .teleport(&mut self.physics, &park_pose(), &[0.0; 7]);
+    }
+
+    /// The open pre-shape of a close towards `targets`: each proximal joint opened by the
+    /// configured angle and its distal joint turned back by as much, so the distal link keeps
+    /// the target's orientation and its pad meets the surface as planned; the knuckle at its
+    /// target.
+    pub fn preshape(&self, targets: &JointAngles) -> JointAngles {
+        let mut q = *targets;
+        for f in Finger::ALL {
+            let (p, d) = f.flexion_joints();
+            q[p] -= self.config.closing.open_angle;
+            q[d] += self.config.closing.open_angle;
+        }
+        self.hand.model.clamp(&q)
+    }
+
+    /// The guarded close: from the pre-shape, each finger moves along the joint-space line
+    /// through its targets (and past them by the overshoot) until the reflex reports its contact, then
+    /// holds where it is. One physics step, one tactile frame, one reflex answer per step.
+    pub fn close_guarded(
+        &mut self,
+        wrist: &Isometry3<f64>,
+        targets: &JointAngles,
+        frame: &mut TactileFrame,
+        reflex: &mut impl Reflex,
+    ) -> Result<CloseOutcome, Infeasible> {
+        let targets = self.hand.model.clamp(targets);
+        let open = self.preshape(&targets);
+        self.place(wrist, &open)?;
+        let c = self.config.closing;
+        let dt = f64::from(self.config.physics.dt);
+        let s_max = 1.0 + c.overshoot;
+        let mut s = [0.0f64; FINGERS];
+        let mut rate = [0.0f64; FINGERS];
+        for f in Finger::ALL {
+            let (p, d) = f.flexion_joints();
+            let span = (targets[p] - open[p])
+                .abs()
+                .max((targets[d] - open[d]).abs());
+            rate[f as usize] = if span > 1e-9 {
+                c.speed * dt / span
+            } else {
+                s_max
+            };
+        }
+        let mut active = [true; FINGERS];
+        let mut at_end = [0u32; FINGERS];
+        let mut command = open;
+        let mut outcome = CloseOutcome {
+            steps: 0,
+            first_contact: [None; FINGERS],
+            missed: 0,
+            contacts: [FingerContact::default(); FINGERS],
+        };
+        let limit = (s_max / rate.iter().cloned().fold(f64::INFINITY, f64::min)).ceil() as u32
+            + SETTLE_STEPS
+            + 1;
+        while active.iter().any(|&a| a) && outcome.steps < limit {
+            for f in Finger::ALL {
+                let i = f as usize;
+                if !active[i] {
+                    continue;
+                }
+                s[i] = (s[i] + rate[i]).min(s_max);
+                let (p, d) = f.flexion_joints();
+                for j in [p, d] {
+                    command[j] = open[j] + s[i] * (targets[j] - open[j]);
+                }
+            }
+            command = self.hand.model.clamp(&command);
+            self.hand
+                .set_targets(&mut self.physics, &command, 1.0, c.stiffness, c.damping);
+            self.step();
+            outcome.steps += 1;
+            self.fill_tactile_frame(frame);
+            let contacts = match reflex.contacts(frame) {
+                Some(contacts) => contacts,
+                None => {
+                    outcome.missed += 1;
+                    [FingerContact::default(); FINGERS]
+                }
+            };
+            outcome.contacts = contacts;
+            for f in Finger::ALL {
+                let i = f as usize;
+                if !active[i] {
+                    continue;
+                }
+                if contacts[i].valid == 1 {
+                    // The command stops where it is; it leads the joints a little, so the
+                    // finger keeps a light touch instead of springing back off the surface.
+                    active[i] = false;
+                    outcome.first_contact[i] = Some(outcome.steps);
+                } else if s[i] >= s_max {
+                    at_end[i] += 1;
+                    active[i] = at_end[i] < SETTLE_STEPS;
+                }
+            }
+        }
+        self.hand
+            .set_targets(&mut self.physics, &command, 1.0, c.stiffness, c.damping);
+        Ok(outcome)
+    }
+
+    /// Closes every finger further with the holding force (N per finger) while the object is
+    /// still held in place.
+    pub fn squeeze(&mut self, holding_force: f64) {
+        let mut q = self.hand.joint_angles(&self.physics);
+        for f in Finger::ALL {
+            let (p, d) = f.flexion_joints();
+            q[p] += 0.3;
+            q[d] += 0.3;
+        }
+        let q = self.hand.model.clamp(&q);
+        // Torque for the force at a lever of about one proximal link plus half a distal one.
+        let scale = ((holding_force * 0.12) / 2.1).min(1.0) as f32;
+        let c = self.config.closing;
+        self.hand
+            .set_targets(&mut self.physics, &q, scale, c.stiffness, c.damping);
+        for _ in 0..self.steps_for(self.config.hold.squeeze_s) {
+            self.step();
+        }
+    }
+
+    fn object_in_hand(&self) -> Isometry3<f64> {
+        self.hand.palm_pose(&self.physics).inverse() * self.object_pose()
+    }
+
+    fn drive_wrist(&mut self, seconds: f32, motion: impl Fn(f32) -> (Vector, Vector)) {
+        let dt = self.config.physics.dt;
+        for k in 0..self.steps_for(seconds) {
+            let (linvel, angvel) = motion(k as f32 * dt);
+            let wrist = &mut self.physics.bodies[self.hand.wrist];
+            wrist.set_linvel(linvel, true);
+            wrist.set_angvel(angvel, true);
+            self.step();
+        }
+        let wrist = &mut self.physics.bodies[self.hand.wrist];
+        wrist.set_linvel(Vector::ZERO, true);
+        wrist.set_angvel(Vector::ZERO, true);
+    }
+
+    fn hold_test(&mut self, motion: impl FnOnce(&mut Self)) -> HoldOutcome {
+        let before = self.object_in_hand();
+        motion(self);
+        let settle = self.config.hold.settle_s;
+        self.drive_wrist(settle, |_| (Vector::ZERO, Vector::ZERO));
+        let after = self.object_in_hand();
+        let displacement = (after.translation.vector - before.translation.vector).norm();
+        HoldOutcome {
+            displacement,
+            held: displacement <= f64::from(self.config.hold.max_displacement),
+        }
+    }
+
+    /// Frees the object and raises the wrist by the lift height.
+    pub fn lift(&mut self) -> HoldOutcome {
+        self.set_object_held(false);
+        let h = self.config.hold;
+        self.drive_wrist(h.settle_s, |_| (Vector::ZERO, Vector::ZERO));
+        self.hold_test(|world| {
+            world.drive_wrist(h.lift_height / h.lift_speed, |_| {
+                (Vector::new(0.0, 0.0, h.lift_speed), Vector::ZERO)
+            });
+        })
+    }
+
+    /// Rotates the wrist about its x axis with angular speed peak * sin(2 pi f t).
+    pub fn shake(&mut self) -> HoldOutcome {
+        self.set_object_held(false);
+        let h = self.config.hold;
+        let palm = to_isometry(self.physics.bodies[self.hand.wrist].position());
+        let x = palm.rotation * nalgebra::Vector3::x();
+        let axis = Vector::new(x.x as f32, x.y as f32, x.z as f32);
+        self.hold_test(|world| {
+            world.drive_wrist(h.shake_cycles / h.shake_frequency, |t| {
+                let w = h.shake_peak * (std::f32::consts::TAU * h.shake_frequency * t).sin();
+                (Vector::ZERO, axis * w)
+            });
+        })
+    }
+}

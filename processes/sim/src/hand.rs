@@ -1,0 +1,341 @@
+//! The SDH2 in rapier: a dynamic palm held by a fixed joint to a kinematic wrist (the
+//! free-floating hand), and the fingers as one multibody rooted at the palm, each joint a
+//! position motor with the URDF's effort as force limit. Finger links are cylinders of the
+//! pad radius along the link.
+
+use glance_kinematics::pad::LINK_RADIUS;
+use glance_kinematics::{Finger, HandModel, JointAngles};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rapier3d::math::{Pose, Rotation, Vector};
+use rapier3d::prelude::*;
+
+use crate::convert::{to_isometry, to_pose};
+
+/// Collision group of every hand collider.
+pub const HAND_GROUP: Group = Group::GROUP_1;
+
+/// Torque limits (N m) of the proximal and distal joints, from the URDF efforts.
+const PROXIMAL_EFFORT: f32 = 2.1;
+const DISTAL_EFFORT: f32 = 1.4;
+const KNUCKLE_EFFORT: f32 = 2.1;
+const PALM_MASS: f32 = 1.03;
+const PROXIMAL_MASS: f32 = 0.167;
+const DISTAL_MASS: f32 = 0.093;
+const BASE_MASS: f32 = 0.01;
+
+/// One actuated joint of the multibody.
+#[derive(Debug, Clone, Copy)]
+struct Actuator {
+    handle: MultibodyJointHandle,
+    max_torque: f32,
+}
+
+/// Handles of the hand's bodies, colliders and joints.
+#[derive(Debug, Clone)]
+pub struct SimHand {
+    pub model: HandModel,
+    pub wrist: RigidBodyHandle,
+    pub palm: RigidBodyHandle,
+    /// Link bodies per finger: (proximal, distal).
+    pub links: [(RigidBodyHandle, RigidBodyHandle); 3],
+    /// Link colliders in pad order: pad 2f proximal, 2f + 1 distal of finger f.
+    pub link_colliders: [ColliderHandle; 6],
+    pub colliders: Vec<ColliderHandle>,
+    /// The 7 actuated joints in `JointAngles` order, then finger 3's knuckle (the mimic).
+    actuators: [Actuator; 8],
+}
+
+fn link_collider(length: f64, mass: f32, friction: f32) -> ColliderBuilder {
+    let half = (length / 2.0) as f32;
+    ColliderBuilder::cylinder(half, LINK_RADIUS as f32)
+        .position(Pose::from_parts(
+            Vector::new(0.0, 0.0, half),
+            Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
+        ))
+        .mass(mass)
+        .friction(friction)
+        .collision_groups(InteractionGroups::new(
+            HAND_GROUP,
+            Group::ALL ^ HAND_GROUP,
+            InteractionTestMode::And,
+        ))
+}
+
+/// A joint frame whose x axis is `axis`: rapier's revolute motor turns about local x.
+fn joint_frame(origin: &Isometry3<f64>, axis: &Vector3<f64>) -> (Pose, Pose) {
+    let align = UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| {
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
+    });
+    let frame2 = Isometry3::from_parts(Translation3::identity(), align);
+    (to_pose(&(origin * frame2)), to_pose(&frame2))
+}
+
+fn revolute(origin: &Isometry3<f64>, axis: &Vector3<f64>, limits: [f64; 2]) -> GenericJoint {
+    let (frame1, frame2) = joint_frame(origin, axis);
+    GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+        .local_frame1(frame1)
+        .local_frame2(frame2)
+        .limits(JointAxis::AngX, [limits[0] as f32, limits[1] as f32])
+        .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+        .contacts_enabled(false)
+        .build()
+}
+
+impl SimHand {
+    /// Builds the hand with its palm at `wrist` and joints at `q`.
+    pub fn build(
+        world: &mut PhysicsWorld,
+        model: HandModel,
+        wrist: &Isometry3<f64>,
+        q: &JointAngles,
+        friction: f32,
+    ) -> Self {
+        let wrist_pose = to_pose(wrist);
+        let wrist_body = world.insert_body(
+            RigidBodyBuilder::kinematic_velocity_based()
+                .pose(wrist_pose)
+                .can_sleep(false),
+        );
+        let groups = InteractionGroups::new(
+            HAND_GROUP,
+            Group::ALL ^ HAND_GROUP,
+            InteractionTestMode::And,
+        );
+        let (palm, palm_collider) = world.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(wrist_pose)
+                .can_sleep(false),
+            ColliderBuilder::cylinder(0.035, 0.048)
+                .position(Pose::from_parts(
+                    Vector::new(0.0, 0.0, -0.035),
+                    Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
+                ))
+                .mass(PALM_MASS)
+                .friction(friction)
+                .collision_groups(groups),
+        );
+        world.insert_impulse_joint(wrist_body, palm, FixedJointBuilder::new());
+        let mut colliders = vec![palm_collider];
+        let mut link_colliders = [palm_collider; 6];
+        let mut links = [(palm, palm); 3];
+        let mut actuators = Vec::with_capacity(8);
+        let (mut knuckle, mut mimic) = (None, None);
+        for f in Finger::ALL {
+            let chain = model.chain(f).clone();
+            let frames = chain.frames(q[0], q[f.flexion_joints().0], q[f.flexion_joints().1]);
+            let parent = if f == Finger::Thumb {
+                palm
+            } else {
+                let base = world.insert_body(
+                    RigidBodyBuilder::dynamic()
+                        .pose(to_pose(&(wrist * frames.base)))
+                        .additional_mass_properties(MassProperties::new(
+                            Vector::ZERO,
+                            BASE_MASS,
+                            Vector::splat(1e-6),
+                        ))
+                        .can_sleep(false),
+                );
+                let (lo, hi) = (chain.mount.lower, chain.mount.upper);
+                let joint = revolute(&chain.mount.origin, &chain.mount.axis, [lo, hi]);
+                let handle = world
+                    .insert_multibody_joint(palm, base, joint)
+                    .expect("a new link joins the palm's multibody");
+                let actuator = Actuator {
+                    handle,
+                    max_torque: KNUCKLE_EFFORT,
+                };
+                if f == Finger::Finger1 {
+                    knuckle = Some(actuator);
+                } else {
+                    mimic = Some(actuator);
+                }
+                base
+            };
+            // The thumb's fixed mount folds into its proximal joint frame.
+            let proximal_origin = if f == Finger::Thumb {
+                chain.mount.origin * chain.proximal.origin
+            } else {
+                chain.proximal.origin
+            };
+            let mut add_link = |parent,
+                                origin: &Isometry3<f64>,
+                                axis,
+                                limits,
+                                pose: Isometry3<f64>,
+                                length,
+                                mass,
+                                effort| {
+                let (body, collider) = world.insert(
+                    RigidBodyBuilder::dynamic()
+                        .pose(to_pose(&(wrist * pose)))
+                        .can_sleep(false),
+                    link_collider(length, mass, friction),
+                );
+                let handle = world
+                    .insert_multibody_joint(parent, body, revolute(origin, axis, limits))
+                    .expect("a new link joins the palm's multibody");
+                (
+                    body,
+                    collider,
+                    Actuator {
+                        handle,
+                        max_torque: effort,
+                    },
+                )
+            };
+            let (proximal, pc, pa) = add_link(
+                parent,
+                &proximal_origin,
+                &chain.proximal.axis,
+                [chain.proximal.lower, chain.proximal.upper],
+                frames.proximal,
+                chain.proximal_length,
+                PROXIMAL_MASS,
+                PROXIMAL_EFFORT,
+            );
+            let (distal, dc, da) = add_link(
+                proximal,
+                &chain.distal.origin,
+                &chain.distal.axis,
+                [chain.distal.lower, chain.distal.upper],
+                frames.distal,
+                chain.distal_length,
+                DISTAL_MASS,
+                DISTAL_EFFORT,
+            );
+            actuators.push(pa);
+            actuators.push(da);
+            links[f as usize] = (proximal, distal);
+            link_colliders[2 * f as usize] = pc;
+            link_colliders[2 * f as usize + 1] = dc;
+            colliders.extend([pc, dc]);
+        }
+        // Order: knuckle, thumb p/d, finger1 p/d, finger3 p/d, then finger 3's knuckle.
+        let mut ordered = vec![knuckle.expect("finger 1 has the knuckle")];
+        ordered.extend(actuators);
+        ordered.push(mimic.expect("finger 3 has a knuckle"));
+        let mut hand = Self {
+            model,
+            wrist: wrist_body,
+            palm,
+            links,
+            link_colliders,
+            colliders,
+            actuators: ordered.try_into().expect("8 actuators"),
+        };
+        hand.teleport(world, wrist, q);
+        hand
+    }
+
+    /// The joint coordinate and actuator of each of the 8 joints, with its target sign.
+    fn joint_targets(q: &JointAngles) -> [f32; 8] {
+        [
+            q[0] as f32,
+            q[1] as f32,
+            q[2] as f32,
+            q[3] as f32,
+            q[4] as f32,
+            q[5] as f32,
+            q[6] as f32,
+            -q[0] as f32,
+        ]
+    }
+
+    /// Puts the hand at `wrist` with joints at `q`, at rest, motors holding `q`.
+    pub fn teleport(&mut self, world: &mut PhysicsWorld, wrist: &Isometry3<f64>, q: &JointAngles) {
+        let pose = to_pose(wrist);
+        for body in [self.wrist, self.palm] {
+            let rb = &mut world.bodies[body];
+            rb.set_position(pose, true);
+            rb.set_linvel(Vector::ZERO, true);
+            rb.set_angvel(Vector::ZERO, true);
+        }
+        let targets = Self::joint_targets(q);
+        let (mb, _) = world
+            .multibody_joints
+            .get_mut(self.actuators[0].handle)
+            .expect("the hand's multibody exists");
+        let mut disp = vec![0.0; mb.ndofs()];
+        for (a, &target) in self.actuators.iter().zip(&targets) {
+            let id = a.handle.0;
+            let link = mb
+                .links()
+                .find(|l| l.rigid_body_handle().0 == id)
+                .expect("each actuator has a link");
+            disp[link.assembly_id()] = target - link.joint().coords()[3];
+        }
+        mb.apply_displacements(&disp);
+        mb.generalized_velocity_mut().fill(0.0);
+        mb.forward_kinematics(&world.bodies, true);
+        mb.update_rigid_bodies(&mut world.bodies, true);
+        for body in self.links.iter().flat_map(|&(p, d)| [p, d]) {
+            let rb = &mut world.bodies[body];
+            rb.set_linvel(Vector::ZERO, true);
+            rb.set_angvel(Vector::ZERO, true);
+        }
+        self.set_targets(world, q, 1.0, 0.0, 0.0);
+    }
+
+    /// Drives the joints towards `q` with the motor gains (or, with `torque_scale` < 1, at
+    /// most that fraction of the effort limits).
+    pub fn set_targets(
+        &self,
+        world: &mut PhysicsWorld,
+        q: &JointAngles,
+        torque_scale: f32,
+        stiffness: f32,
+        damping: f32,
+    ) {
+        let (stiffness, damping) = if stiffness > 0.0 {
+            (stiffness, damping)
+        } else {
+            (20.0, 1.0)
+        };
+        for (a, target) in self.actuators.iter().zip(Self::joint_targets(q)) {
+            if let Some((mb, link)) = world.multibody_joints.get_mut(a.handle)
+                && let Some(link) = mb.link_mut(link)
+            {
+                link.joint
+                    .data
+                    .set_motor(JointAxis::AngX, target, 0.0, stiffness, damping)
+                    .set_motor_max_force(JointAxis::AngX, a.max_torque * torque_scale);
+            }
+        }
+    }
+
+    /// Current angles of the 7 actuated joints.
+    pub fn joint_angles(&self, world: &PhysicsWorld) -> JointAngles {
+        let mut q = [0.0; 7];
+        for (angle, a) in q.iter_mut().zip(&self.actuators) {
+            if let Some((mb, link)) = world.multibody_joints.get(a.handle)
+                && let Some(link) = mb.link(link)
+            {
+                *angle = f64::from(link.joint().coords()[3]);
+            }
+        }
+        q
+    }
+
+    /// Palm pose in the world.
+    pub fn palm_pose(&self, world: &PhysicsWorld) -> Isometry3<f64> {
+        to_isometry(world.bodies[self.palm].position())
+    }
+
+    /// Pad poses in the world, from the simulated link bodies.
+    pub fn pad_poses(&self, world: &PhysicsWorld) -> [Isometry3<f64>; 6] {
+        std::array::from_fn(|pad| {
+            let (p, d) = self.links[pad / 2];
+            let body = if pad.is_multiple_of(2) { p } else { d };
+            to_isometry(world.bodies[body].position()) * self.model.pad_in_link(pad)
+        })
+    }
+
+    /// Fingertip poses in the world (orientation of the distal link).
+    pub fn fingertips(&self, world: &PhysicsWorld) -> [Isometry3<f64>; 3] {
+        Finger::ALL.map(|f| {
+            let link = to_isometry(world.bodies[self.links[f as usize].1].position());
+            link * Isometry3::from_parts(self.model.chain(f).tip, UnitQuaternion::identity())
+        })
+    }
+}

@@ -1,0 +1,217 @@
+//! Closed triangle meshes of primitives (outward winding) and OBJ loading.
+
+use std::f32::consts::TAU;
+use std::path::Path;
+
+use rapier3d::math::Vector;
+
+use crate::error::SimError;
+
+/// A triangle mesh: vertices in metres and counter-clockwise (outward) triangles.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Mesh {
+    pub vertices: Vec<Vector>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Mesh {
+    /// Appends another mesh (the parts of a composite object).
+    pub fn append(&mut self, other: &Mesh) {
+        let base = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(&other.vertices);
+        self.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+
+    /// Axis-aligned bounds (min, max).
+    pub fn bounds(&self) -> (Vector, Vector) {
+        self.vertices.iter().fold(
+            (Vector::splat(f32::MAX), Vector::splat(f32::MIN)),
+            |(lo, hi), v| (lo.min(*v), hi.max(*v)),
+        )
+    }
+
+    /// The box from `min` to `max`.
+    pub fn cuboid(min: Vector, max: Vector) -> Mesh {
+        let corner = |i: u32| {
+            Vector::new(
+                if i & 1 == 0 { min.x } else { max.x },
+                if i & 2 == 0 { min.y } else { max.y },
+                if i & 4 == 0 { min.z } else { max.z },
+            )
+        };
+        let quads = [
+            [0, 2, 3, 1], // -z
+            [4, 5, 7, 6], // +z
+            [0, 1, 5, 4], // -y
+            [2, 6, 7, 3], // +y
+            [0, 4, 6, 2], // -x
+            [1, 3, 7, 5], // +x
+        ];
+        Mesh {
+            vertices: (0..8).map(corner).collect(),
+            triangles: quads
+                .iter()
+                .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+                .collect(),
+        }
+    }
+
+    /// An upright elliptic cylinder from `z0` to `z1` with semi-axes `rx`, `ry` about
+    /// (`cx`, `cy`), with `segments` sides.
+    pub fn cylinder(cx: f32, cy: f32, rx: f32, ry: f32, z0: f32, z1: f32, segments: u32) -> Mesh {
+        let mut vertices = Vec::with_capacity(2 * segments as usize + 2);
+        for z in [z0, z1] {
+            for i in 0..segments {
+                let a = TAU * i as f32 / segments as f32;
+                vertices.push(Vector::new(cx + rx * a.cos(), cy + ry * a.sin(), z));
+            }
+        }
+        let (bottom, top) = (2 * segments, 2 * segments + 1);
+        vertices.push(Vector::new(cx, cy, z0));
+        vertices.push(Vector::new(cx, cy, z1));
+        let mut triangles = Vec::with_capacity(4 * segments as usize);
+        for i in 0..segments {
+            let j = (i + 1) % segments;
+            let (bi, bj, ti, tj) = (i, j, segments + i, segments + j);
+            triangles.push([bi, bj, tj]);
+            triangles.push([bi, tj, ti]);
+            triangles.push([bottom, bj, bi]);
+            triangles.push([top, ti, tj]);
+        }
+        Mesh {
+            vertices,
+            triangles,
+        }
+    }
+
+    /// A UV sphere with `rings` latitude bands and `2 * rings` longitude segments.
+    pub fn sphere(centre: Vector, radius: f32, rings: u32) -> Mesh {
+        let segments = 2 * rings;
+        let mut vertices = vec![centre + Vector::new(0.0, 0.0, -radius)];
+        for r in 1..rings {
+            let polar = std::f32::consts::PI * r as f32 / rings as f32;
+            let (z, rho) = (-radius * polar.cos(), radius * polar.sin());
+            for s in 0..segments {
+                let a = TAU * s as f32 / segments as f32;
+                vertices.push(centre + Vector::new(rho * a.cos(), rho * a.sin(), z));
+            }
+        }
+        let north = vertices.len() as u32;
+        vertices.push(centre + Vector::new(0.0, 0.0, radius));
+        let ring = |r: u32, s: u32| 1 + (r - 1) * segments + s % segments;
+        let mut triangles = Vec::new();
+        for s in 0..segments {
+            triangles.push([0, ring(1, s + 1), ring(1, s)]);
+            triangles.push([north, ring(rings - 1, s), ring(rings - 1, s + 1)]);
+        }
+        for r in 1..rings - 1 {
+            for s in 0..segments {
+                let (a, b, c, d) = (
+                    ring(r, s),
+                    ring(r, s + 1),
+                    ring(r + 1, s),
+                    ring(r + 1, s + 1),
+                );
+                triangles.push([a, b, d]);
+                triangles.push([a, d, c]);
+            }
+        }
+        Mesh {
+            vertices,
+            triangles,
+        }
+    }
+
+    /// All shapes of an OBJ file as one mesh, in the file's units (metres expected).
+    pub fn load_obj(path: &Path) -> Result<Mesh, SimError> {
+        let options = tobj::LoadOptions {
+            triangulate: true,
+            single_index: true,
+            ..Default::default()
+        };
+        let (models, _) = tobj::load_obj(path, &options).map_err(|e| SimError::Mesh {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        })?;
+        let mut mesh = Mesh::default();
+        for model in &models {
+            let m = &model.mesh;
+            let part = Mesh {
+                vertices: m
+                    .positions
+                    .chunks_exact(3)
+                    .map(|p| Vector::new(p[0], p[1], p[2]))
+                    .collect(),
+                triangles: m
+                    .indices
+                    .chunks_exact(3)
+                    .map(|t| [t[0], t[1], t[2]])
+                    .collect(),
+            };
+            mesh.append(&part);
+        }
+        let bad = |reason: String| SimError::Mesh {
+            path: path.to_owned(),
+            reason,
+        };
+        if mesh.triangles.is_empty() {
+            return Err(bad("no triangles".into()));
+        }
+        if let Some(i) = mesh.vertices.iter().position(|v| !v.is_finite()) {
+            return Err(bad(format!("vertex {i} is not finite")));
+        }
+        let n = mesh.vertices.len() as u32;
+        if let Some(t) = mesh
+            .triangles
+            .iter()
+            .position(|t| t.iter().any(|&i| i >= n))
+        {
+            return Err(bad(format!("triangle {t} indexes a missing vertex")));
+        }
+        Ok(mesh)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Signed volume by the divergence theorem: positive for outward winding.
+    fn volume(mesh: &Mesh) -> f32 {
+        mesh.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum()
+    }
+
+    #[test]
+    fn primitives_are_closed_outward_meshes_of_the_right_volume() {
+        let cube = Mesh::cuboid(Vector::ZERO, Vector::new(0.1, 0.2, 0.3));
+        assert!((volume(&cube) - 0.006).abs() < 1e-6);
+        let can = Mesh::cylinder(0.0, 0.0, 0.0375, 0.0375, 0.0, 0.242, 128);
+        let exact = std::f32::consts::PI * 0.0375f32.powi(2) * 0.242;
+        assert!((volume(&can) / exact - 1.0).abs() < 1e-3);
+        let ball = Mesh::sphere(Vector::new(0.0, 0.0, 0.048), 0.048, 32);
+        let exact = 4.0 / 3.0 * std::f32::consts::PI * 0.048f32.powi(3);
+        assert!(
+            (volume(&ball) / exact - 1.0).abs() < 0.01,
+            "{}",
+            volume(&ball)
+        );
+    }
+
+    #[test]
+    fn bad_obj_files_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("broken.obj");
+        std::fs::write(&path, "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
+        let err = Mesh::load_obj(&path).unwrap_err().to_string();
+        assert!(err.contains("broken.obj"), "{err}");
+        std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        assert_eq!(Mesh::load_obj(&path).unwrap().triangles.len(), 1);
+    }
+}

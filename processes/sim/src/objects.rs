@@ -1,0 +1,181 @@
+//! The test objects (DESIGN section 5) as triangle meshes with masses, standing on the table
+//! at the origin (base at z = 0), plus any OBJ mesh loaded from a file.
+
+use std::path::Path;
+
+use rapier3d::math::Vector;
+use rapier3d::prelude::SharedShape;
+
+use crate::error::SimError;
+use crate::mesh::Mesh;
+
+/// Names of the built-in objects.
+pub const BUILTIN: [&str; 7] = [
+    "chips_can",
+    "pitcher",
+    "bleach_cleanser",
+    "softball",
+    "wood_block",
+    "book",
+    "toy_robot",
+];
+
+/// One object: its parts (convex for the generated ones), whole mesh and mass.
+#[derive(Debug, Clone)]
+pub struct ObjectModel {
+    pub name: String,
+    /// The exact surface: for camera rays and as ground truth.
+    pub mesh: Mesh,
+    /// Convex pieces for the dynamic body (the generated objects are unions of convex parts).
+    parts: Vec<Mesh>,
+    pub mass_kg: f32,
+}
+
+const SEGMENTS: u32 = 64;
+
+fn v(x: f32, y: f32, z: f32) -> Vector {
+    Vector::new(x, y, z)
+}
+
+fn centred_box(wx: f32, wy: f32, z0: f32, z1: f32) -> Mesh {
+    Mesh::cuboid(v(-wx / 2.0, -wy / 2.0, z0), v(wx / 2.0, wy / 2.0, z1))
+}
+
+impl ObjectModel {
+    fn from_parts(name: &str, parts: Vec<Mesh>, mass_kg: f32) -> Self {
+        let mut mesh = Mesh::default();
+        for p in &parts {
+            mesh.append(p);
+        }
+        Self {
+            name: name.to_owned(),
+            mesh,
+            parts,
+            mass_kg,
+        }
+    }
+
+    /// A built-in object by name (see [`BUILTIN`]).
+    pub fn builtin(name: &str) -> Result<Self, SimError> {
+        let parts = match name {
+            "chips_can" => vec![Mesh::cylinder(
+                0.0, 0.0, 0.0375, 0.0375, 0.0, 0.242, SEGMENTS,
+            )],
+            // Body 115 mm across and a handle out to 149 mm in x.
+            "pitcher" => vec![
+                Mesh::cylinder(-0.017, 0.0, 0.0575, 0.0575, 0.0, 0.242, SEGMENTS),
+                Mesh::cuboid(v(0.0405, -0.01, 0.06), v(0.0745, 0.01, 0.20)),
+            ],
+            "bleach_cleanser" => vec![Mesh::cylinder(0.0, 0.0, 0.051, 0.034, 0.0, 0.251, SEGMENTS)],
+            "softball" => vec![Mesh::sphere(v(0.0, 0.0, 0.048), 0.048, 24)],
+            "wood_block" => vec![centred_box(0.104, 0.104, 0.0, 0.206)],
+            "book" => vec![centred_box(0.155, 0.03, 0.0, 0.23)],
+            // Legs, torso, head and arms: 120 x 80 x 200 mm.
+            "toy_robot" => vec![
+                Mesh::cuboid(v(-0.04, -0.02, 0.0), v(-0.005, 0.02, 0.08)),
+                Mesh::cuboid(v(0.005, -0.02, 0.0), v(0.04, 0.02, 0.08)),
+                centred_box(0.08, 0.08, 0.08, 0.15),
+                centred_box(0.05, 0.05, 0.15, 0.20),
+                Mesh::cuboid(v(-0.06, -0.015, 0.09), v(-0.04, 0.015, 0.15)),
+                Mesh::cuboid(v(0.04, -0.015, 0.09), v(0.06, 0.015, 0.15)),
+            ],
+            other => {
+                return Err(SimError::UnknownObject {
+                    name: other.to_owned(),
+                    known: BUILTIN.join(", "),
+                });
+            }
+        };
+        let mass = match name {
+            "chips_can" => 0.205,
+            "pitcher" => 0.178,
+            "bleach_cleanser" => 1.131,
+            "softball" => 0.191,
+            "wood_block" => 0.729,
+            "book" => 0.45,
+            _ => 0.3,
+        };
+        Ok(Self::from_parts(name, parts, mass))
+    }
+
+    /// An object from an OBJ file (metres, standing on z = 0) with the given mass; its
+    /// dynamic body is a convex decomposition of the mesh.
+    pub fn from_obj(name: &str, path: &Path, mass_kg: f32) -> Result<Self, SimError> {
+        if !(mass_kg.is_finite() && mass_kg > 0.0) {
+            return Err(SimError::Mesh {
+                path: path.to_owned(),
+                reason: format!("mass {mass_kg} kg must be a positive number"),
+            });
+        }
+        let mesh = Mesh::load_obj(path)?;
+        Ok(Self {
+            name: name.to_owned(),
+            mesh,
+            parts: Vec::new(),
+            mass_kg,
+        })
+    }
+
+    /// The collision shape of the dynamic body: the convex parts, or a convex decomposition
+    /// of the mesh when the parts are not known.
+    pub fn body_shape(&self) -> Result<SharedShape, SimError> {
+        let shapes: Option<Vec<_>> = self
+            .parts
+            .iter()
+            .map(|p| {
+                SharedShape::convex_hull(&p.vertices).map(|s| (rapier3d::math::Pose::IDENTITY, s))
+            })
+            .collect();
+        match shapes {
+            Some(s) if !s.is_empty() => Ok(SharedShape::compound(s)),
+            Some(_) => Ok(SharedShape::convex_decomposition(
+                &self.mesh.vertices,
+                &self.mesh.triangles,
+            )),
+            None => Err(SimError::Shape {
+                object: self.name.clone(),
+                reason: "a part has no convex hull (flat or degenerate)".into(),
+            }),
+        }
+    }
+
+    /// The exact surface as a parry triangle mesh (for rays and ground truth).
+    pub fn trimesh(&self) -> Result<SharedShape, SimError> {
+        SharedShape::trimesh(self.mesh.vertices.clone(), self.mesh.triangles.clone()).map_err(|e| {
+            SimError::Shape {
+                object: self.name.clone(),
+                reason: format!("invalid triangle mesh: {e}"),
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_objects_have_the_design_dimensions() {
+        let size = |name: &str| {
+            let (lo, hi) = ObjectModel::builtin(name).unwrap().mesh.bounds();
+            let d = hi - lo;
+            assert!(lo.z.abs() < 1e-6, "{name} stands on the table");
+            [d.x, d.y, d.z].map(|x| (x * 1000.0).round())
+        };
+        assert_eq!(size("chips_can"), [75.0, 75.0, 242.0]);
+        assert_eq!(size("wood_block"), [104.0, 104.0, 206.0]);
+        assert_eq!(size("softball"), [96.0, 96.0, 96.0]);
+        assert_eq!(size("bleach_cleanser"), [102.0, 68.0, 251.0]);
+        assert_eq!(size("pitcher")[0], 149.0);
+        assert_eq!(size("toy_robot"), [120.0, 80.0, 200.0]);
+        for name in BUILTIN {
+            let object = ObjectModel::builtin(name).unwrap();
+            assert!(
+                object.body_shape().is_ok() && object.trimesh().is_ok(),
+                "{name}"
+            );
+        }
+        let err = ObjectModel::builtin("teapot").unwrap_err().to_string();
+        assert!(err.contains("teapot") && err.contains("chips_can"), "{err}");
+    }
+}

@@ -1,0 +1,208 @@
+//! The simulated scene: a table, one object held in place (or free for lift and shake), the
+//! hand, and the sensor noise generator.
+
+use glance_kinematics::{Finger, HandModel, JointAngles};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rapier3d::math::{Pose, Rotation, Vector};
+use rapier3d::prelude::*;
+
+use crate::config::SimConfig;
+use crate::convert::{to_isometry, to_pose};
+use crate::error::SimError;
+use crate::hand::SimHand;
+use crate::objects::ObjectModel;
+
+/// Collision group of the table.
+pub const TABLE_GROUP: Group = Group::GROUP_2;
+/// Collision group of the object's body.
+pub const OBJECT_GROUP: Group = Group::GROUP_3;
+/// Group of the object's exact mesh: seen by camera rays only, never by contacts.
+pub const RAY_GROUP: Group = Group::GROUP_4;
+
+/// Where the hand waits between attempts: far above the table, out of the camera's view.
+pub fn park_pose() -> Isometry3<f64> {
+    Isometry3::from_parts(Translation3::new(0.0, 0.0, 1.5), UnitQuaternion::identity())
+}
+
+/// Why a hand pose was refused.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Infeasible {
+    pub reason: String,
+}
+
+/// The world and everything in it.
+pub struct SimWorld {
+    pub config: SimConfig,
+    pub physics: PhysicsWorld,
+    pub hand: SimHand,
+    pub object: ObjectModel,
+    pub object_body: RigidBodyHandle,
+    pub object_collider: ColliderHandle,
+    pub object_mesh_collider: ColliderHandle,
+    object_home: Pose,
+    pub rng: ChaCha8Rng,
+    /// Physics steps taken since the world was built.
+    pub steps: u64,
+}
+
+impl SimWorld {
+    /// Builds the scene for `object`; `seed` (the trial's) is mixed with the config's seed.
+    pub fn new(
+        config: SimConfig,
+        hand_model: HandModel,
+        object: ObjectModel,
+        seed: u64,
+    ) -> Result<Self, SimError> {
+        config.check()?;
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -9.81);
+        let p = &mut physics.integration_parameters;
+        p.dt = config.physics.dt;
+        p.num_solver_iterations = config.physics.solver_iterations;
+        // Grasp scale: 0.1 m, so slop and prediction distances stay sub-millimetre.
+        p.length_unit = 0.1;
+        // Recycled or clustered manifolds would hide the real touch points the pads need.
+        p.contact_recycling = false;
+        p.contact_clustering = false;
+        let friction = config.physics.friction;
+        physics.insert(
+            RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -0.02)),
+            ColliderBuilder::cuboid(0.5, 0.5, 0.02)
+                .friction(friction)
+                .collision_groups(InteractionGroups::new(
+                    TABLE_GROUP,
+                    Group::ALL,
+                    InteractionTestMode::And,
+                )),
+        );
+        let object_home = Pose::IDENTITY;
+        let (object_body, object_collider) = physics.insert(
+            RigidBodyBuilder::fixed().pose(object_home),
+            ColliderBuilder::new(object.body_shape()?)
+                .mass(object.mass_kg)
+                .friction(friction)
+                .collision_groups(InteractionGroups::new(
+                    OBJECT_GROUP,
+                    Group::ALL,
+                    InteractionTestMode::And,
+                )),
+        );
+        let object_mesh_collider = physics.insert_collider(
+            ColliderBuilder::new(object.trimesh()?)
+                .density(0.0)
+                .sensor(true)
+                .collision_groups(InteractionGroups::new(
+                    RAY_GROUP,
+                    Group::NONE,
+                    InteractionTestMode::And,
+                )),
+            Some(object_body),
+        );
+        let q = [0.0; 7];
+        let hand = SimHand::build(&mut physics, hand_model, &park_pose(), &q, friction);
+        let rng = ChaCha8Rng::seed_from_u64(config.seed ^ seed.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        // Fill the broad phase, so rays and shape queries see the scene before the first step.
+        physics.detect_collisions(&(), &());
+        Ok(Self {
+            config,
+            physics,
+            hand,
+            object,
+            object_body,
+            object_collider,
+            object_mesh_collider,
+            object_home,
+            rng,
+            steps: 0,
+        })
+    }
+
+    /// One physics step.
+    pub fn step(&mut self) {
+        self.physics.step();
+        self.steps += 1;
+    }
+
+    /// Holds the object at its place on the table (exploration) or frees it (lift, shake).
+    pub fn set_object_held(&mut self, held: bool) {
+        let body = &mut self.physics.bodies[self.object_body];
+        let kind = if held {
+            RigidBodyType::Fixed
+        } else {
+            RigidBodyType::Dynamic
+        };
+        body.set_body_type(kind, true);
+        if held {
+            body.set_position(self.object_home, true);
+            body.set_linvel(Vector::ZERO, true);
+            body.set_angvel(Vector::ZERO, true);
+        }
+    }
+
+    /// The object's pose in the world.
+    pub fn object_pose(&self) -> Isometry3<f64> {
+        to_isometry(self.physics.bodies[self.object_body].position())
+    }
+
+    /// Refuses a hand pose whose palm or links would start inside the table or the object.
+    pub fn check_feasible(
+        &self,
+        wrist: &Isometry3<f64>,
+        q: &JointAngles,
+    ) -> Result<(), Infeasible> {
+        let model = &self.hand.model;
+        let filter = QueryFilter::new().groups(InteractionGroups::new(
+            Group::ALL,
+            TABLE_GROUP | OBJECT_GROUP,
+            InteractionTestMode::And,
+        ));
+        let query = self.physics.query_pipeline_with_filter(filter);
+        let what = |h: ColliderHandle| {
+            if h == self.object_collider {
+                "the object"
+            } else {
+                "the table"
+            }
+        };
+        let palm = Cylinder::new(0.035, 0.048);
+        let palm_pose = to_pose(wrist)
+            * Pose::from_parts(
+                Vector::new(0.0, 0.0, -0.035),
+                Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
+            );
+        if let Some((h, _)) = query.intersect_shape(palm_pose, &palm).next() {
+            return Err(Infeasible {
+                reason: format!("the palm would be inside {}", what(h)),
+            });
+        }
+        for f in Finger::ALL {
+            let (p, d) = f.flexion_joints();
+            let chain = model.chain(f);
+            let frames = chain.frames(q[0], q[p], q[d]);
+            for (name, frame, length) in [
+                ("proximal", frames.proximal, chain.proximal_length),
+                ("distal", frames.distal, chain.distal_length),
+            ] {
+                let half = (length / 2.0) as f32;
+                let shape = Cylinder::new(half, glance_kinematics::pad::LINK_RADIUS as f32);
+                let pose = to_pose(&(wrist * frame))
+                    * Pose::from_parts(
+                        Vector::new(0.0, 0.0, half),
+                        Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
+                    );
+                if let Some((h, _)) = query.intersect_shape(pose, &shape).next() {
+                    return Err(Infeasible {
+                        reason: format!(
+                            "the {} {name} link would start inside {}",
+                            f.name(),
+                            what(h)
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,90 @@
+//! The simulated hand on real objects: guarded closing stops at first contact with accurate
+//! contacts, lift and shake pass for a good grasp and fail for a bad one, and the close is
+//! deterministic.
+
+mod common;
+
+use common::{block_grasp, can_grasp, close, world};
+use nalgebra::{Point3, Vector3};
+use shared_types::{FINGERS, FingerContact};
+
+fn check_contacts(
+    name: &str,
+    contacts: &[FingerContact; FINGERS],
+    surface: impl Fn(&Point3<f64>) -> (f64, Vector3<f64>),
+) {
+    for (f, c) in contacts.iter().enumerate() {
+        assert_eq!(c.valid, 1, "{name}: finger {f} touches");
+        let p = Point3::from(c.point);
+        let (distance, normal) = surface(&p);
+        let angle = Vector3::from(c.normal).angle(&normal).to_degrees();
+        println!(
+            "{name} finger {f}: {:.2} mm off the surface, normal {angle:.1} deg off, {:.2} N",
+            distance * 1000.0,
+            c.force
+        );
+        assert!(
+            distance < 0.003,
+            "{name} finger {f}: {:.2} mm off",
+            distance * 1000.0
+        );
+        assert!(angle < 15.0, "{name} finger {f}: normal {angle:.1} deg off");
+    }
+}
+
+#[test]
+fn closing_on_the_can_stops_each_finger_at_first_contact_on_the_surface() {
+    let mut world = world("chips_can", 7);
+    let out = close(&mut world, &can_grasp());
+    println!("{out:?}");
+    assert!(out.first_contact.iter().all(Option::is_some), "{out:?}");
+    check_contacts("chips can", &out.contacts, |p| {
+        let radial = Vector3::new(p.x, p.y, 0.0);
+        ((radial.norm() - 0.0375).abs(), radial.normalize())
+    });
+}
+
+#[test]
+fn closing_on_the_block_stops_each_finger_at_first_contact_on_the_surface() {
+    let mut world = world("wood_block", 7);
+    let out = close(&mut world, &block_grasp());
+    println!("{out:?}");
+    assert!(out.first_contact.iter().all(Option::is_some), "{out:?}");
+    check_contacts("wood block", &out.contacts, |p| {
+        let n = Vector3::new(0.0, p.y.signum(), 0.0);
+        ((p.y.abs() - 0.052).abs(), n)
+    });
+}
+
+#[test]
+fn a_good_block_grasp_passes_lift_and_shake() {
+    let mut world = world("wood_block", 7);
+    let out = close(&mut world, &block_grasp());
+    assert!(out.first_contact.iter().all(Option::is_some), "{out:?}");
+    world.squeeze(world.config.hold.holding_force);
+    let start = world.object_pose().translation.vector;
+    let lift = world.lift();
+    let risen = world.object_pose().translation.vector.z - start.z;
+    println!("lift {lift:?}, object rose {risen:.3} m");
+    assert!(lift.held, "{lift:?}");
+    assert!((risen - 0.2).abs() < 0.03, "the object came along: {risen}");
+    let shake = world.shake();
+    println!("shake {shake:?}");
+    assert!(shake.held, "{shake:?}");
+}
+
+#[test]
+fn a_grasp_with_one_finger_missing_fails_lift() {
+    let mut world = world("wood_block", 7);
+    let (wrist, mut q) = block_grasp();
+    // Finger 3 opened wide: it closes on nothing.
+    q[5] = -1.5;
+    q[6] = 0.0;
+    let out = close(&mut world, &(wrist, q));
+    assert_eq!(out.first_contact[2], None, "{out:?}");
+    assert_eq!(out.contacts[2].valid, 0);
+    world.squeeze(world.config.hold.holding_force);
+    let lift = world.lift();
+    println!("lift {lift:?}");
+    assert!(!lift.held, "{lift:?}");
+}

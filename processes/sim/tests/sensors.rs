@@ -1,0 +1,107 @@
+//! The camera sees the near side of the object within its noise, and the same seed gives the
+//! same clouds, frames and contacts.
+
+mod common;
+
+use common::{block_grasp, extractor, world};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use shared_types::TactileFrame;
+
+/// Distance from `p` to the surface of the chips can (radius 37.5 mm, 242 mm tall).
+fn can_distance(p: [f32; 3]) -> f64 {
+    let (r, h) = (0.0375, 0.242);
+    let rho = f64::from(p[0]).hypot(f64::from(p[1]));
+    let z = f64::from(p[2]);
+    if rho <= r && (0.0..=h).contains(&z) {
+        (r - rho).min(h - z).min(z)
+    } else {
+        let (dr, dz) = ((rho - r).max(0.0), (z - h).max(-z).max(0.0));
+        dr.hypot(dz)
+    }
+}
+
+#[test]
+fn the_camera_cloud_lies_on_the_near_side_of_the_can_within_the_noise() {
+    let mut world = world("chips_can", 3);
+    let sd = f64::from(world.config.camera.noise_sd);
+    let camera = Vector3::from(world.config.camera.position.map(f64::from));
+    let (points, _) = world.capture();
+    assert!(points.len() > 300, "{} points", points.len());
+    let rms =
+        (points.iter().map(|&p| can_distance(p).powi(2)).sum::<f64>() / points.len() as f64).sqrt();
+    println!(
+        "{} points, RMS residual {:.2} mm (noise {:.2} mm)",
+        points.len(),
+        rms * 1e3,
+        sd * 1e3
+    );
+    assert!(
+        rms <= sd * 1.1 && rms >= sd * 0.3,
+        "RMS {rms} vs noise {sd}"
+    );
+    for p in points.iter().filter(|p| p[2] < 0.235) {
+        let radial = Vector3::new(f64::from(p[0]), f64::from(p[1]), 0.0);
+        let to_camera = camera - Vector3::from(p.map(f64::from));
+        assert!(radial.dot(&to_camera) > 0.0, "{p:?} is on the far side");
+    }
+}
+
+fn run(seed: u64) -> (Vec<[f32; 3]>, Vec<TactileFrame>, glance_sim::CloseOutcome) {
+    let mut world = world("wood_block", seed);
+    let (cloud, _) = world.capture();
+    let ex = extractor();
+    let mut frames = Vec::new();
+    let mut reflex = |f: &TactileFrame| {
+        frames.push(*f);
+        Some(ex.extract(f))
+    };
+    let (wrist, q) = block_grasp();
+    let mut frame: Box<TactileFrame> = bytemuck::zeroed_box();
+    let out = world
+        .close_guarded(&wrist, &q, &mut frame, &mut reflex)
+        .expect("feasible");
+    (cloud, frames, out)
+}
+
+#[test]
+fn the_same_seed_gives_the_same_clouds_frames_and_contacts() {
+    let (cloud_a, frames_a, out_a) = run(11);
+    let (cloud_b, frames_b, out_b) = run(11);
+    assert_eq!(cloud_a, cloud_b);
+    assert_eq!(out_a, out_b);
+    assert_eq!(frames_a.len(), frames_b.len());
+    for (a, b) in frames_a.iter().zip(&frames_b) {
+        assert_eq!(bytemuck::bytes_of(a), bytemuck::bytes_of(b));
+    }
+    assert!(out_a.first_contact.iter().all(Option::is_some), "{out_a:?}");
+    let (cloud_c, _, _) = run(12);
+    assert_ne!(cloud_a, cloud_c, "another seed draws other noise");
+}
+
+#[test]
+fn a_palm_inside_the_table_or_object_is_refused_with_the_reason() {
+    let mut world = world("wood_block", 1);
+    let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+    let mut frame: Box<TactileFrame> = bytemuck::zeroed_box();
+    let mut reflex = |_: &TactileFrame| None;
+    let cases = [
+        (
+            Isometry3::from_parts(Translation3::new(0.3, 0.3, 0.0), UnitQuaternion::identity()),
+            "table",
+        ),
+        (
+            Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.15), down),
+            "object",
+        ),
+    ];
+    for (wrist, what) in cases {
+        let err = world
+            .close_guarded(&wrist, &[0.0; 7], &mut frame, &mut reflex)
+            .expect_err("refused");
+        assert!(
+            err.reason.contains("palm") && err.reason.contains(what),
+            "{}",
+            err.reason
+        );
+    }
+}

@@ -1,0 +1,65 @@
+//! `glance-tactile`: turns every `tactile/frame` into a `tactile/contacts` set (the middle of
+//! the reflex loop), keeping the frame's header so the driver can match its reply.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::Result;
+use clap::Parser;
+use glance_kinematics::HandModel;
+use glance_runtime::clock::monotonic_ns;
+use glance_runtime::{EventLoop, FirstError, ProcessContext, Source, Wake};
+use glance_tactile::{Extractor, TactileConfig};
+use shared_types::{Stage, StageEvent, topics};
+
+#[derive(Parser)]
+#[command(
+    about = "Glance tactile extraction",
+    long_about = "Glance tactile extraction. Subscribes tactile/frame (six SDH2 pads of 12-bit \
+        taxels with their poses) and publishes, for each frame, tactile/contacts: per finger a \
+        contact flag, the pressure-weighted contact point on the pad surface, the pad's surface \
+        normal there, the force, and the fingertip position. The reply keeps the frame's \
+        sequence number, trial and attempt."
+)]
+struct Cli {
+    /// Thresholds (TOML with the fields of TactileConfig); default: built-in values.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+}
+
+fn main() -> Result<()> {
+    glance_runtime::logging::init();
+    let config: TactileConfig = glance_runtime::load_settings(Cli::parse().config.as_deref())?;
+    let extractor = Extractor::new(config, &HandModel::sdh2()?);
+    let ctx = ProcessContext::from_env("tactile", Stage::Tactile)?;
+    let frames = ctx.subscriber(&topics::TACTILE_FRAME)?;
+    let contacts = ctx.publisher(&topics::TACTILE_CONTACTS)?;
+    ctx.notify_ready()?;
+    let failure = FirstError::default();
+    EventLoop::new()
+        .tick(Duration::from_secs(1))
+        .run(&[Source::new(&frames)], |wake| {
+            let drained = match wake {
+                Wake::Data(_) => frames.drain(|m| {
+                    let fingers = extractor.extract(m.payload);
+                    failure.keep(contacts.publish(|out| {
+                        out.header = m.payload.header;
+                        out.header
+                            .push_stamp(Stage::Tactile, StageEvent::Receive, m.received_ns);
+                        out.fingers = fingers;
+                        out.header
+                            .push_stamp(Stage::Tactile, StageEvent::Done, monotonic_ns());
+                    }));
+                    ctx.metrics().record(
+                        "stage/tactile/extract",
+                        monotonic_ns().saturating_sub(m.received_ns),
+                    );
+                }),
+                Wake::Missed(_) => Ok(0),
+                Wake::Tick => ctx.dump_metrics().map(|_| 0),
+            };
+            failure.keep(drained);
+            failure.flow()
+        })?;
+    Ok(failure.into_result()?)
+}
