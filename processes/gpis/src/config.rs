@@ -110,6 +110,13 @@ impl GpisConfig {
     }
 }
 
+impl glance_runtime::Settings for GpisConfig {
+    type Error = GpisError;
+    fn check(&self) -> Result<(), GpisError> {
+        GpisConfig::check(self)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -136,12 +143,5 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("colour"), "{e}");
-    }
-}
-
-impl glance_runtime::Settings for GpisConfig {
-    type Error = GpisError;
-    fn check(&self) -> Result<(), GpisError> {
-        GpisConfig::check(self)
     }
 }
