@@ -91,6 +91,8 @@ pub struct HandState {
     /// [`HandStatus`] as an integer.
     pub status: u32,
     pub _reserved: u32,
+    /// After a lift or shake: how far the object moved in the hand, metres (0 otherwise).
+    pub object_displacement: f64,
 }
 
 impl Payload for HandState {
@@ -114,6 +116,12 @@ impl Payload for HandState {
             )?;
         }
         check.enumeration::<HandStatus>(Field::new("status"), "hand status", self.status)?;
+        check.range(
+            Field::new("object_displacement"),
+            self.object_displacement,
+            0.0,
+            f64::MAX,
+        )?;
         Ok(())
     }
 }

@@ -237,6 +237,30 @@ impl<T: Payload> Subscriber<T> {
         self.subscriber.has_samples().unwrap_or(false)
     }
 
+    /// Blocks until `accept` takes a valid sample or `timeout` passes (lock-step replies).
+    /// Samples `accept` declines (stale replies) are dropped. Returns whether one was taken.
+    pub fn wait_for(
+        &self,
+        timeout: std::time::Duration,
+        mut accept: impl FnMut(Received<'_, T>) -> bool,
+    ) -> Result<bool, RuntimeError> {
+        let deadline = std::time::Instant::now() + timeout;
+        loop {
+            let mut taken = false;
+            self.drain(|m| taken = taken || accept(m))?;
+            if taken {
+                return Ok(true);
+            }
+            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            if left.is_zero() {
+                return Ok(false);
+            }
+            self.listener
+                .timed_wait(|_| {}, left)
+                .map_err(|e| RuntimeError::ipc("wait on", self.topic, e))?;
+        }
+    }
+
     /// Takes every waiting sample: valid ones go to `handle` (and their publish-to-receive time
     /// into the `hop/<topic>` histogram), invalid ones are counted and logged. Returns how many
     /// valid samples were handled.

@@ -129,7 +129,11 @@ fn a_peer_with_another_layout_version_is_refused_clearly() {
         "{text}"
     );
     assert!(
-        text.contains("tactile/contacts") && text.contains("glance.layout_version=1"),
+        text.contains("tactile/contacts")
+            && text.contains(&format!(
+                "glance.layout_version={}",
+                shared_types::LAYOUT_VERSION
+            )),
         "{text}"
     );
 }

@@ -29,7 +29,7 @@ pub fn camera_pose(eye: Vector, target: Vector) -> Pose {
 impl SimWorld {
     /// The camera's points on the object (at most the cloud capacity, evenly thinned) and
     /// its pose.
-    pub fn capture(&mut self) -> (Vec<[f32; 3]>, Pose) {
+    pub fn capture(&mut self) -> (Vec<[f32; 3]>, nalgebra::Isometry3<f64>) {
         let c = self.config.camera;
         let eye = Vector::from(c.position);
         let pose = camera_pose(eye, Vector::from(c.target));
@@ -64,6 +64,6 @@ impl SimWorld {
                 (ray.origin + ray.dir * depth).to_array()
             })
             .collect();
-        (points, pose)
+        (points, crate::convert::to_isometry(&pose))
     }
 }

@@ -41,6 +41,23 @@ impl<F: FnMut(&TactileFrame) -> Option<[FingerContact; FINGERS]>> Reflex for F {
     }
 }
 
+/// Joint targets that keep each distal link parallel to the palm normal, its axis `offsets[f]`
+/// metres from finger f's base towards the closing side (negative: outwards): the simplest
+/// pinch of a convex object, for scripted grasps and tests.
+pub fn parallel_grasp(knuckle: f64, offsets: [f64; FINGERS], proximal_length: f64) -> JointAngles {
+    let mut q = [0.0; 7];
+    q[0] = knuckle;
+    for f in Finger::ALL {
+        let (p, d) = f.flexion_joints();
+        let angle = (offsets[f as usize] / proximal_length)
+            .clamp(-1.0, 1.0)
+            .asin();
+        q[p] = angle;
+        q[d] = -angle;
+    }
+    q
+}
+
 /// Steps a finger may sit at the end of its closing path before it counts as done.
 const SETTLE_STEPS: u32 = 50;
 

@@ -5,6 +5,7 @@
 pub mod camera;
 pub mod config;
 pub mod convert;
+pub mod driver;
 pub mod error;
 pub mod grasp;
 pub mod hand;

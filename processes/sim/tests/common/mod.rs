@@ -2,7 +2,7 @@
 
 #![allow(dead_code)]
 
-use glance_kinematics::{Finger, HandModel, JointAngles};
+use glance_kinematics::{HandModel, JointAngles};
 use glance_sim::{ObjectModel, SimConfig, SimWorld};
 use glance_tactile::{Extractor, TactileConfig};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -27,18 +27,9 @@ pub fn top_down(height: f64) -> Isometry3<f64> {
     )
 }
 
-/// Flexion angles that put each distal link parallel to the palm normal, its axis `offset`
-/// metres from the finger base towards the closing side (negative: outwards).
+/// Distal links parallel to the palm normal, offset from each finger base.
 pub fn parallel(knuckle: f64, offsets: [f64; FINGERS]) -> JointAngles {
-    let mut q = [0.0; 7];
-    q[0] = knuckle;
-    for f in Finger::ALL {
-        let (p, d) = f.flexion_joints();
-        let angle = (offsets[f as usize] / 0.0865).asin();
-        q[p] = angle;
-        q[d] = -angle;
-    }
-    q
+    glance_sim::grasp::parallel_grasp(knuckle, offsets, 0.0865)
 }
 
 /// Chips can from the side: the palm faces -x at mid height, the fingers wrap the can in a

@@ -1,0 +1,164 @@
+//! `glance-sim` and `glance-tactile` as real processes under the supervisor: a trial start
+//! gives a camera cloud, a guarded close runs lock-step over tactile/frame and
+//! tactile/contacts and reports done with every finger touching, and the same trial and seed
+//! give identical clouds, contacts and joint angles.
+
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use glance_kinematics::pose::from_isometry;
+use glance_runtime::{Instance, ProcessContext, Publisher, Subscriber};
+use glance_sim::grasp::parallel_grasp;
+use glance_tests::{binary, unique_instance, wait_for};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nix::sys::signal::{Signal, kill};
+use nix::unistd::Pid;
+use shared_types::{
+    ContactSet, FingerContact, HandCommand, HandMode, HandState, HandStatus, Method, Phase,
+    PointCloud, Stage, TrialControl, topics,
+};
+
+const TIMEOUT: Duration = Duration::from_secs(60);
+
+struct Pipeline {
+    glance: Child,
+    dir: tempfile::TempDir,
+}
+
+impl Pipeline {
+    fn start(instance: &str) -> Pipeline {
+        let dir = tempfile::tempdir().unwrap();
+        let config = dir.path().join("pipeline.toml");
+        std::fs::write(
+            &config,
+            format!(
+                "[pipeline]\nname = \"reflex\"\n[[process]]\nname = \"tactile\"\nexec = \"{}\"\n[[process]]\nname = \"sim\"\nexec = \"{}\"\nafter = [\"tactile\"]\n",
+                binary("glance-tactile").display(),
+                binary("glance-sim").display()
+            ),
+        )
+        .unwrap();
+        let glance = Command::new(binary("glance"))
+            .args([
+                "run",
+                config.to_str().unwrap(),
+                "--instance",
+                instance,
+                "--out",
+            ])
+            .arg(dir.path().join("run"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        Pipeline { glance, dir }
+    }
+}
+
+impl Drop for Pipeline {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            for name in ["sim", "tactile"] {
+                let log =
+                    std::fs::read_to_string(self.dir.path().join(format!("run/logs/{name}.log")))
+                        .unwrap_or_default();
+                eprintln!("--- {name} log ---\n{log}");
+            }
+        }
+        let _ = kill(Pid::from_raw(self.glance.id() as i32), Signal::SIGINT);
+        let _ = self.glance.wait();
+    }
+}
+
+struct Planner {
+    control: Publisher<TrialControl>,
+    commands: Publisher<HandCommand>,
+    clouds: Subscriber<PointCloud>,
+    states: Subscriber<HandState>,
+    contacts: Subscriber<ContactSet>,
+}
+
+/// One trial on the wood block: its cloud, the close's last contacts and the joint angles.
+fn trial(p: &Planner, trial: u32) -> (Vec<[f32; 3]>, [FingerContact; 3], [f64; 7]) {
+    p.control
+        .publish(|c| {
+            c.header.trial = trial;
+            c.object[..10].copy_from_slice(b"wood_block");
+            c.seed = 5;
+            c.method = Method::Bo.as_u32();
+            c.phase = Phase::Start.as_u32();
+            c.n_stop = 1;
+        })
+        .unwrap();
+    let mut cloud = Vec::new();
+    wait_for(TIMEOUT, || {
+        p.clouds
+            .drain(|m| cloud = m.payload.points().to_vec())
+            .unwrap();
+        (!cloud.is_empty()).then_some(())
+    })
+    .expect("no camera cloud");
+    let wrist = Isometry3::from_parts(
+        Translation3::new(0.0, 0.0, 0.31),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+    );
+    let q = parallel_grasp(0.0, [-0.0309, -0.0500, -0.0500], 0.0865);
+    p.commands
+        .publish(|c| {
+            c.header.trial = trial;
+            c.header.attempt = 1;
+            c.wrist = from_isometry(&wrist);
+            c.joint_targets = q;
+            c.mode = HandMode::CloseGuarded.as_u32();
+        })
+        .unwrap();
+    let mut state = None;
+    wait_for(TIMEOUT, || {
+        p.states.drain(|m| state = Some(*m.payload)).unwrap();
+        state
+    })
+    .expect("no hand/state");
+    let state = state.unwrap();
+    assert_eq!(state.status, HandStatus::Done.as_u32());
+    let mut last = None;
+    p.contacts
+        .drain(|m| {
+            if m.payload.header.trial == trial {
+                last = Some(m.payload.fingers);
+            }
+        })
+        .unwrap();
+    (cloud, last.expect("contacts of the close"), state.joints)
+}
+
+#[test]
+fn a_lock_step_close_across_processes_touches_and_repeats_exactly() {
+    let instance = unique_instance("reflex");
+    let pipeline = Pipeline::start(&instance);
+    let ctx =
+        ProcessContext::new("planner", Stage::Planner, Instance::new(&instance).unwrap()).unwrap();
+    let planner = Planner {
+        control: ctx.publisher(&topics::TRIAL_CONTROL).unwrap(),
+        commands: ctx.publisher(&topics::HAND_COMMAND).unwrap(),
+        clouds: ctx.subscriber(&topics::CAMERA_CLOUD).unwrap(),
+        states: ctx.subscriber(&topics::HAND_STATE).unwrap(),
+        contacts: ctx.subscriber(&topics::TACTILE_CONTACTS).unwrap(),
+    };
+    // Wait until both processes are up (ready files written, so their ports exist).
+    let processes = pipeline.dir.path().join("run/processes.json");
+    wait_for(TIMEOUT, || {
+        let text = std::fs::read_to_string(&processes).ok()?;
+        let all: serde_json::Value = serde_json::from_str(&text).ok()?;
+        let list = all.as_array()?;
+        (list.len() == 2 && list.iter().all(|p| p["state"] == "running")).then_some(())
+    })
+    .expect("the pipeline did not start");
+    std::thread::sleep(Duration::from_millis(500));
+    let (cloud_a, contacts_a, joints_a) = trial(&planner, 1);
+    assert!(cloud_a.len() > 300, "{} points", cloud_a.len());
+    assert!(contacts_a.iter().all(|c| c.valid == 1), "{contacts_a:?}");
+    let (cloud_b, contacts_b, joints_b) = trial(&planner, 1);
+    assert_eq!(cloud_a, cloud_b);
+    assert_eq!(contacts_a, contacts_b);
+    assert_eq!(joints_a, joints_b);
+}
