@@ -59,3 +59,58 @@ pub fn wait_for<T>(timeout: Duration, mut check: impl FnMut() -> Option<T>) -> O
         std::thread::sleep(Duration::from_millis(10));
     }
 }
+
+/// A `glance run` of a pipeline written from `processes` (the `[[process]]` tables) into a
+/// temporary folder; on drop it stops the group with SIGINT and, if the test is failing,
+/// prints the logs of `logs`.
+pub struct Pipeline {
+    glance: std::process::Child,
+    dir: tempfile::TempDir,
+    logs: Vec<String>,
+}
+
+impl Pipeline {
+    pub fn start(instance: &str, name: &str, processes: &str, logs: &[&str]) -> Pipeline {
+        let dir = tempfile::tempdir().expect("temporary folder");
+        let config = dir.path().join("pipeline.toml");
+        std::fs::write(
+            &config,
+            format!("[pipeline]\nname = \"{name}\"\n{processes}"),
+        )
+        .expect("pipeline config written");
+        let glance = std::process::Command::new(binary("glance"))
+            .arg("run")
+            .arg(&config)
+            .args(["--instance", instance, "--out"])
+            .arg(dir.path().join("run"))
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("glance starts");
+        Pipeline {
+            glance,
+            dir,
+            logs: logs.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+
+    /// The run folder (`--out`).
+    pub fn run_dir(&self) -> PathBuf {
+        self.dir.path().join("run")
+    }
+}
+
+impl Drop for Pipeline {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            for name in &self.logs {
+                let path = self.run_dir().join(format!("logs/{name}.log"));
+                let log = std::fs::read_to_string(path).unwrap_or_default();
+                eprintln!("--- {name} log ---\n{log}");
+            }
+        }
+        let pid = nix::unistd::Pid::from_raw(self.glance.id() as i32);
+        let _ = nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT);
+        let _ = self.glance.wait();
+    }
+}

@@ -2,12 +2,10 @@
 //! attempt's touches when the hand reports the close done, and after a SIGKILL it is
 //! restarted and rebuilds the same model from its trial log, counting no attempt twice.
 
-use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use glance_runtime::{Instance, ProcessContext, Publisher, Subscriber};
-use glance_tests::{binary, unique_instance, wait_for};
+use glance_tests::{Pipeline, binary, unique_instance, wait_for};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
 use serde_json::Value;
@@ -18,65 +16,23 @@ use shared_types::{
 const TIMEOUT: Duration = Duration::from_secs(30);
 const TRIAL: u32 = 9;
 
-struct Pipeline {
-    glance: Child,
-    dir: tempfile::TempDir,
+fn start(instance: &str) -> Pipeline {
+    let processes = format!(
+        "[[process]]\nname = \"gpis\"\nexec = \"{}\"\n[process.restart]\nbackoff_ms = 50\n",
+        binary("glance-gpis").display()
+    );
+    Pipeline::start(instance, "gpis", &processes, &["gpis"])
 }
 
-impl Pipeline {
-    fn start(instance: &str) -> Pipeline {
-        let dir = tempfile::tempdir().unwrap();
-        let config = dir.path().join("pipeline.toml");
-        std::fs::write(
-            &config,
-            format!(
-                "[pipeline]\nname = \"gpis\"\n[[process]]\nname = \"gpis\"\nexec = \"{}\"\n[process.restart]\nbackoff_ms = 50\n",
-                binary("glance-gpis").display()
-            ),
-        )
-        .unwrap();
-        let glance = Command::new(binary("glance"))
-            .args([
-                "run",
-                config.to_str().unwrap(),
-                "--instance",
-                instance,
-                "--out",
-            ])
-            .arg(dir.path().join("run"))
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        Pipeline { glance, dir }
-    }
-
-    fn run_dir(&self) -> PathBuf {
-        self.dir.path().join("run")
-    }
-
-    fn gpis_pid(&self, other_than: Option<u64>) -> u64 {
-        wait_for(TIMEOUT, || {
-            let text = std::fs::read_to_string(self.run_dir().join("processes.json")).ok()?;
-            let all: Value = serde_json::from_str(&text).ok()?;
-            let p = &all[0];
-            let pid = p["pid"].as_u64()?;
-            (p["state"] == "running" && Some(pid) != other_than).then_some(pid)
-        })
-        .expect("glance-gpis did not become running")
-    }
-}
-
-impl Drop for Pipeline {
-    fn drop(&mut self) {
-        if std::thread::panicking() {
-            let log =
-                std::fs::read_to_string(self.run_dir().join("logs/gpis.log")).unwrap_or_default();
-            eprintln!("--- glance-gpis log ---\n{log}");
-        }
-        let _ = kill(Pid::from_raw(self.glance.id() as i32), Signal::SIGINT);
-        let _ = self.glance.wait();
-    }
+fn gpis_pid(pipeline: &Pipeline, other_than: Option<u64>) -> u64 {
+    wait_for(TIMEOUT, || {
+        let text = std::fs::read_to_string(pipeline.run_dir().join("processes.json")).ok()?;
+        let all: Value = serde_json::from_str(&text).ok()?;
+        let p = &all[0];
+        let pid = p["pid"].as_u64()?;
+        (p["state"] == "running" && Some(pid) != other_than).then_some(pid)
+    })
+    .expect("glance-gpis did not become running")
 }
 
 fn next_model(models: &Subscriber<GpisModel>) -> (u32, u32) {
@@ -118,8 +74,8 @@ fn touch(contacts: &Publisher<ContactSet>, states: &Publisher<HandState>, attemp
 #[test]
 fn the_model_grows_with_touches_and_survives_a_restart() {
     let instance = unique_instance("gpis");
-    let pipeline = Pipeline::start(&instance);
-    let first = pipeline.gpis_pid(None);
+    let pipeline = start(&instance);
+    let first = gpis_pid(&pipeline, None);
     let ctx =
         ProcessContext::new("test", Stage::Supervisor, Instance::new(&instance).unwrap()).unwrap();
     let models = ctx.subscriber(&topics::GPIS_MODEL).unwrap();
@@ -162,7 +118,7 @@ fn the_model_grows_with_touches_and_survives_a_restart() {
     );
 
     kill(Pid::from_raw(first as i32), Signal::SIGKILL).unwrap();
-    let second = pipeline.gpis_pid(Some(first));
+    let second = gpis_pid(&pipeline, Some(first));
     assert_ne!(first, second);
     let (_, rebuilt) = next_model(&models);
     assert_eq!(

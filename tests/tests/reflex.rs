@@ -3,72 +3,19 @@
 //! tactile/contacts and reports done with every finger touching, and the same trial and seed
 //! give identical clouds, contacts and joint angles.
 
-use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use glance_kinematics::pose::from_isometry;
 use glance_runtime::{Instance, ProcessContext, Publisher, Subscriber};
 use glance_sim::grasp::parallel_grasp;
-use glance_tests::{binary, unique_instance, wait_for};
+use glance_tests::{Pipeline, binary, unique_instance, wait_for};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use nix::sys::signal::{Signal, kill};
-use nix::unistd::Pid;
 use shared_types::{
     ContactSet, FingerContact, HandCommand, HandMode, HandState, HandStatus, Method, Phase,
     PointCloud, Stage, TrialControl, topics,
 };
 
 const TIMEOUT: Duration = Duration::from_secs(60);
-
-struct Pipeline {
-    glance: Child,
-    dir: tempfile::TempDir,
-}
-
-impl Pipeline {
-    fn start(instance: &str) -> Pipeline {
-        let dir = tempfile::tempdir().unwrap();
-        let config = dir.path().join("pipeline.toml");
-        std::fs::write(
-            &config,
-            format!(
-                "[pipeline]\nname = \"reflex\"\n[[process]]\nname = \"tactile\"\nexec = \"{}\"\n[[process]]\nname = \"sim\"\nexec = \"{}\"\nafter = [\"tactile\"]\n",
-                binary("glance-tactile").display(),
-                binary("glance-sim").display()
-            ),
-        )
-        .unwrap();
-        let glance = Command::new(binary("glance"))
-            .args([
-                "run",
-                config.to_str().unwrap(),
-                "--instance",
-                instance,
-                "--out",
-            ])
-            .arg(dir.path().join("run"))
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        Pipeline { glance, dir }
-    }
-}
-
-impl Drop for Pipeline {
-    fn drop(&mut self) {
-        if std::thread::panicking() {
-            for name in ["sim", "tactile"] {
-                let log =
-                    std::fs::read_to_string(self.dir.path().join(format!("run/logs/{name}.log")))
-                        .unwrap_or_default();
-                eprintln!("--- {name} log ---\n{log}");
-            }
-        }
-        let _ = kill(Pid::from_raw(self.glance.id() as i32), Signal::SIGINT);
-        let _ = self.glance.wait();
-    }
-}
 
 struct Planner {
     control: Publisher<TrialControl>,
@@ -134,7 +81,22 @@ fn trial(p: &Planner, trial: u32) -> (Vec<[f32; 3]>, [FingerContact; 3], [f64; 7
 #[test]
 fn a_lock_step_close_across_processes_touches_and_repeats_exactly() {
     let instance = unique_instance("reflex");
-    let pipeline = Pipeline::start(&instance);
+    let processes = format!(
+        "[[process]]\nname = \"tactile\"\nexec = \"{}\"\n[[process]]\nname = \"sim\"\nexec = \"{}\"\nafter = [\"tactile\"]\n",
+        binary("glance-tactile").display(),
+        binary("glance-sim").display()
+    );
+    let pipeline = Pipeline::start(&instance, "reflex", &processes, &["sim", "tactile"]);
+    // Wait until both processes are up (ready files written, so their ports exist).
+    let processes = pipeline.run_dir().join("processes.json");
+    wait_for(TIMEOUT, || {
+        let text = std::fs::read_to_string(&processes).ok()?;
+        let all: serde_json::Value = serde_json::from_str(&text).ok()?;
+        let list = all.as_array()?;
+        (list.len() == 2 && list.iter().all(|p| p["state"] == "running")).then_some(())
+    })
+    .expect("the pipeline did not start");
+    // Only now: the supervisor refuses an instance that already has live nodes.
     let ctx =
         ProcessContext::new("planner", Stage::Planner, Instance::new(&instance).unwrap()).unwrap();
     let planner = Planner {
@@ -144,15 +106,6 @@ fn a_lock_step_close_across_processes_touches_and_repeats_exactly() {
         states: ctx.subscriber(&topics::HAND_STATE).unwrap(),
         contacts: ctx.subscriber(&topics::TACTILE_CONTACTS).unwrap(),
     };
-    // Wait until both processes are up (ready files written, so their ports exist).
-    let processes = pipeline.dir.path().join("run/processes.json");
-    wait_for(TIMEOUT, || {
-        let text = std::fs::read_to_string(&processes).ok()?;
-        let all: serde_json::Value = serde_json::from_str(&text).ok()?;
-        let list = all.as_array()?;
-        (list.len() == 2 && list.iter().all(|p| p["state"] == "running")).then_some(())
-    })
-    .expect("the pipeline did not start");
     std::thread::sleep(Duration::from_millis(500));
     let (cloud_a, contacts_a, joints_a) = trial(&planner, 1);
     assert!(cloud_a.len() > 300, "{} points", cloud_a.len());
