@@ -261,3 +261,28 @@ impl glance_runtime::Settings for SimConfig {
         SimConfig::check(self)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_config_is_the_default_and_bad_values_are_named() {
+        let text = include_str!("../../../configs/sim.toml");
+        let shipped: SimConfig = toml::from_str(text).unwrap();
+        assert_eq!(shipped, SimConfig::default());
+        let err = toml::from_str::<SimConfig>("[camera]\nwidht = 3\n").unwrap_err();
+        assert!(err.to_string().contains("widht"), "{err}");
+        let mut bad = SimConfig::default();
+        bad.physics.dt = 0.0;
+        assert!(bad.check().unwrap_err().to_string().contains("physics.dt"));
+        let mut bad = SimConfig::default();
+        bad.camera.target = bad.camera.position;
+        assert!(
+            bad.check()
+                .unwrap_err()
+                .to_string()
+                .contains("camera.target")
+        );
+    }
+}

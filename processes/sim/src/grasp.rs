@@ -151,8 +151,7 @@ impl SimWorld {
                 }
             }
             command = self.hand.model.clamp(&command);
-            self.hand
-                .set_targets(&mut self.physics, &command, 1.0, c.stiffness, c.damping);
+            self.hand.set_targets(&mut self.physics, &command, 1.0);
             self.step();
             outcome.steps += 1;
             self.fill_tactile_frame(frame);
@@ -180,8 +179,7 @@ impl SimWorld {
                 }
             }
         }
-        self.hand
-            .set_targets(&mut self.physics, &command, 1.0, c.stiffness, c.damping);
+        self.hand.set_targets(&mut self.physics, &command, 1.0);
         Ok(outcome)
     }
 
@@ -197,9 +195,7 @@ impl SimWorld {
         let q = self.hand.model.clamp(&q);
         // Torque for the force at a lever of about one proximal link plus half a distal one.
         let scale = ((holding_force * 0.12) / 2.1).min(1.0) as f32;
-        let c = self.config.closing;
-        self.hand
-            .set_targets(&mut self.physics, &q, scale, c.stiffness, c.damping);
+        self.hand.set_targets(&mut self.physics, &q, scale);
         for _ in 0..self.steps_for(self.config.hold.squeeze_s) {
             self.step();
         }

@@ -43,6 +43,8 @@ pub struct SimHand {
     pub colliders: Vec<ColliderHandle>,
     /// The 7 actuated joints in `JointAngles` order, then finger 3's knuckle (the mimic).
     actuators: [Actuator; 8],
+    /// Motor position gain (N m/rad) and damping (N m s/rad).
+    gains: (f32, f32),
 }
 
 fn link_collider(length: f64, mass: f32, friction: f32) -> ColliderBuilder {
@@ -89,6 +91,7 @@ impl SimHand {
         wrist: &Isometry3<f64>,
         q: &JointAngles,
         friction: f32,
+        gains: (f32, f32),
     ) -> Self {
         let wrist_pose = to_pose(wrist);
         let wrist_body = world.insert_body(
@@ -223,6 +226,7 @@ impl SimHand {
             link_colliders,
             colliders,
             actuators: ordered.try_into().expect("8 actuators"),
+            gains,
         };
         hand.teleport(world, wrist, q);
         hand
@@ -274,32 +278,27 @@ impl SimHand {
             rb.set_linvel(Vector::ZERO, true);
             rb.set_angvel(Vector::ZERO, true);
         }
-        self.set_targets(world, q, 1.0, 0.0, 0.0);
+        self.set_targets(world, q, 1.0);
     }
 
-    /// Drives the joints towards `q` with the motor gains (or, with `torque_scale` < 1, at
-    /// most that fraction of the effort limits).
-    pub fn set_targets(
-        &self,
-        world: &mut PhysicsWorld,
-        q: &JointAngles,
-        torque_scale: f32,
-        stiffness: f32,
-        damping: f32,
-    ) {
-        let (stiffness, damping) = if stiffness > 0.0 {
-            (stiffness, damping)
-        } else {
-            (20.0, 1.0)
-        };
-        for (a, target) in self.actuators.iter().zip(Self::joint_targets(q)) {
+    /// Drives the joints towards `q` with the motor gains, the flexion joints with at most
+    /// `torque_scale` of their effort limits (the knuckle always with all of it).
+    pub fn set_targets(&self, world: &mut PhysicsWorld, q: &JointAngles, torque_scale: f32) {
+        let (stiffness, damping) = self.gains;
+        for (i, (a, target)) in self
+            .actuators
+            .iter()
+            .zip(Self::joint_targets(q))
+            .enumerate()
+        {
+            let scale = if i == 0 || i == 7 { 1.0 } else { torque_scale };
             if let Some((mb, link)) = world.multibody_joints.get_mut(a.handle)
                 && let Some(link) = mb.link_mut(link)
             {
                 link.joint
                     .data
                     .set_motor(JointAxis::AngX, target, 0.0, stiffness, damping)
-                    .set_motor_max_force(JointAxis::AngX, a.max_torque * torque_scale);
+                    .set_motor_max_force(JointAxis::AngX, a.max_torque * scale);
             }
         }
     }

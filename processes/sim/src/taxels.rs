@@ -29,7 +29,7 @@ impl SimWorld {
         let collider = self.hand.link_colliders[pad];
         let dt = f64::from(self.physics.integration_parameters.dt);
         let eps = self.config.physics.touch_distance;
-        let rows = if pad.is_multiple_of(2) { 14 } else { 13 };
+        let rows = TactilePad::standard(pad).rows;
         let half_t = rows as f64 * glance_kinematics::pad::TAXEL_PITCH / 2.0;
         let half_s = PAD_COLS as f64 * glance_kinematics::pad::TAXEL_PITCH / 2.0;
         let link_pose = *self.physics.colliders[collider].position();

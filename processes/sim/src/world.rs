@@ -101,7 +101,8 @@ impl SimWorld {
             Some(object_body),
         );
         let q = [0.0; 7];
-        let hand = SimHand::build(&mut physics, hand_model, &park_pose(), &q, friction);
+        let gains = (config.closing.stiffness, config.closing.damping);
+        let hand = SimHand::build(&mut physics, hand_model, &park_pose(), &q, friction, gains);
         let rng = ChaCha8Rng::seed_from_u64(config.seed ^ seed.wrapping_mul(0x9E37_79B9_7F4A_7C15));
         // Fill the broad phase, so rays and shape queries see the scene before the first step.
         physics.detect_collisions(&(), &());

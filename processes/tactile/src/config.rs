@@ -49,3 +49,26 @@ impl glance_runtime::Settings for TactileConfig {
         TactileConfig::check(self)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_config_is_the_default_and_bad_values_are_named() {
+        let text = include_str!("../../../configs/tactile.toml");
+        let shipped: TactileConfig = toml::from_str(text).unwrap();
+        assert_eq!(shipped, TactileConfig::default());
+        let bad = TactileConfig {
+            contact_force_n: f64::NAN,
+            ..TactileConfig::default()
+        };
+        assert!(
+            bad.check()
+                .unwrap_err()
+                .to_string()
+                .contains("contact_force_n")
+        );
+        assert!(toml::from_str::<TactileConfig>("threshold = 3").is_err());
+    }
+}
