@@ -105,3 +105,35 @@ fn a_palm_inside_the_table_or_object_is_refused_with_the_reason() {
         );
     }
 }
+
+#[test]
+fn an_obj_mesh_from_the_config_becomes_the_trials_object() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("can.obj");
+    let can = glance_sim::ObjectModel::builtin("chips_can").unwrap();
+    let mut obj = String::new();
+    for v in &can.mesh.vertices {
+        obj += &format!("v {} {} {}\n", v.x, v.y, v.z);
+    }
+    for t in &can.mesh.triangles {
+        obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    std::fs::write(&path, obj).unwrap();
+    let mut config = glance_sim::SimConfig::default();
+    config.objects.insert(
+        "my_can".into(),
+        glance_sim::config::MeshObject {
+            mesh: path,
+            mass_kg: 0.2,
+        },
+    );
+    let hand = glance_kinematics::HandModel::sdh2().unwrap();
+    let mut driver = glance_sim::driver::Driver::new(config, hand);
+    let (points, _) = driver.start_trial("my_can", 1, 1).unwrap();
+    assert!(points.len() > 300, "{} points", points.len());
+    let err = driver.start_trial("teapot", 1, 1).unwrap_err().to_string();
+    assert!(
+        err.contains("teapot") && err.contains("[objects.teapot]"),
+        "{err}"
+    );
+}
