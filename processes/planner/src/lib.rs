@@ -3,6 +3,7 @@
 //! Expected Improvement behind an ask/tell optimiser, the Gaussian-sampling baseline, priors
 //! from pre-exploration grasps, and the target y = lambda * PFC - sum f_IS^2.
 
+pub mod attempt;
 pub mod baseline;
 pub mod config;
 pub mod domain;
@@ -16,6 +17,7 @@ pub mod search;
 pub mod surface;
 pub mod surrogate;
 pub mod target;
+pub mod trial;
 pub mod wrench;
 
 pub use baseline::GraspBaseline;

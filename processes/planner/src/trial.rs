@@ -1,0 +1,195 @@
+//! The grasp search of one trial as a step machine the planner process drives: with BO,
+//! pre-exploration (baseline grasps until enough are good) then N_STOP Expected-Improvement
+//! asks seeded with every prior grasp; with the baseline, N_STOP Gaussian grasps with the thumb
+//! near the camera cloud.
+
+use shared_types::{GpisModel, Method};
+
+use crate::baseline::{GraspBaseline, NoCameraPoints};
+use crate::config::PlannerConfig;
+use crate::domain::Domain;
+use crate::prior::Evaluation;
+use crate::query::{APPROACH, DIM, FINGER1, FINGER3_PLANE, THUMB, WRIST_EULER};
+use crate::search::{BayesOpt, Optimizer};
+
+/// PFC above which a grasp counts as stable (the paper's 0.5).
+pub const STABLE_PFC: f64 = 0.5;
+
+/// The 12-D query box for a scene: fingertip targets inside the model's bounds, finger 3 in
+/// its reachable half-plane, any wrist orientation, an approach offset up to 4 cm.
+pub fn grasp_domain(model: &GpisModel) -> Domain {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let mut lower = vec![0.0; DIM];
+    let mut upper = vec![0.0; DIM];
+    for range in [THUMB, FINGER1] {
+        for (k, d) in range.enumerate() {
+            lower[d] = model.bounds_min[k];
+            upper[d] = model.bounds_max[k];
+        }
+    }
+    (lower[FINGER3_PLANE.start], upper[FINGER3_PLANE.start]) = (-0.12, 0.12);
+    (
+        lower[FINGER3_PLANE.start + 1],
+        upper[FINGER3_PLANE.start + 1],
+    ) = (0.03, 0.18);
+    for (d, half) in WRIST_EULER.zip([PI, FRAC_PI_2, PI]) {
+        (lower[d], upper[d]) = (-half, half);
+    }
+    (lower[APPROACH], upper[APPROACH]) = (0.0, 0.04);
+    Domain::new(lower, upper).expect("model bounds are ordered")
+}
+
+/// Where the trial is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Baseline grasps building the BO prior.
+    Prior,
+    /// The N_STOP attempts of the method.
+    Search,
+    Finished,
+}
+
+/// Best PFC, best y and stable grasps so far.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Progress {
+    pub attempts: u32,
+    pub best_pfc: f64,
+    pub best_y: f64,
+    pub stable: u32,
+}
+
+/// One trial's search.
+pub struct TrialPlanner {
+    method: Method,
+    config: PlannerConfig,
+    n_stop: u32,
+    sampler: GraspBaseline,
+    bo: Option<BayesOpt>,
+    prior_attempts: usize,
+    prior_good: usize,
+    searched: u32,
+    progress: Progress,
+}
+
+impl TrialPlanner {
+    /// A trial of `method` over `domain`; `camera` is the cloud the baseline's thumb stays near.
+    pub fn new(
+        method: Method,
+        config: PlannerConfig,
+        domain: Domain,
+        camera: Vec<[f64; 3]>,
+        seed: u64,
+        n_stop: u32,
+    ) -> Result<Self, NoCameraPoints> {
+        let sampler = GraspBaseline::new(domain.clone(), camera, seed)?;
+        let bo = (method == Method::Bo).then(|| BayesOpt::new(domain, config.bo, seed ^ 0xB0));
+        Ok(Self {
+            method,
+            config,
+            n_stop,
+            sampler,
+            bo,
+            prior_attempts: 0,
+            prior_good: 0,
+            searched: 0,
+            progress: Progress {
+                best_y: f64::NEG_INFINITY,
+                ..Progress::default()
+            },
+        })
+    }
+
+    pub fn stage(&self) -> Stage {
+        let prior = &self.config.prior;
+        if self.method == Method::Bo
+            && self.prior_good < prior.min_good
+            && self.prior_attempts < prior.max_attempts
+        {
+            Stage::Prior
+        } else if self.searched < self.n_stop {
+            Stage::Search
+        } else {
+            Stage::Finished
+        }
+    }
+
+    pub fn progress(&self) -> Progress {
+        self.progress
+    }
+
+    /// The next query, or `None` when the trial is finished.
+    pub fn ask(&mut self) -> Option<Vec<f64>> {
+        match (self.stage(), self.bo.as_mut()) {
+            (Stage::Prior, _) | (Stage::Search, None) => Some(self.sampler.ask()),
+            (Stage::Search, Some(bo)) => Some(bo.ask()),
+            (Stage::Finished, _) => None,
+        }
+    }
+
+    /// What the query asked last scored.
+    pub fn tell(&mut self, x: &[f64], e: Evaluation) {
+        match self.stage() {
+            Stage::Prior => {
+                self.prior_attempts += 1;
+                self.prior_good += usize::from(e.pfc > self.config.prior.good_pfc);
+            }
+            Stage::Search => self.searched += 1,
+            Stage::Finished => return,
+        }
+        self.sampler.tell(x, e.y);
+        if let Some(bo) = self.bo.as_mut() {
+            bo.tell(x, e.y);
+        }
+        let p = &mut self.progress;
+        p.attempts += 1;
+        p.best_pfc = p.best_pfc.max(e.pfc);
+        p.best_y = p.best_y.max(e.y);
+        p.stable += u32::from(e.pfc > STABLE_PFC);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn planner(method: Method) -> TrialPlanner {
+        let domain = Domain::new(vec![-0.1; DIM], vec![0.1; DIM]).unwrap();
+        let camera = vec![[0.0, 0.0, 0.05], [0.01, 0.0, 0.06]];
+        let mut config = PlannerConfig::default();
+        config.bo.candidates = 50;
+        TrialPlanner::new(method, config, domain, camera, 3, 4).unwrap()
+    }
+
+    #[test]
+    fn bo_explores_a_prior_then_searches_n_stop_times() {
+        let mut t = planner(Method::Bo);
+        let mut stages = Vec::new();
+        let mut k = 0;
+        while let Some(x) = t.ask() {
+            stages.push(t.stage());
+            // Every second grasp is good: the prior needs 3 good ones, so 6 attempts.
+            let pfc = if k % 2 == 1 { 0.9 } else { 0.1 };
+            t.tell(&x, Evaluation { pfc, y: pfc });
+            k += 1;
+        }
+        assert_eq!(stages.iter().filter(|&&s| s == Stage::Prior).count(), 6);
+        assert_eq!(stages.iter().filter(|&&s| s == Stage::Search).count(), 4);
+        let p = t.progress();
+        assert_eq!(p.attempts, 10);
+        assert_eq!(p.best_pfc, 0.9);
+        assert_eq!(p.stable, 5);
+        assert_eq!(t.stage(), Stage::Finished);
+    }
+
+    #[test]
+    fn the_baseline_has_no_prior() {
+        let mut t = planner(Method::Baseline);
+        assert_eq!(t.stage(), Stage::Search);
+        let mut n = 0;
+        while let Some(x) = t.ask() {
+            t.tell(&x, Evaluation { pfc: 0.0, y: -1.0 });
+            n += 1;
+        }
+        assert_eq!(n, 4);
+    }
+}
