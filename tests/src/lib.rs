@@ -98,6 +98,19 @@ impl Pipeline {
     pub fn run_dir(&self) -> PathBuf {
         self.dir.path().join("run")
     }
+
+    /// Waits until `count` processes run (their ready files are written, so their ports
+    /// exist); panics after `timeout`.
+    pub fn wait_running(&self, count: usize, timeout: Duration) {
+        let path = self.run_dir().join("processes.json");
+        wait_for(timeout, || {
+            let text = std::fs::read_to_string(&path).ok()?;
+            let all: serde_json::Value = serde_json::from_str(&text).ok()?;
+            let list = all.as_array()?;
+            (list.len() == count && list.iter().all(|p| p["state"] == "running")).then_some(())
+        })
+        .expect("the pipeline did not start");
+    }
 }
 
 impl Drop for Pipeline {

@@ -87,15 +87,7 @@ fn a_lock_step_close_across_processes_touches_and_repeats_exactly() {
         binary("glance-sim").display()
     );
     let pipeline = Pipeline::start(&instance, "reflex", &processes, &["sim", "tactile"]);
-    // Wait until both processes are up (ready files written, so their ports exist).
-    let processes = pipeline.run_dir().join("processes.json");
-    wait_for(TIMEOUT, || {
-        let text = std::fs::read_to_string(&processes).ok()?;
-        let all: serde_json::Value = serde_json::from_str(&text).ok()?;
-        let list = all.as_array()?;
-        (list.len() == 2 && list.iter().all(|p| p["state"] == "running")).then_some(())
-    })
-    .expect("the pipeline did not start");
+    pipeline.wait_running(2, TIMEOUT);
     // Only now: the supervisor refuses an instance that already has live nodes.
     let ctx =
         ProcessContext::new("planner", Stage::Planner, Instance::new(&instance).unwrap()).unwrap();

@@ -196,6 +196,13 @@ impl HandModel {
         pads
     }
 
+    /// Centres of the distal pads in the palm frame (thumb, finger 1, finger 3): where a grasp
+    /// query asks each finger to touch.
+    pub fn pad_centres(&self, q: &JointAngles) -> [Point3<f64>; 3] {
+        let pads = self.pad_poses(q);
+        Finger::ALL.map(|f| Point3::from(pads[2 * f as usize + 1].translation.vector))
+    }
+
     /// Pose of pad `pad` (2f proximal, 2f + 1 distal of finger f) in its link's frame: on the
     /// inner (+y) side of the link cylinder, halfway along it, z pointing out of the link.
     pub fn pad_in_link(&self, pad: usize) -> Isometry3<f64> {

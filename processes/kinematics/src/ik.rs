@@ -8,7 +8,16 @@ use nalgebra::Point3;
 use crate::finger::{Finger, FingerChain};
 use crate::hand::{HandModel, JointAngles};
 
-/// A finger's solution: its flexion angles, the fingertip reached, and how far it is from the
+/// Which point of a finger an IK target is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EndPoint {
+    /// The end of the distal link.
+    Fingertip,
+    /// The centre of the distal pad: where a finger is meant to touch.
+    DistalPad,
+}
+
+/// A finger's solution: its flexion angles, the end point reached, and how far it is from the
 /// target (0 when reachable).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FingerSolution {
@@ -32,11 +41,19 @@ impl HandSolution {
     }
 }
 
-fn solve_planar(chain: &FingerChain, knuckle: f64, target: &Point3<f64>) -> FingerSolution {
+fn solve_planar(
+    chain: &FingerChain,
+    knuckle: f64,
+    target: &Point3<f64>,
+    end: &Point3<f64>,
+) -> FingerSolution {
     let base = chain.mount.transform(chain.knuckle_sign * knuckle);
     let local = base.inverse() * target;
     let (y, z) = (local.y, local.z);
-    let (l1, l2) = (chain.proximal_length, chain.distal_length);
+    // The distal link as a virtual link from its joint to the end point, turned by `offset`
+    // towards +y from the link axis.
+    let (l1, l2) = (chain.proximal_length, end.y.hypot(end.z));
+    let offset = end.y.atan2(end.z);
     // Angles from the link's rest direction (+z) towards +y; elbow bent towards +y.
     let r = (y * y + z * z)
         .sqrt()
@@ -44,9 +61,10 @@ fn solve_planar(chain: &FingerChain, knuckle: f64, target: &Point3<f64>) -> Fing
     let cos2 = ((r * r - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)).clamp(-1.0, 1.0);
     let t2 = cos2.acos();
     let t1 = y.atan2(z) - (l2 * t2.sin()).atan2(l1 + l2 * t2.cos());
-    let mut q = [chain.proximal.clamp(t1), chain.distal.clamp(t2)];
-    refine(chain, knuckle, target, &mut q);
-    let reached = chain.frames(knuckle, q[0], q[1]).tip;
+    let mut q = [chain.proximal.clamp(t1), chain.distal.clamp(t2 - offset)];
+    let point = |q: &[f64; 2]| chain.frames(knuckle, q[0], q[1]).distal * end;
+    refine(chain, target, &mut q, point);
+    let reached = point(&q);
     FingerSolution {
         proximal: q[0],
         distal: q[1],
@@ -56,8 +74,12 @@ fn solve_planar(chain: &FingerChain, knuckle: f64, target: &Point3<f64>) -> Fing
 }
 
 /// Damped, projected Gauss-Newton on the two flexion angles (numeric Jacobian).
-fn refine(chain: &FingerChain, knuckle: f64, target: &Point3<f64>, q: &mut [f64; 2]) {
-    let tip = |q: &[f64; 2]| chain.frames(knuckle, q[0], q[1]).tip;
+fn refine(
+    chain: &FingerChain,
+    target: &Point3<f64>,
+    q: &mut [f64; 2],
+    tip: impl Fn(&[f64; 2]) -> Point3<f64>,
+) {
     for _ in 0..30 {
         let e = tip(q) - target;
         if e.norm() < 1e-12 {
@@ -111,14 +133,32 @@ impl HandModel {
             .expect("two candidates")
     }
 
-    /// IK of one finger for a palm-frame target with the knuckle at `knuckle`.
+    /// IK of one fingertip for a palm-frame target with the knuckle at `knuckle`.
     pub fn solve_finger(
         &self,
         finger: Finger,
         knuckle: f64,
         target: &Point3<f64>,
     ) -> FingerSolution {
-        solve_planar(self.chain(finger), knuckle, target)
+        self.solve_finger_at(finger, knuckle, target, EndPoint::Fingertip)
+    }
+
+    /// IK of one finger's `end` point for a palm-frame target.
+    pub fn solve_finger_at(
+        &self,
+        finger: Finger,
+        knuckle: f64,
+        target: &Point3<f64>,
+        end: EndPoint,
+    ) -> FingerSolution {
+        let chain = self.chain(finger);
+        let point = match end {
+            EndPoint::Fingertip => Point3::from(chain.tip.vector),
+            EndPoint::DistalPad => {
+                Point3::from(self.pad_in_link(2 * finger as usize + 1).translation.vector)
+            }
+        };
+        solve_planar(chain, knuckle, target, &point)
     }
 
     /// Joint angles for fingertip targets (thumb, finger 1, finger 3) in the palm frame: the
@@ -129,8 +169,18 @@ impl HandModel {
 
     /// Joint angles for fingertip targets with the knuckle already chosen.
     pub fn solve_with_knuckle(&self, knuckle: f64, targets: &[Point3<f64>; 3]) -> HandSolution {
+        self.solve_with_knuckle_at(knuckle, targets, EndPoint::Fingertip)
+    }
+
+    /// Joint angles that put each finger's `end` point on its target, knuckle chosen.
+    pub fn solve_with_knuckle_at(
+        &self,
+        knuckle: f64,
+        targets: &[Point3<f64>; 3],
+        end: EndPoint,
+    ) -> HandSolution {
         let fingers = [Finger::Thumb, Finger::Finger1, Finger::Finger3]
-            .map(|f| self.solve_finger(f, knuckle, &targets[f as usize]));
+            .map(|f| self.solve_finger_at(f, knuckle, &targets[f as usize], end));
         let mut joints = [0.0; 7];
         joints[0] = knuckle;
         for (f, s) in Finger::ALL.iter().zip(&fingers) {

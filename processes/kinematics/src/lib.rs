@@ -13,7 +13,7 @@ pub mod query;
 pub use error::KinematicsError;
 pub use finger::{Finger, FingerChain};
 pub use hand::{HandModel, JOINT_NAMES, JointAngles};
-pub use ik::{FingerSolution, HandSolution};
+pub use ik::{EndPoint, FingerSolution, HandSolution};
 pub use query::HandTarget;
 
 /// The SDH2 URDF shipped with Glance.

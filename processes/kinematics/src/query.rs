@@ -1,7 +1,10 @@
 //! The 12-D grasp query of the SDH2 (DESIGN section 4) and its translation into a wrist pose
 //! and 7 joint targets: thumb target xyz, finger-1 target xyz (world, metres), finger-3 target
-//! in its knuckle plane (metres), wrist Euler angles (roll, pitch, yaw, radians) and an
-//! approach offset along the palm normal (metres). The wrist position follows from the
+//! in its knuckle plane (metres), each the point where that finger's distal pad should touch
+//! (the pad, not the link's end, is what senses and holds), wrist Euler angles (roll, pitch,
+//! yaw, radians) turning from the grasp frame (palm y from the thumb target to the finger-1
+//! target, palm z as near straight down as that allows), and an approach offset along the palm
+//! normal (metres). The wrist position follows from the
 //! fingertip targets: the palm is placed so that the midpoint of the thumb and finger-1
 //! targets sits at the hand's nominal grasp point in height and depth (backed off by the
 //! approach offset), and sideways so that the thumb target lies in the thumb's flexion plane
@@ -13,7 +16,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use crate::finger::Finger;
 use crate::hand::HandModel;
-use crate::ik::HandSolution;
+use crate::ik::{EndPoint, HandSolution};
 
 /// Query dimension.
 pub const DIM: usize = 12;
@@ -23,7 +26,7 @@ pub const THUMB: Range<usize> = 0..3;
 pub const FINGER1: Range<usize> = 3..6;
 /// Finger-3 target (in-plane y, z) in its knuckle plane.
 pub const FINGER3_PLANE: Range<usize> = 6..8;
-/// Wrist roll, pitch, yaw.
+/// Wrist roll, pitch, yaw, turning from the [`grasp_frame`] of the thumb and finger-1 targets.
 pub const WRIST_EULER: Range<usize> = 8..11;
 /// Approach offset along the palm normal (positive: further from the object).
 pub const APPROACH: usize = 11;
@@ -41,16 +44,33 @@ pub struct HandTarget {
     pub solution: HandSolution,
 }
 
+/// The frame the query's wrist Euler angles turn from, for thumb and finger-1 targets: palm
+/// y along the line from the thumb to finger 1 (the thumb's and finger 1's pads face each
+/// other across the grasp), palm z (the approach) as near straight down as that allows. Zero
+/// angles are the top-down pinch; the second angle swings the approach about the grasp line.
+pub fn grasp_frame(thumb: &Point3<f64>, finger1: &Point3<f64>) -> UnitQuaternion<f64> {
+    let y = (finger1 - thumb)
+        .try_normalize(1e-9)
+        .unwrap_or_else(Vector3::x);
+    let down = -Vector3::z();
+    let z = (down - y * y.dot(&down))
+        .try_normalize(1e-6)
+        .unwrap_or_else(|| (Vector3::x() - y * y.x).normalize());
+    let x = y.cross(&z);
+    UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_basis_unchecked(&[x, y, z]))
+}
+
 impl HandModel {
     /// The wrist pose and joints for a 12-D query.
     pub fn target_for(&self, x: &[f64; DIM]) -> HandTarget {
         let p = |r: Range<usize>| Point3::new(x[r.start], x[r.start + 1], x[r.start + 2]);
         let (thumb, finger1) = (p(THUMB), p(FINGER1));
-        let rotation = UnitQuaternion::from_euler_angles(
-            x[WRIST_EULER.start],
-            x[WRIST_EULER.start + 1],
-            x[WRIST_EULER.start + 2],
-        );
+        let rotation = grasp_frame(&thumb, &finger1)
+            * UnitQuaternion::from_euler_angles(
+                x[WRIST_EULER.start],
+                x[WRIST_EULER.start + 1],
+                x[WRIST_EULER.start + 2],
+            );
         let midpoint = nalgebra::center(&thumb, &finger1);
         let thumb_plane_x = self.chain(Finger::Thumb).mount.origin.translation.x;
         let sideways = thumb_plane_x - (rotation.inverse() * (thumb - midpoint)).x;
@@ -67,18 +87,23 @@ impl HandModel {
             plane * Point3::new(0.0, x[FINGER3_PLANE.start], x[FINGER3_PLANE.start + 1]);
         HandTarget {
             wrist,
-            solution: self.solve_with_knuckle(knuckle, &[thumb_palm, finger1_palm, finger3_palm]),
+            solution: self.solve_with_knuckle_at(
+                knuckle,
+                &[thumb_palm, finger1_palm, finger3_palm],
+                EndPoint::DistalPad,
+            ),
         }
     }
 
-    /// The query that asks for the fingertips of `joints` with the palm at `wrist` and no
+    /// The query that asks for the distal pad centres of `joints` with the palm at `wrist` and no
     /// approach offset (the inverse of [`HandModel::target_for`] for reachable queries).
     pub fn query_for(&self, wrist: &Isometry3<f64>, joints: &crate::JointAngles) -> [f64; DIM] {
-        let tips = self.fingertips(joints);
+        let tips = self.pad_centres(joints);
         let plane = self.chain(Finger::Finger3).frames(joints[0], 0.0, 0.0).base;
         let in_plane = plane.inverse() * tips[2];
         let (thumb, finger1) = (wrist * tips[0], wrist * tips[1]);
-        let (roll, pitch, yaw) = wrist.rotation.euler_angles();
+        let relative = grasp_frame(&thumb, &finger1).inverse() * wrist.rotation;
+        let (roll, pitch, yaw) = relative.euler_angles();
         let mut x = [0.0; DIM];
         x[THUMB].copy_from_slice(thumb.coords.as_slice());
         x[FINGER1].copy_from_slice(finger1.coords.as_slice());

@@ -34,6 +34,18 @@ fn straight_fingers_reach_the_hand_dimensions() {
 }
 
 #[test]
+fn ik_for_pad_centres_returns_the_angles_of_their_fk() {
+    let hand = hand();
+    let q: JointAngles = [0.4, 0.3, 0.5, -0.2, 0.9, 0.6, 0.1];
+    let pads = hand.pad_centres(&q);
+    let s = hand.solve_with_knuckle_at(q[0], &pads, glance_kinematics::EndPoint::DistalPad);
+    assert!(s.max_distance() < 1e-9, "{}", s.max_distance());
+    for (a, b) in s.joints.iter().zip(&q) {
+        assert!((a - b).abs() < 1e-6, "{:?} vs {q:?}", s.joints);
+    }
+}
+
+#[test]
 fn the_fingertip_follows_from_the_distal_pad_pose() {
     let hand = hand();
     let q: JointAngles = [0.4, 0.3, 0.5, -0.2, 0.9, 0.6, 0.1];
@@ -163,7 +175,7 @@ mod query {
     }
 
     #[test]
-    fn a_query_becomes_a_wrist_pose_and_joints_that_reach_its_targets() {
+    fn a_query_becomes_a_wrist_pose_and_joints_whose_pads_reach_its_targets() {
         let hand = HandModel::sdh2().unwrap();
         let mut s = 9u64;
         let mut reachable = 0;
@@ -196,7 +208,7 @@ mod query {
             misses.push(target.solution.max_distance());
             if target.solution.max_distance() < 1e-9 {
                 reachable += 1;
-                let tips = hand.fingertips(&target.solution.joints);
+                let tips = hand.pad_centres(&target.solution.joints);
                 for (tip, range) in [(tips[0], THUMB), (tips[1], FINGER1)] {
                     let want = Point3::new(x[range.start], x[range.start + 1], x[range.start + 2]);
                     assert!((target.wrist * tip - want).norm() < 1e-9);
@@ -224,8 +236,9 @@ mod query {
         x[APPROACH] = 0.02;
         let far = hand.target_for(&x).wrist;
         let shift = far.translation.vector - near.translation.vector;
+        // Zero angles: the palm faces straight down, so backing off raises it.
         assert!(
-            (shift - Vector3::new(0.0, 0.0, -0.02)).norm() < 1e-12,
+            (shift - Vector3::new(0.0, 0.0, 0.02)).norm() < 1e-12,
             "{shift}"
         );
         let midpoint = near.inverse() * Point3::new(0.0, 0.0, 0.1);

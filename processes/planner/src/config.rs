@@ -28,6 +28,43 @@ impl Default for PlannerConfig {
     }
 }
 
+/// A setting the search cannot work with.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("{field} = {value}: {reason}")]
+pub struct ConfigError {
+    pub field: &'static str,
+    pub value: String,
+    pub reason: &'static str,
+}
+
+impl PlannerConfig {
+    /// Refuses a non-finite lambda and a PFC without samples.
+    pub fn check(&self) -> Result<(), ConfigError> {
+        if !self.lambda.is_finite() {
+            return Err(ConfigError {
+                field: "lambda",
+                value: self.lambda.to_string(),
+                reason: "must be a finite number",
+            });
+        }
+        if self.pfc.samples == 0 {
+            return Err(ConfigError {
+                field: "pfc.samples",
+                value: "0".into(),
+                reason: "PFC needs at least one sample",
+            });
+        }
+        Ok(())
+    }
+}
+
+impl glance_runtime::Settings for PlannerConfig {
+    type Error = ConfigError;
+    fn check(&self) -> Result<(), ConfigError> {
+        PlannerConfig::check(self)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

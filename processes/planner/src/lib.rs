@@ -14,6 +14,7 @@ pub use glance_kinematics::query;
 pub mod prior;
 pub mod quality;
 pub mod search;
+pub mod session;
 pub mod surface;
 pub mod surrogate;
 pub mod target;

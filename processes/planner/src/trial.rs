@@ -3,7 +3,7 @@
 //! asks seeded with every prior grasp; with the baseline, N_STOP Gaussian grasps with the thumb
 //! near the camera cloud.
 
-use shared_types::{GpisModel, Method};
+use shared_types::Method;
 
 use crate::baseline::{GraspBaseline, NoCameraPoints};
 use crate::config::PlannerConfig;
@@ -15,28 +15,53 @@ use crate::search::{BayesOpt, Optimizer};
 /// PFC above which a grasp counts as stable (the paper's 0.5).
 pub const STABLE_PFC: f64 = 0.5;
 
-/// The 12-D query box for a scene: fingertip targets inside the model's bounds, finger 3 in
-/// its reachable half-plane, any wrist orientation, an approach offset up to 4 cm.
-pub fn grasp_domain(model: &GpisModel) -> Domain {
-    use std::f64::consts::{FRAC_PI_2, PI};
+/// Finger targets stay this far above the lowest camera point (the support surface).
+pub const FLOOR_CLEARANCE_M: f64 = 0.01;
+
+/// The 12-D query box for a scene seen as `camera` points: finger targets in the cloud's box
+/// widened sideways by half its largest extent (at least 2 cm; the hidden side is about as
+/// deep as the seen side is wide) and kept above the lowest point (the object stands on
+/// something the hand cannot reach through); finger 3 in its reachable half-plane; the wrist
+/// within 30 degrees of the grasp frame in roll and yaw (the thumb's and finger 1's pads keep
+/// facing each other) and swung up to 90 degrees about the grasp line (from top-down to
+/// sideways, never from below); an approach offset up to 4 cm. `None` for an empty cloud.
+pub fn grasp_domain(camera: &[[f64; 3]]) -> Option<Domain> {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_6};
+    let first = camera.first()?;
+    let (mut lo, mut hi) = (*first, *first);
+    for p in camera {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let widen = (0.5 * extent).max(0.02);
     let mut lower = vec![0.0; DIM];
     let mut upper = vec![0.0; DIM];
     for range in [THUMB, FINGER1] {
         for (k, d) in range.enumerate() {
-            lower[d] = model.bounds_min[k];
-            upper[d] = model.bounds_max[k];
+            (lower[d], upper[d]) = if k == 2 {
+                (lo[2] + FLOOR_CLEARANCE_M, hi[2] + FLOOR_CLEARANCE_M)
+            } else {
+                (lo[k] - widen, hi[k] + widen)
+            };
         }
     }
-    (lower[FINGER3_PLANE.start], upper[FINGER3_PLANE.start]) = (-0.12, 0.12);
-    (
-        lower[FINGER3_PLANE.start + 1],
-        upper[FINGER3_PLANE.start + 1],
-    ) = (0.03, 0.18);
-    for (d, half) in WRIST_EULER.zip([PI, FRAC_PI_2, PI]) {
-        (lower[d], upper[d]) = (-half, half);
+    let plane = [(-0.12, 0.12), (0.03, 0.18)];
+    let wrist = [
+        (-FRAC_PI_6, FRAC_PI_6),
+        (-FRAC_PI_2, FRAC_PI_2),
+        (-FRAC_PI_6, FRAC_PI_6),
+    ];
+    for (d, (lo, hi)) in FINGER3_PLANE
+        .chain(WRIST_EULER)
+        .zip(plane.into_iter().chain(wrist))
+    {
+        (lower[d], upper[d]) = (lo, hi);
     }
     (lower[APPROACH], upper[APPROACH]) = (0.0, 0.04);
-    Domain::new(lower, upper).expect("model bounds are ordered")
+    Domain::new(lower, upper).ok()
 }
 
 /// Where the trial is.

@@ -83,21 +83,26 @@ impl SimWorld {
             .teleport(&mut self.physics, &park_pose(), &[0.0; 7]);
     }
 
-    /// The open pre-shape of a close towards `targets`: each proximal joint opened by the
-    /// configured angle and its distal joint turned back by as much, so the distal link keeps
-    /// the target's orientation and its pad meets the surface as planned; the knuckle at its
-    /// target.
-    pub fn preshape(&self, targets: &JointAngles) -> JointAngles {
-        let mut q = *targets;
-        for f in Finger::ALL {
-            let (p, d) = f.flexion_joints();
-            q[p] -= self.config.closing.open_angle;
-            q[d] += self.config.closing.open_angle;
-        }
-        self.hand.model.clamp(&q)
+    /// The pre-shapes a close towards `targets` may start from, in order of preference (the
+    /// knuckle always at its target): first each proximal joint opened by the configured angle
+    /// with its distal joint turned back by as much, so the distal link keeps the planned
+    /// orientation and its pad meets the surface as planned; then both joints opened by that
+    /// angle, then by twice it, for targets where the turned-back distal link would start
+    /// inside the object.
+    pub fn preshapes(&self, targets: &JointAngles) -> [JointAngles; 3] {
+        let a = self.config.closing.open_angle;
+        [(a, -a), (a, a), (2.0 * a, 2.0 * a)].map(|(proximal, distal)| {
+            let mut q = *targets;
+            for f in Finger::ALL {
+                let (p, d) = f.flexion_joints();
+                q[p] -= proximal;
+                q[d] -= distal;
+            }
+            self.hand.model.clamp(&q)
+        })
     }
 
-    /// The guarded close: from the pre-shape, each finger moves along the joint-space line
+    /// The guarded close: from the first feasible pre-shape, each finger moves along the joint-space line
     /// through its targets (and past them by the overshoot) until the reflex reports its contact, then
     /// holds where it is. One physics step, one tactile frame, one reflex answer per step.
     pub fn close_guarded(
@@ -108,8 +113,22 @@ impl SimWorld {
         reflex: &mut impl Reflex,
     ) -> Result<CloseOutcome, Infeasible> {
         let targets = self.hand.model.clamp(targets);
-        let open = self.preshape(&targets);
-        self.place(wrist, &open)?;
+        let mut refusal = None;
+        let mut open = None;
+        for candidate in self.preshapes(&targets) {
+            match self.place(wrist, &candidate) {
+                Ok(()) => {
+                    open = Some(candidate);
+                    break;
+                }
+                Err(e) => {
+                    refusal.get_or_insert(e);
+                }
+            }
+        }
+        let Some(open) = open else {
+            return Err(refusal.expect("at least one pre-shape was tried"));
+        };
         let c = self.config.closing;
         let dt = f64::from(self.config.physics.dt);
         let s_max = 1.0 + c.overshoot;

@@ -1,0 +1,135 @@
+//! `glance-planner`: the grasp search of every trial. It waits for the trial's camera cloud
+//! and first shape model, then sends one guarded close per attempt on `hand/command`, scores
+//! each attempt from its final contacts and the shape model that includes it, and publishes
+//! every attempt and the trial summary on `trial/result`.
+
+use std::cell::RefCell;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+use clap::Parser;
+use glance_kinematics::HandModel;
+use glance_planner::PlannerConfig;
+use glance_planner::session::{Outbox, Session};
+use glance_runtime::{
+    EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, Source, Wake,
+};
+use shared_types::{HandCommand, ResultKind, Stage, TrialResult, topics};
+
+/// How long an attempt waits for the shape model that includes it before scoring anyway.
+const MODEL_WAIT: Duration = Duration::from_secs(5);
+
+#[derive(Parser)]
+#[command(
+    about = "Glance grasp planner",
+    long_about = "Glance grasp planner. Per trial (trial/control start) it waits for camera/cloud \
+        and the first gpis/model, then runs the trial's method: BO (pre-exploration grasps for \
+        the prior, then N_STOP Expected-Improvement asks) or the baseline (N_STOP Gaussian \
+        grasps with the thumb near the camera cloud). Each query becomes a guarded close on \
+        hand/command (kinematics IK); the attempt is scored from its last tactile/contacts \
+        (PFC with the COM of the gpis/model that includes it, and y) and published on \
+        trial/result, followed by the trial summary."
+)]
+struct Cli {
+    /// Search settings (TOML with the fields of PlannerConfig, e.g. configs/planner.toml).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+}
+
+fn publish(
+    out: Outbox,
+    commands: &Publisher<HandCommand>,
+    results: &Publisher<TrialResult>,
+) -> Result<(), RuntimeError> {
+    if let Some(a) = out.attempt {
+        results.publish(|r| {
+            r.header.trial = a.trial;
+            r.header.attempt = a.attempt;
+            r.kind = ResultKind::Attempt.as_u32();
+            r.method = a.method.as_u32();
+            r.query = a.query;
+            r.contacts = a.contacts;
+            r.pfc = a.evaluation.pfc;
+            r.y = a.evaluation.y;
+            r.stable_grasps = a.progress.stable;
+            r.attempts = a.progress.attempts;
+        })?;
+    }
+    if let Some((trial, method, p)) = out.summary {
+        results.publish(|r| {
+            r.header.trial = trial;
+            r.header.attempt = p.attempts;
+            r.kind = ResultKind::Summary.as_u32();
+            r.method = method.as_u32();
+            r.pfc = p.best_pfc;
+            r.y = if p.best_y.is_finite() { p.best_y } else { 0.0 };
+            r.stable_grasps = p.stable;
+            r.attempts = p.attempts;
+        })?;
+    }
+    if let Some(c) = out.command {
+        commands.publish(|out| *out = c)?;
+    }
+    Ok(())
+}
+
+fn main() -> Result<()> {
+    glance_runtime::logging::init();
+    let config: PlannerConfig = glance_runtime::load_settings(Cli::parse().config.as_deref())?;
+    let ctx = ProcessContext::from_env("planner", Stage::Planner)?;
+    let control = ctx.subscriber(&topics::TRIAL_CONTROL)?;
+    let clouds = ctx.subscriber(&topics::CAMERA_CLOUD)?;
+    let models = ctx.subscriber(&topics::GPIS_MODEL)?;
+    let contacts = ctx.subscriber(&topics::TACTILE_CONTACTS)?;
+    let states = ctx.subscriber(&topics::HAND_STATE)?;
+    let commands = ctx.publisher(&topics::HAND_COMMAND)?;
+    let results = ctx.publisher(&topics::TRIAL_RESULT)?;
+    ctx.notify_ready()?;
+
+    let session = RefCell::new(Session::new(config, HandModel::sdh2()?));
+    let waiting_since = RefCell::new(None::<Instant>);
+    let failure = FirstError::default();
+    let send = |out: Outbox| failure.keep(publish(out, &commands, &results));
+    let sources = [
+        Source::new(&control),
+        Source::new(&clouds),
+        Source::new(&models),
+        Source::new(&contacts),
+        Source::new(&states),
+    ];
+    EventLoop::new()
+        .tick(Duration::from_millis(500))
+        .run(&sources, |wake| {
+            let drained = match wake {
+                Wake::Data(0) => control.drain(|m| session.borrow_mut().on_control(m.payload)),
+                Wake::Data(1) => clouds.drain(|m| {
+                    send(
+                        session
+                            .borrow_mut()
+                            .on_cloud(m.payload.header.trial, m.payload.points()),
+                    )
+                }),
+                Wake::Data(2) => models.drain(|m| send(session.borrow_mut().on_model(m.payload))),
+                Wake::Data(3) => contacts.drain(|m| session.borrow_mut().on_contacts(m.payload)),
+                Wake::Data(_) => states.drain(|m| send(session.borrow_mut().on_state(m.payload))),
+                Wake::Missed(_) => Ok(0),
+                Wake::Tick => {
+                    let mut since = waiting_since.borrow_mut();
+                    if session.borrow().waiting_for_model() {
+                        let started = *since.get_or_insert_with(Instant::now);
+                        if started.elapsed() > MODEL_WAIT {
+                            send(session.borrow_mut().on_model_timeout());
+                            *since = None;
+                        }
+                    } else {
+                        *since = None;
+                    }
+                    ctx.dump_metrics().map(|_| 0)
+                }
+            };
+            failure.keep(drained);
+            failure.flow()
+        })?;
+    Ok(failure.into_result()?)
+}
