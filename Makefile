@@ -7,9 +7,9 @@ DEBUG_BIN := target/debug
 .PHONY: run test bench setup build lint help
 
 help:
-	@echo "make run    set up, build (release) and run the main job (for now: glance bench)"
+	@echo "make run    set up, build (release) and explore the softball by touch (glance run)"
 	@echo "make test   set up, check formatting and clippy, build and run every test"
-	@echo "make bench  criterion micro-benchmarks, then the cross-process latency benchmark"
+	@echo "make bench  criterion micro-benchmarks, then the cross-process latency and reflex benchmarks"
 	@echo "make setup  install what the build needs when it is missing (libclang-dev)"
 
 # iceoryx2 (bindgen) and qhull need libclang. Install it with apt-get when it is missing, or
@@ -31,7 +31,7 @@ build: setup
 	$(CARGO) build --release --workspace --bins
 
 run: build
-	$(RELEASE_BIN)/glance bench
+	$(RELEASE_BIN)/glance run
 
 lint: setup
 	$(CARGO) fmt --all -- --check
@@ -44,3 +44,4 @@ test: lint
 bench: build
 	$(CARGO) bench -p glance-benches
 	$(RELEASE_BIN)/glance bench
+	$(RELEASE_BIN)/glance run configs/reflex.toml

@@ -20,6 +20,11 @@ macro_rules! checked_enum {
                 self as u32
             }
 
+            /// The value whose [`label`](Self::label) is `label`.
+            pub fn from_label(label: &str) -> Option<Self> {
+                Self::ALL.iter().copied().find(|v| v.label() == label)
+            }
+
             /// The lower-case name used in logs, configs and reports.
             pub const fn label(self) -> &'static str {
                 match self {

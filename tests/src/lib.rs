@@ -99,6 +99,14 @@ impl Pipeline {
         self.dir.path().join("run")
     }
 
+    /// Waits for `glance` to exit on its own; panics after `timeout`.
+    pub fn wait_exit(&mut self, timeout: Duration) -> std::process::ExitStatus {
+        wait_for(timeout, || {
+            self.glance.try_wait().expect("glance can be waited for")
+        })
+        .expect("glance did not finish in time")
+    }
+
     /// Waits until `count` processes run (their ready files are written, so their ports
     /// exist); panics after `timeout`.
     pub fn wait_running(&self, count: usize, timeout: Duration) {

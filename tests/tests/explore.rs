@@ -1,17 +1,17 @@
-//! The whole exploration loop over real processes (glance-sim, glance-tactile, glance-gpis,
-//! glance-planner under the supervisor): a short trial sends one guarded close per attempt,
-//! scores each one and ends with a summary; attempts are numbered once each.
+//! The whole exploration over real processes: `glance run` with a `[trials]` table starts
+//! glance-sim, glance-tactile, glance-gpis and glance-planner, announces each trial, and
+//! completes by itself when the last summary arrives; every attempt is in `results.jsonl`
+//! once, in order, and `summary.json` has every trial.
 
 use std::time::Duration;
 
-use glance_runtime::{Instance, ProcessContext};
-use glance_tests::{Pipeline, binary, unique_instance, wait_for};
-use shared_types::{Method, Phase, ResultKind, Stage, TrialResult, topics};
+use glance_tests::{Pipeline, binary, unique_instance};
+use serde_json::Value;
 
-const TIMEOUT: Duration = Duration::from_secs(240);
+const TIMEOUT: Duration = Duration::from_secs(300);
 
 #[test]
-fn a_short_trial_runs_every_attempt_once_and_ends_with_a_summary() {
+fn glance_run_explores_every_trial_and_writes_its_results() {
     let instance = unique_instance("explore");
     let dir = tempfile::tempdir().unwrap();
     let planner_config = dir.path().join("planner.toml");
@@ -20,6 +20,7 @@ fn a_short_trial_runs_every_attempt_once_and_ends_with_a_summary() {
         "/../configs/planner.toml"
     ))
     .unwrap();
+    // A short prior keeps the test quick: at most 2 pre-exploration grasps.
     std::fs::write(
         &planner_config,
         shipped.replace("max_attempts = 30", "max_attempts = 2"),
@@ -31,7 +32,7 @@ fn a_short_trial_runs_every_attempt_once_and_ends_with_a_summary() {
             binary(bin).display()
         )
     };
-    let processes = [
+    let config = [
         process("tactile", "glance-tactile", "", ""),
         process("sim", "glance-sim", "\"tactile\"", ""),
         process("gpis", "glance-gpis", "", ""),
@@ -41,64 +42,45 @@ fn a_short_trial_runs_every_attempt_once_and_ends_with_a_summary() {
             "\"sim\", \"gpis\"",
             &format!("\"--config\", \"{}\"", planner_config.display()),
         ),
+        "[trials]\nobjects = [\"softball\"]\nmethods = [\"baseline\", \"bo\"]\nattempts = 3\nseed = 4\n"
+            .to_string(),
     ]
     .concat();
-    let pipeline = Pipeline::start(
-        &instance,
-        "explore",
-        &processes,
-        &["sim", "gpis", "planner"],
-    );
-    pipeline.wait_running(4, TIMEOUT);
-    let ctx = ProcessContext::new(
-        "supervisor",
-        Stage::Supervisor,
-        Instance::new(&instance).unwrap(),
+    let mut pipeline = Pipeline::start(&instance, "explore", &config, &["sim", "gpis", "planner"]);
+    let status = pipeline.wait_exit(TIMEOUT);
+    assert!(status.success(), "glance run ended with {status}");
+
+    let results = std::fs::read_to_string(pipeline.run_dir().join("results.jsonl")).unwrap();
+    let lines: Vec<Value> = results
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    for (trial, method, expected) in [(1, "baseline", 3), (2, "bo", 2 + 3)] {
+        let of_trial: Vec<&Value> = lines.iter().filter(|l| l["trial"] == trial).collect();
+        let attempts: Vec<u64> = of_trial
+            .iter()
+            .filter(|l| l["kind"] == "attempt")
+            .map(|l| l["attempt"].as_u64().unwrap())
+            .collect();
+        assert_eq!(attempts, (1..=expected).collect::<Vec<_>>(), "{method}");
+        assert!(
+            of_trial
+                .iter()
+                .all(|l| l["method"] == method && l["object"] == "softball")
+        );
+        let summary = of_trial.last().unwrap();
+        assert_eq!(summary["kind"], "summary");
+        assert_eq!(summary["attempts"], expected);
+        let best = of_trial
+            .iter()
+            .filter(|l| l["kind"] == "attempt")
+            .map(|l| l["pfc"].as_f64().unwrap())
+            .fold(0.0, f64::max);
+        assert_eq!(summary["pfc"].as_f64().unwrap(), best);
+    }
+    let summary: Value = serde_json::from_str(
+        &std::fs::read_to_string(pipeline.run_dir().join("summary.json")).unwrap(),
     )
     .unwrap();
-    let control = ctx.publisher(&topics::TRIAL_CONTROL).unwrap();
-    let results = ctx.subscriber(&topics::TRIAL_RESULT).unwrap();
-    std::thread::sleep(Duration::from_millis(300));
-    for (trial, method, expected) in [(1, Method::Baseline, 3), (2, Method::Bo, 2 + 3)] {
-        control
-            .publish(|c| {
-                c.header.trial = trial;
-                c.object[..8].copy_from_slice(b"softball");
-                c.seed = 3;
-                c.method = method.as_u32();
-                c.phase = Phase::Start.as_u32();
-                c.n_stop = 3;
-            })
-            .unwrap();
-        let mut attempts = Vec::new();
-        let summary: TrialResult = wait_for(TIMEOUT, || {
-            let mut summary = None;
-            results
-                .drain(|m| {
-                    let r = *m.payload;
-                    assert_eq!(r.header.trial, trial);
-                    if r.kind == ResultKind::Summary.as_u32() {
-                        summary = Some(r);
-                    } else {
-                        attempts.push(r);
-                    }
-                })
-                .unwrap();
-            summary
-        })
-        .expect("the trial did not finish");
-        for r in &attempts {
-            let touched = r.contacts.iter().filter(|c| c.valid == 1).count();
-            println!(
-                "trial {trial} attempt {}: {touched} fingers touched, pfc {:.2}, y {:.3}",
-                r.header.attempt, r.pfc, r.y
-            );
-        }
-        let numbers: Vec<u32> = attempts.iter().map(|r| r.header.attempt).collect();
-        assert_eq!(numbers, (1..=expected).collect::<Vec<_>>(), "{method:?}");
-        assert_eq!(summary.attempts, expected);
-        let best = attempts.iter().map(|r| r.pfc).fold(0.0, f64::max);
-        assert_eq!(summary.pfc, best);
-        assert!(attempts.iter().all(|r| r.method == method.as_u32()));
-    }
+    assert_eq!(summary["trials"].as_array().unwrap().len(), 2);
 }

@@ -167,12 +167,43 @@ fn default_required() -> bool {
     true
 }
 
+/// The `[trials]` table: the exploration trials the supervisor runs on the pipeline, every
+/// object with every method, `trials` times each.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrialsSection {
+    pub objects: Vec<String>,
+    /// "bo" and/or "baseline".
+    #[serde(default = "default_methods")]
+    pub methods: Vec<String>,
+    /// Trials per object and method.
+    #[serde(default = "default_trials")]
+    pub trials: u32,
+    /// N_STOP: attempts of the method per trial (BO's pre-exploration comes on top).
+    #[serde(default = "default_attempts")]
+    pub attempts: u32,
+    /// Seed of the first trial; trial k uses seed + k.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_methods() -> Vec<String> {
+    vec!["bo".into()]
+}
+fn default_trials() -> u32 {
+    1
+}
+fn default_attempts() -> u32 {
+    60
+}
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ConfigFile {
     pipeline: PipelineSection,
     #[serde(default)]
     process: Vec<ProcessEntry>,
+    trials: Option<TrialsSection>,
 }
 
 /// A process ready to be spawned: executable resolved, dependencies as indices.
@@ -199,6 +230,8 @@ pub struct Pipeline {
     pub processes: Vec<ProcessSpec>,
     /// Indices in an order where every process comes after its dependencies.
     pub start_order: Vec<usize>,
+    /// The trials to run, if the pipeline explores.
+    pub trials: Option<TrialsSection>,
 }
 
 impl Pipeline {
@@ -315,6 +348,39 @@ impl Pipeline {
                 restart: r,
             });
         }
+        if let Some(t) = &file.trials {
+            if t.objects.is_empty() {
+                return Err(invalid("trials.objects".into(), "names no object".into()));
+            }
+            if t.methods.is_empty() {
+                return Err(invalid("trials.methods".into(), "names no method".into()));
+            }
+            for (i, m) in t.methods.iter().enumerate() {
+                if shared_types::Method::from_label(m).is_none() {
+                    return Err(invalid(
+                        format!("trials.methods[{i}]"),
+                        format!("unknown method '{m}': use \"bo\" or \"baseline\""),
+                    ));
+                }
+            }
+            for (i, o) in t.objects.iter().enumerate() {
+                if o.is_empty() || o.len() > shared_types::text::NAME_CAPACITY {
+                    return Err(invalid(
+                        format!("trials.objects[{i}]"),
+                        format!(
+                            "'{o}' must have 1 to {} bytes",
+                            shared_types::text::NAME_CAPACITY
+                        ),
+                    ));
+                }
+            }
+            if t.trials == 0 || t.attempts == 0 {
+                return Err(invalid(
+                    "trials".into(),
+                    "trials and attempts must be at least 1".into(),
+                ));
+            }
+        }
         let start_order = topological_order(&processes).map_err(|cycle| {
             invalid(
                 "process.after".into(),
@@ -326,6 +392,7 @@ impl Pipeline {
             section: file.pipeline,
             processes,
             start_order,
+            trials: file.trials,
         })
     }
 }
@@ -498,5 +565,37 @@ mod tests {
         };
         let ms: Vec<_> = (1..=4).map(|n| r.backoff(n).as_millis()).collect();
         assert_eq!(ms, [100, 200, 350, 350]);
+    }
+
+    #[test]
+    fn trials_are_checked_and_planned_for_every_object_and_method() {
+        let text = format!(
+            "{HEAD}{}[trials]\nobjects = [\"softball\", \"book\"]\nmethods = [\"bo\", \"baseline\"]\ntrials = 2\nattempts = 15\nseed = 10\n",
+            process("a", "")
+        );
+        let p = parse(&text).unwrap();
+        let plan = crate::trials::plan(p.trials.as_ref().unwrap());
+        assert_eq!(plan.len(), 8);
+        assert_eq!((plan[0].trial, plan[0].seed, plan[0].attempts), (1, 11, 15));
+        assert_eq!(
+            (plan[7].object.as_str(), plan[7].method.as_str()),
+            ("book", "baseline")
+        );
+        let bad = |trials: &str| {
+            parse(&format!("{HEAD}{}[trials]\n{trials}\n", process("a", "")))
+                .unwrap_err()
+                .to_string()
+        };
+        let e = bad("objects = [\"softball\"]\nmethods = [\"bayes\"]");
+        assert!(
+            e.contains("trials.methods[0]") && e.contains("bayes"),
+            "{e}"
+        );
+        let e = bad("objects = []");
+        assert!(e.contains("trials.objects"), "{e}");
+        let e = bad("objects = [\"a\"]\nattempts = 0");
+        assert!(e.contains("attempts"), "{e}");
+        let e = bad("objects = [\"a\"]\nattempt = 3");
+        assert!(e.contains("attempt"), "{e}");
     }
 }

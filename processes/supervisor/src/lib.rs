@@ -8,3 +8,4 @@ pub mod exec;
 pub mod report;
 pub mod run;
 pub mod supervise;
+pub mod trials;

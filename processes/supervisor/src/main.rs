@@ -12,6 +12,8 @@ use glance_supervisor::supervise::Ending;
 
 /// The latency pipeline used by `glance bench` when no config is given.
 const LATENCY_CONFIG: &str = include_str!("../../../configs/latency.toml");
+/// The exploration pipeline used by `glance run` when no config is given.
+const EXPLORE_CONFIG: &str = include_str!("../../../configs/explore.toml");
 
 #[derive(Parser)]
 #[command(
@@ -25,7 +27,8 @@ const LATENCY_CONFIG: &str = include_str!("../../../configs/latency.toml");
         forwards Ctrl-C, stops them all at the end and prints a per-stage latency table. \
         Every run writes a folder (default runs/<date-time>-<pipeline>/) with logs/, \
         latency.csv, latency.json, processes.json and run.json.",
-    after_help = "Examples:\n  glance bench                      compare iceoryx2 and a Unix socket\n  \
+    after_help = "Examples:\n  glance run                        explore the softball by touch (BO, 60 attempts)\n  \
+        glance bench                      compare iceoryx2 and a Unix socket\n  \
         glance run configs/latency.toml   supervise the pipeline in a config\n  \
         glance check configs/latency.toml validate a config and show the start order\n  \
         glance clean                      remove shared memory left by killed processes"
@@ -37,10 +40,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run the pipeline of CONFIG until its jobs finish (or until Ctrl-C when it has none).
+    /// Run the pipeline of CONFIG until its trials or jobs finish (or until Ctrl-C when it has
+    /// neither). Without CONFIG: the built-in exploration (configs/explore.toml: BO, 60
+    /// attempts on the softball).
     Run {
-        /// Pipeline config (TOML: [pipeline] and [[process]] tables).
-        config: PathBuf,
+        /// Pipeline config (TOML: [pipeline], [[process]] and optional [trials] tables).
+        config: Option<PathBuf>,
         #[command(flatten)]
         options: RunFlags,
     },
@@ -95,21 +100,26 @@ fn main() -> ExitCode {
     }
 }
 
+/// The config at `path`, or the built-in `text` (a copy of `name`) without one.
+fn load_or_builtin(path: Option<PathBuf>, text: &str, name: &str) -> Result<Pipeline> {
+    Ok(match path {
+        Some(path) => Pipeline::load(&path)?,
+        None => Pipeline::parse(
+            text,
+            Path::new(&format!("<built-in {name}>")),
+            Path::new("."),
+        )?,
+    })
+}
+
 fn dispatch(command: Command) -> Result<ExitCode> {
     match command {
         Command::Run { config, options } => {
-            let pipeline = Pipeline::load(&config)?;
+            let pipeline = load_or_builtin(config, EXPLORE_CONFIG, "configs/explore.toml")?;
             supervise(&pipeline, options.into(), false)
         }
         Command::Bench { config, options } => {
-            let pipeline = match config {
-                Some(path) => Pipeline::load(&path)?,
-                None => Pipeline::parse(
-                    LATENCY_CONFIG,
-                    Path::new("<built-in configs/latency.toml>"),
-                    Path::new("."),
-                )?,
-            };
+            let pipeline = load_or_builtin(config, LATENCY_CONFIG, "configs/latency.toml")?;
             supervise(&pipeline, options.into(), true)
         }
         Command::Check { config } => {
@@ -158,9 +168,25 @@ fn dispatch(command: Command) -> Result<ExitCode> {
     }
 }
 
+/// The trials' summary lines.
+fn print_trials(trials: &[glance_supervisor::run::TrialSummary]) {
+    if trials.is_empty() {
+        return;
+    }
+    println!("\nTrials:");
+    println!("trial  object            method     attempts  best PFC  stable grasps");
+    for t in trials {
+        println!(
+            "{:>5}  {:<16}  {:<9}  {:>8}  {:>8.3}  {:>13}",
+            t.trial, t.object, t.method, t.attempts, t.best_pfc, t.stable_grasps
+        );
+    }
+}
+
 fn supervise(pipeline: &Pipeline, options: RunOptions, with_bench: bool) -> Result<ExitCode> {
     let outcome = run_pipeline(pipeline, &options).context("the run could not start")?;
     print_latency(&outcome.latency);
+    print_trials(&outcome.trials);
     if with_bench {
         let rows = bench::rows(&outcome.latency);
         let table = bench::format_markdown(&rows);

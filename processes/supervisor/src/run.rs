@@ -11,6 +11,7 @@ use crate::child::RunPaths;
 use crate::config::Pipeline;
 use crate::report::{Latency, format_table};
 use crate::supervise::{Ending, Supervisor};
+use crate::trials::TrialRunner;
 
 /// Errors that prevent a run from starting or reporting.
 #[derive(Debug, thiserror::Error)]
@@ -48,12 +49,27 @@ pub struct RunOptions {
     pub instance: Option<String>,
 }
 
+/// One finished trial, as `summary.json` lists it.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct TrialSummary {
+    pub trial: u32,
+    pub object: String,
+    pub method: String,
+    pub seed: u64,
+    pub n_stop: u32,
+    pub attempts: u32,
+    pub best_pfc: f64,
+    pub best_y: f64,
+    pub stable_grasps: u32,
+}
+
 /// What a finished run leaves behind.
 #[derive(Debug)]
 pub struct RunOutcome {
     pub ending: Ending,
     pub run_dir: PathBuf,
     pub latency: Latency,
+    pub trials: Vec<TrialSummary>,
 }
 
 /// The instance a run uses: flag, then config, then environment, then the default.
@@ -64,6 +80,15 @@ pub fn choose_instance(
     match flag.or(pipeline.section.instance.as_deref()) {
         Some(name) => Instance::new(name),
         None => Instance::from_env(),
+    }
+}
+
+/// The run folder's name: the pipeline's, or for an exploring pipeline its first object and
+/// method (`softball-bo`).
+fn run_name(pipeline: &Pipeline) -> String {
+    match &pipeline.trials {
+        Some(t) => format!("{}-{}", t.objects[0], t.methods[0]),
+        None => pipeline.section.name.clone(),
     }
 }
 
@@ -98,7 +123,7 @@ pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutc
     let run_dir = options
         .out
         .clone()
-        .unwrap_or_else(|| default_run_dir(&pipeline.section.name));
+        .unwrap_or_else(|| default_run_dir(&run_name(pipeline)));
     let paths = RunPaths::create(&run_dir, instance.name()).map_err(io(&run_dir))?;
     info!(
         pipeline = %pipeline.section.name,
@@ -108,7 +133,37 @@ pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutc
     );
     let started = jiff::Timestamp::now();
     let supervisor = Supervisor::new(pipeline, &paths).map_err(io(&run_dir))?;
-    let ending = supervisor.run();
+    let mut trials = match &pipeline.trials {
+        Some(section) => Some(TrialRunner::new(section, &instance, &run_dir)?),
+        None => None,
+    };
+    let ending = supervisor.run_with(trials.as_mut());
+    let trial_summaries: Vec<TrialSummary> = trials
+        .as_ref()
+        .map(|t| {
+            t.summaries
+                .iter()
+                .map(|(spec, r)| TrialSummary {
+                    trial: spec.trial,
+                    object: spec.object.clone(),
+                    method: spec.method.clone(),
+                    seed: spec.seed,
+                    n_stop: spec.attempts,
+                    attempts: r.attempts,
+                    best_pfc: r.pfc,
+                    best_y: r.y,
+                    stable_grasps: r.stable_grasps,
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    if trials.is_some() {
+        let path = run_dir.join("summary.json");
+        let text = serde_json::to_string_pretty(&json!({ "trials": trial_summaries }))
+            .expect("summary serialises");
+        std::fs::write(&path, text).map_err(io(&path))?;
+    }
+    drop(trials);
     let latency = Latency::collect(&paths.metrics_dir).map_err(RunError::Metrics)?;
     latency.write(&run_dir).map_err(io(&run_dir))?;
     let summary = json!({
@@ -130,6 +185,7 @@ pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutc
         ending,
         run_dir,
         latency,
+        trials: trial_summaries,
     })
 }
 

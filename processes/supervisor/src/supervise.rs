@@ -12,6 +12,7 @@ use tracing::{error, info, warn};
 
 use crate::child::{RunPaths, RunningChild, log_tail};
 use crate::config::{Pipeline, Readiness, RestartPolicy, Role};
+use crate::trials::TrialRunner;
 
 /// How often the loop looks at its children.
 const POLL: Duration = Duration::from_millis(10);
@@ -98,7 +99,13 @@ impl<'a> Supervisor<'a> {
     }
 
     /// Supervises until the end and returns how the run ended; every child has exited then.
-    pub fn run(mut self) -> Ending {
+    pub fn run(self) -> Ending {
+        self.run_with(None)
+    }
+
+    /// Like [`Supervisor::run`], also announcing `trials` once every service is ready; the
+    /// run completes when the last trial has its summary.
+    pub fn run_with(mut self, mut trials: Option<&mut TrialRunner>) -> Ending {
         let has_jobs = self.pipeline.processes.iter().any(|p| p.role == Role::Job);
         let ending = loop {
             if let Some(sig) = self.signals.pending().next() {
@@ -112,9 +119,29 @@ impl<'a> Supervisor<'a> {
                 info!("every job finished; stopping the pipeline");
                 break Ending::Completed;
             }
+            if let Some(t) = trials.as_deref_mut() {
+                match t.poll(self.services_ready()) {
+                    Ok(true) => {
+                        info!("every trial finished; stopping the pipeline");
+                        break Ending::Completed;
+                    }
+                    Ok(false) => {}
+                    Err(e) => {
+                        break Ending::Failed {
+                            process: "supervisor".into(),
+                            reason: format!("running the trials: {e}"),
+                        };
+                    }
+                }
+            }
             self.write_status();
             std::thread::sleep(POLL);
         };
+        if let Some(t) = trials
+            && let Err(e) = t.shutdown()
+        {
+            tracing::warn!("could not announce the shutdown: {e}");
+        }
         let forward = match ending {
             Ending::Interrupted(SIGINT) => Signal::SIGINT,
             _ => Signal::SIGTERM,
@@ -122,6 +149,16 @@ impl<'a> Supervisor<'a> {
         self.stop_all(forward);
         self.write_status();
         ending
+    }
+
+    /// Every service has started and reported ready.
+    fn services_ready(&self) -> bool {
+        self.pipeline
+            .processes
+            .iter()
+            .zip(&self.slots)
+            .filter(|(p, _)| p.role == Role::Service)
+            .all(|(_, s)| matches!(s.state, State::Running { .. }))
     }
 
     fn jobs_done(&self) -> bool {
