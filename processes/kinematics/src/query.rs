@@ -24,7 +24,8 @@ pub const DIM: usize = 12;
 pub const THUMB: Range<usize> = 0..3;
 /// Finger-1 fingertip target, world frame.
 pub const FINGER1: Range<usize> = 3..6;
-/// Finger-3 target (in-plane y, z) in its knuckle plane.
+/// Finger-3 target in its knuckle plane: (y, z) offsets from the mirror image of finger 1's
+/// target (zero: finger 3 touches where finger 1 does, on its own side).
 pub const FINGER3_PLANE: Range<usize> = 6..8;
 /// Wrist roll, pitch, yaw, turning from the [`grasp_frame`] of the thumb and finger-1 targets.
 pub const WRIST_EULER: Range<usize> = 8..11;
@@ -33,7 +34,7 @@ pub const APPROACH: usize = 11;
 
 /// Where, in the palm frame, the midpoint of the thumb and finger-1 targets is placed (y and
 /// z): between the fingers' bases, at mid reach.
-pub const GRASP_POINT: [f64; 3] = [0.0165, -0.0095, 0.017 + 0.0865];
+pub const GRASP_POINT: [f64; 3] = [0.0165, -0.0095, 0.12];
 
 /// A query turned into a hand command.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,6 +62,15 @@ pub fn grasp_frame(thumb: &Point3<f64>, finger1: &Point3<f64>) -> UnitQuaternion
 }
 
 impl HandModel {
+    /// Finger 1's target in its own flexion-plane frame (palm-frame input).
+    fn finger1_in_plane(&self, knuckle: f64, target: &Point3<f64>) -> Point3<f64> {
+        self.chain(Finger::Finger1)
+            .frames(knuckle, 0.0, 0.0)
+            .base
+            .inverse()
+            * target
+    }
+
     /// The wrist pose and joints for a 12-D query.
     pub fn target_for(&self, x: &[f64; DIM]) -> HandTarget {
         let p = |r: Range<usize>| Point3::new(x[r.start], x[r.start + 1], x[r.start + 2]);
@@ -82,9 +92,14 @@ impl HandModel {
         let to_palm = wrist.inverse();
         let (thumb_palm, finger1_palm) = (to_palm * thumb, to_palm * finger1);
         let knuckle = self.knuckle_towards(&finger1_palm);
+        let mirror = self.finger1_in_plane(knuckle, &finger1_palm);
         let plane = self.chain(Finger::Finger3).frames(knuckle, 0.0, 0.0).base;
-        let finger3_palm =
-            plane * Point3::new(0.0, x[FINGER3_PLANE.start], x[FINGER3_PLANE.start + 1]);
+        let finger3_palm = plane
+            * Point3::new(
+                0.0,
+                mirror.y + x[FINGER3_PLANE.start],
+                mirror.z + x[FINGER3_PLANE.start + 1],
+            );
         HandTarget {
             wrist,
             solution: self.solve_with_knuckle_at(
@@ -95,12 +110,14 @@ impl HandModel {
         }
     }
 
-    /// The query that asks for the distal pad centres of `joints` with the palm at `wrist` and no
-    /// approach offset (the inverse of [`HandModel::target_for`] for reachable queries).
+    /// The query that asks for the distal pad centres of `joints` with the palm at `wrist`, the
+    /// approach offset set to the pads' depth in the palm (the inverse of
+    /// [`HandModel::target_for`] for reachable queries).
     pub fn query_for(&self, wrist: &Isometry3<f64>, joints: &crate::JointAngles) -> [f64; DIM] {
         let tips = self.pad_centres(joints);
         let plane = self.chain(Finger::Finger3).frames(joints[0], 0.0, 0.0).base;
-        let in_plane = plane.inverse() * tips[2];
+        let mirror = self.finger1_in_plane(joints[0], &tips[1]);
+        let in_plane = plane.inverse() * tips[2] - mirror.coords;
         let (thumb, finger1) = (wrist * tips[0], wrist * tips[1]);
         let relative = grasp_frame(&thumb, &finger1).inverse() * wrist.rotation;
         let (roll, pitch, yaw) = relative.euler_angles();
@@ -112,6 +129,7 @@ impl HandModel {
         x[WRIST_EULER.start] = roll;
         x[WRIST_EULER.start + 1] = pitch;
         x[WRIST_EULER.start + 2] = yaw;
+        x[APPROACH] = nalgebra::center(&tips[0], &tips[1]).z - GRASP_POINT[2];
         x
     }
 }

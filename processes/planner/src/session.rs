@@ -237,12 +237,12 @@ impl Session {
                 warn!("the camera cloud is empty: nothing to grasp");
                 return Outbox::default();
             };
-            let _ = model;
             match TrialPlanner::new(
                 t.method,
                 config,
                 domain,
                 camera.clone(),
+                model.com_mean,
                 t.control.seed,
                 t.control.n_stop,
             ) {

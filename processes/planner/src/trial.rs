@@ -1,11 +1,11 @@
 //! The grasp search of one trial as a step machine the planner process drives: with BO,
-//! pre-exploration (baseline grasps until enough are good) then N_STOP Expected-Improvement
+//! pre-exploration (Gaussian grasps around antipodal pinches until enough are good) then N_STOP Expected-Improvement
 //! asks seeded with every prior grasp; with the baseline, N_STOP Gaussian grasps with the thumb
 //! near the camera cloud.
 
 use shared_types::Method;
 
-use crate::baseline::{GraspBaseline, NoCameraPoints};
+use crate::baseline::{AntipodalSampler, GraspBaseline, NoCameraPoints};
 use crate::config::PlannerConfig;
 use crate::domain::Domain;
 use crate::prior::Evaluation;
@@ -21,10 +21,11 @@ pub const FLOOR_CLEARANCE_M: f64 = 0.01;
 /// The 12-D query box for a scene seen as `camera` points: finger targets in the cloud's box
 /// widened sideways by half its largest extent (at least 2 cm; the hidden side is about as
 /// deep as the seen side is wide) and kept above the lowest point (the object stands on
-/// something the hand cannot reach through); finger 3 in its reachable half-plane; the wrist
+/// something the hand cannot reach through); finger 3 within 4 cm of finger 1's mirror; the wrist
 /// within 30 degrees of the grasp frame in roll and yaw (the thumb's and finger 1's pads keep
 /// facing each other) and swung up to 90 degrees about the grasp line (from top-down to
-/// sideways, never from below); an approach offset up to 4 cm. `None` for an empty cloud.
+/// sideways, never from below); the palm from 2 cm nearer to 4 cm further than nominal.
+/// `None` for an empty cloud.
 pub fn grasp_domain(camera: &[[f64; 3]]) -> Option<Domain> {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_6};
     let first = camera.first()?;
@@ -48,7 +49,7 @@ pub fn grasp_domain(camera: &[[f64; 3]]) -> Option<Domain> {
             };
         }
     }
-    let plane = [(-0.12, 0.12), (0.03, 0.18)];
+    let plane = [(-0.04, 0.04), (-0.04, 0.04)];
     let wrist = [
         (-FRAC_PI_6, FRAC_PI_6),
         (-FRAC_PI_2, FRAC_PI_2),
@@ -60,7 +61,7 @@ pub fn grasp_domain(camera: &[[f64; 3]]) -> Option<Domain> {
     {
         (lower[d], upper[d]) = (lo, hi);
     }
-    (lower[APPROACH], upper[APPROACH]) = (0.0, 0.04);
+    (lower[APPROACH], upper[APPROACH]) = (-0.02, 0.04);
     Domain::new(lower, upper).ok()
 }
 
@@ -89,6 +90,7 @@ pub struct TrialPlanner {
     config: PlannerConfig,
     n_stop: u32,
     sampler: GraspBaseline,
+    prior: AntipodalSampler,
     bo: Option<BayesOpt>,
     prior_attempts: usize,
     prior_good: usize,
@@ -97,15 +99,18 @@ pub struct TrialPlanner {
 }
 
 impl TrialPlanner {
-    /// A trial of `method` over `domain`; `camera` is the cloud the baseline's thumb stays near.
+    /// A trial of `method` over `domain`; `camera` is the cloud the baseline's thumb stays
+    /// near, `centre` the object's estimated centre the pre-exploration grasps pinch across.
     pub fn new(
         method: Method,
         config: PlannerConfig,
         domain: Domain,
         camera: Vec<[f64; 3]>,
+        centre: [f64; 3],
         seed: u64,
         n_stop: u32,
     ) -> Result<Self, NoCameraPoints> {
+        let prior = AntipodalSampler::new(domain.clone(), camera.clone(), centre, seed ^ 0x9A)?;
         let sampler = GraspBaseline::new(domain.clone(), camera, seed)?;
         let bo = (method == Method::Bo).then(|| BayesOpt::new(domain, config.bo, seed ^ 0xB0));
         Ok(Self {
@@ -113,6 +118,7 @@ impl TrialPlanner {
             config,
             n_stop,
             sampler,
+            prior,
             bo,
             prior_attempts: 0,
             prior_good: 0,
@@ -145,7 +151,8 @@ impl TrialPlanner {
     /// The next query, or `None` when the trial is finished.
     pub fn ask(&mut self) -> Option<Vec<f64>> {
         match (self.stage(), self.bo.as_mut()) {
-            (Stage::Prior, _) | (Stage::Search, None) => Some(self.sampler.ask()),
+            (Stage::Prior, _) => Some(self.prior.ask()),
+            (Stage::Search, None) => Some(self.sampler.ask()),
             (Stage::Search, Some(bo)) => Some(bo.ask()),
             (Stage::Finished, _) => None,
         }
@@ -182,7 +189,7 @@ mod tests {
         let camera = vec![[0.0, 0.0, 0.05], [0.01, 0.0, 0.06]];
         let mut config = PlannerConfig::default();
         config.bo.candidates = 50;
-        TrialPlanner::new(method, config, domain, camera, 3, 4).unwrap()
+        TrialPlanner::new(method, config, domain, camera, [0.0, 0.0, 0.05], 3, 4).unwrap()
     }
 
     #[test]
