@@ -44,17 +44,36 @@ impl SimWorld {
         };
         for pair in self.physics.contact_pairs_with(collider) {
             let first = pair.collider1 == collider;
+            let other = if first {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            let other_pose = *self.physics.colliders[other].position();
+            // A point is a touch when it is close on both shapes: this also drops manifolds
+            // left over from before a teleport of the hand, whose two sides no longer meet.
+            let touch = |p: &&rapier3d::prelude::TrackedContact<rapier3d::prelude::ContactData>| {
+                let (on_link, on_other) = if first {
+                    (p.local_p1, p.local_p2)
+                } else {
+                    (p.local_p2, p.local_p1)
+                };
+                let gap = link_pose
+                    .transform_point(on_link)
+                    .distance(other_pose.transform_point(on_other));
+                p.dist <= eps && gap <= eps + p.dist.abs()
+            };
             for manifold in pair.manifolds() {
                 let touching: Vec<_> = manifold
                     .points
                     .iter()
-                    .filter(|p| p.dist <= eps)
+                    .filter(touch)
                     .map(|p| link_pose.transform_point(if first { p.local_p1 } else { p.local_p2 }))
                     .collect();
                 let force: f64 = manifold
                     .points
                     .iter()
-                    .filter(|p| p.dist <= eps)
+                    .filter(touch)
                     .map(|p| f64::from(p.data.impulse.max(0.0)) / dt)
                     .sum();
                 if touching.is_empty() || force <= 0.0 {

@@ -45,6 +45,20 @@ fn closing_on_the_can_stops_each_finger_at_first_contact_on_the_surface() {
 }
 
 #[test]
+fn a_close_after_another_senses_only_its_own_contacts() {
+    let mut world = world("chips_can", 7);
+    let (wrist, q) = can_grasp();
+    close(&mut world, &(wrist, q));
+    // The same grasp from the other side of the can: the hand teleports half a turn round.
+    let turn = nalgebra::Isometry3::rotation(Vector3::z() * std::f64::consts::PI);
+    let out = close(&mut world, &(turn * wrist, q));
+    check_contacts("chips can, second close", &out.contacts, |p| {
+        let radial = Vector3::new(p.x, p.y, 0.0);
+        ((radial.norm() - 0.0375).abs(), radial.normalize())
+    });
+}
+
+#[test]
 fn closing_on_the_block_stops_each_finger_at_first_contact_on_the_surface() {
     let mut world = world("wood_block", 7);
     let out = close(&mut world, &block_grasp());
