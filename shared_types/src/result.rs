@@ -17,6 +17,8 @@ checked_enum! {
     pub enum ResultKind {
         Attempt = 1 => "attempt",
         Summary = 2 => "summary",
+        /// A lift and shake test of one of the trial's best grasps.
+        Hold = 3 => "hold",
     }
 }
 
@@ -40,6 +42,15 @@ pub struct TrialResult {
     pub stable_grasps: u32,
     /// Attempts made so far.
     pub attempts: u32,
+    /// Hold records: 1 (tested). Summary: grasps tested with lift and shake.
+    pub hold_tests: u32,
+    /// Hold records: 1 when the object stayed in the hand. Summary: how many passed.
+    pub lift_passed: u32,
+    pub shake_passed: u32,
+    pub _reserved: u32,
+    /// Hold records: how far the object moved in the hand during lift and shake, metres.
+    pub lift_displacement: f64,
+    pub shake_displacement: f64,
 }
 
 impl Payload for TrialResult {
@@ -56,6 +67,12 @@ impl Payload for TrialResult {
             c.validate(&check, i)?;
         }
         check.range(Field::new("pfc"), self.pfc, 0.0, 1.0)?;
+        for (name, v) in [
+            ("lift_displacement", self.lift_displacement),
+            ("shake_displacement", self.shake_displacement),
+        ] {
+            check.range(Field::new(name), v, 0.0, f64::MAX)?;
+        }
         check.finite(Field::new("y"), &[self.y])
     }
 }

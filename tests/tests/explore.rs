@@ -71,6 +71,11 @@ fn glance_run_explores_every_trial_and_writes_its_results() {
         let summary = of_trial.last().unwrap();
         assert_eq!(summary["kind"], "summary");
         assert_eq!(summary["attempts"], expected);
+        // The best stable grasps (at most 3) are tested with lift and shake before the summary.
+        let holds = of_trial.iter().filter(|l| l["kind"] == "hold").count() as u64;
+        let stable = summary["stable_grasps"].as_u64().unwrap();
+        assert_eq!(holds, stable.min(3));
+        assert_eq!(summary["hold_tests"].as_u64().unwrap(), holds);
         let best = of_trial
             .iter()
             .filter(|l| l["kind"] == "attempt")

@@ -19,6 +19,8 @@ use shared_types::{HandCommand, ResultKind, Stage, TrialResult, topics};
 
 /// How long an attempt waits for the shape model that includes it before scoring anyway.
 const MODEL_WAIT: Duration = Duration::from_secs(5);
+/// How long a command waits for the hand's answer (a close or a shake takes seconds).
+const HAND_WAIT: Duration = Duration::from_secs(60);
 
 #[derive(Parser)]
 #[command(
@@ -29,7 +31,8 @@ const MODEL_WAIT: Duration = Duration::from_secs(5);
         grasps with the thumb near the camera cloud). Each query becomes a guarded close on \
         hand/command (kinematics IK); the attempt is scored from its last tactile/contacts \
         (PFC with the COM of the gpis/model that includes it, and y) and published on \
-        trial/result, followed by the trial summary."
+        trial/result. At the end the best stable grasps (PFC > 0.5, at most 3) are made again \
+        and tested with squeeze, lift and shake; then the trial summary."
 )]
 struct Cli {
     /// Search settings (TOML with the fields of PlannerConfig, e.g. configs/planner.toml).
@@ -56,16 +59,35 @@ fn publish(
             r.attempts = a.progress.attempts;
         })?;
     }
-    if let Some((trial, method, p)) = out.summary {
+    if let Some(h) = out.hold {
         results.publish(|r| {
-            r.header.trial = trial;
+            r.header.trial = h.trial;
+            r.header.attempt = h.attempt;
+            r.kind = ResultKind::Hold.as_u32();
+            r.method = h.method.as_u32();
+            r.query = h.query;
+            r.pfc = h.pfc;
+            r.hold_tests = 1;
+            r.lift_passed = u32::from(h.lift_held);
+            r.shake_passed = u32::from(h.shake_held == Some(true));
+            r.lift_displacement = h.lift_displacement;
+            r.shake_displacement = h.shake_displacement;
+        })?;
+    }
+    if let Some(s) = out.summary {
+        let p = s.progress;
+        results.publish(|r| {
+            r.header.trial = s.trial;
             r.header.attempt = p.attempts;
             r.kind = ResultKind::Summary.as_u32();
-            r.method = method.as_u32();
+            r.method = s.method.as_u32();
             r.pfc = p.best_pfc;
             r.y = if p.best_y.is_finite() { p.best_y } else { 0.0 };
             r.stable_grasps = p.stable;
             r.attempts = p.attempts;
+            r.hold_tests = s.hold_tests;
+            r.lift_passed = s.lift_passed;
+            r.shake_passed = s.shake_passed;
         })?;
     }
     if let Some(c) = out.command {
@@ -89,6 +111,7 @@ fn main() -> Result<()> {
 
     let session = RefCell::new(Session::new(config, HandModel::sdh2()?));
     let waiting_since = RefCell::new(None::<Instant>);
+    let hand_since = RefCell::new(None::<(Instant, u32)>);
     let failure = FirstError::default();
     let send = |out: Outbox| failure.keep(publish(out, &commands, &results));
     let sources = [
@@ -115,6 +138,18 @@ fn main() -> Result<()> {
                 Wake::Data(_) => states.drain(|m| send(session.borrow_mut().on_state(m.payload))),
                 Wake::Missed(_) => Ok(0),
                 Wake::Tick => {
+                    let mut hand = hand_since.borrow_mut();
+                    let marker = session.borrow().command_marker();
+                    match (marker, *hand) {
+                        (Some(m), Some((started, seen))) if m == seen => {
+                            if started.elapsed() > HAND_WAIT {
+                                send(session.borrow_mut().on_hand_timeout());
+                                *hand = None;
+                            }
+                        }
+                        (Some(m), _) => *hand = Some((Instant::now(), m)),
+                        (None, _) => *hand = None,
+                    }
                     let mut since = waiting_since.borrow_mut();
                     if session.borrow().waiting_for_model() {
                         let started = *since.get_or_insert_with(Instant::now);

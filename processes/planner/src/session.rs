@@ -30,13 +30,60 @@ pub struct AttemptRecord {
     pub progress: Progress,
 }
 
+/// The lift and shake test of one grasp.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoldRecord {
+    pub trial: u32,
+    pub attempt: u32,
+    pub method: Method,
+    pub query: [f64; DIM],
+    pub pfc: f64,
+    pub lift_held: bool,
+    pub lift_displacement: f64,
+    /// `None` when the object was already lost in the lift.
+    pub shake_held: Option<bool>,
+    pub shake_displacement: f64,
+}
+
+/// A finished trial: its search progress and its hold tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrialSummary {
+    pub trial: u32,
+    pub method: Method,
+    pub progress: Progress,
+    pub hold_tests: u32,
+    pub lift_passed: u32,
+    pub shake_passed: u32,
+}
+
+/// Grasps of a trial tested with lift and shake at its end: the best stable ones.
+pub const HOLD_TESTS: usize = 3;
+
 /// What the process should publish after an input.
 #[derive(Debug, Clone, Default)]
 pub struct Outbox {
     pub command: Option<HandCommand>,
     pub attempt: Option<AttemptRecord>,
-    /// The trial finished: its last progress.
-    pub summary: Option<(u32, Method, Progress)>,
+    pub hold: Option<HoldRecord>,
+    /// The trial finished.
+    pub summary: Option<TrialSummary>,
+}
+
+/// Where a hold test is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum HoldStep {
+    Close,
+    Squeeze,
+    Lift,
+    Shake,
+}
+
+struct HoldTest {
+    attempt: u32,
+    query: [f64; DIM],
+    pfc: f64,
+    step: HoldStep,
+    lift: Option<(bool, f64)>,
 }
 
 struct Pending {
@@ -57,6 +104,12 @@ struct Trial {
     planner: Option<TrialPlanner>,
     pending: Option<Pending>,
     next_attempt: u32,
+    /// Stable grasps (PFC, query) seen in the search.
+    stable: Vec<(f64, [f64; DIM])>,
+    /// Grasps still to test, best first, once the search is over.
+    hold_queue: Option<Vec<(f64, [f64; DIM])>>,
+    hold: Option<HoldTest>,
+    holds: Vec<HoldRecord>,
 }
 
 /// The planner between trials.
@@ -97,6 +150,10 @@ impl Session {
                     planner: None,
                     pending: None,
                     next_attempt: 1,
+                    stable: Vec::new(),
+                    hold_queue: None,
+                    hold: None,
+                    holds: Vec::new(),
                 });
             }
             _ => self.trial = None,
@@ -137,6 +194,13 @@ impl Session {
     }
 
     pub fn on_state(&mut self, state: &HandState) -> Outbox {
+        let holding = self
+            .current(state.header.trial)
+            .and_then(|t| t.hold.as_ref())
+            .is_some_and(|h| h.attempt == state.header.attempt);
+        if holding {
+            return self.hold_step(state);
+        }
         let Some(p) = self
             .current(state.header.trial)
             .and_then(|t| t.pending.as_mut())
@@ -166,6 +230,43 @@ impl Session {
             return self.finish_attempt(false);
         }
         Outbox::default()
+    }
+
+    /// The hand never answered the last command (the driver died or hung): the attempt scores
+    /// as refused, a hold test fails, and the trial goes on.
+    pub fn on_hand_timeout(&mut self) -> Outbox {
+        let Some(t) = self.trial.as_mut() else {
+            return Outbox::default();
+        };
+        if let Some(h) = t.hold.as_ref() {
+            warn!(
+                attempt = h.attempt,
+                "no hand/state for the hold test: counted as failed"
+            );
+            let mut state: HandState = bytemuck::Zeroable::zeroed();
+            state.header.trial = t.control.header.trial;
+            state.header.attempt = h.attempt;
+            state.status = HandStatus::Fault.as_u32();
+            return self.hold_step(&state);
+        }
+        if t.pending.as_ref().is_some_and(|p| !p.done) {
+            warn!("no hand/state for the last attempt: scored as refused");
+            return self.finish_attempt(true);
+        }
+        Outbox::default()
+    }
+
+    /// The attempt (and hold step) a command waits on the hand for, if any: the same value
+    /// on consecutive ticks means no progress.
+    pub fn command_marker(&self) -> Option<u32> {
+        let t = self.trial.as_ref()?;
+        if let Some(h) = &t.hold {
+            return Some(h.attempt * 8 + h.step as u32);
+        }
+        t.pending
+            .as_ref()
+            .filter(|p| !p.done)
+            .map(|p| p.attempt * 8 + 7)
     }
 
     /// Whether the last attempt waits for its shape model.
@@ -198,6 +299,9 @@ impl Session {
             )
         };
         planner.tell(&p.query, evaluation);
+        if evaluation.pfc > crate::trial::STABLE_PFC {
+            t.stable.push((evaluation.pfc, p.query));
+        }
         let record = AttemptRecord {
             trial: t.control.header.trial,
             attempt: p.attempt,
@@ -226,7 +330,7 @@ impl Session {
         let Some(t) = self.trial.as_mut() else {
             return Outbox::default();
         };
-        if t.pending.is_some() {
+        if t.pending.is_some() || t.hold.is_some() {
             return Outbox::default();
         }
         if t.planner.is_none() {
@@ -255,12 +359,7 @@ impl Session {
         }
         let planner = t.planner.as_mut().expect("set above");
         if planner.stage() == Stage::Finished {
-            let summary = (t.control.header.trial, t.method, planner.progress());
-            self.trial = None;
-            return Outbox {
-                summary: Some(summary),
-                ..Outbox::default()
-            };
+            return self.next_hold_test();
         }
         let Some(x) = planner.ask() else {
             return Outbox::default();
@@ -280,15 +379,133 @@ impl Session {
             contacts: [FingerContact::default(); FINGERS],
             done: false,
         });
-        let mut command: HandCommand = bytemuck::Zeroable::zeroed();
-        command.header.trial = t.control.header.trial;
-        command.header.attempt = attempt;
+        let trial = t.control.header.trial;
+        let mut command = hand_command(trial, attempt, HandMode::CloseGuarded);
         command.wrist = from_isometry(&target.wrist);
         command.joint_targets = target.solution.joints;
-        command.mode = HandMode::CloseGuarded.as_u32();
         Outbox {
             command: Some(command),
             ..Outbox::default()
         }
     }
+
+    /// Starts the next lift and shake test, or ends the trial when none is left.
+    fn next_hold_test(&mut self) -> Outbox {
+        let Some(t) = self.trial.as_mut() else {
+            return Outbox::default();
+        };
+        let queue = t.hold_queue.get_or_insert_with(|| {
+            let mut best = t.stable.clone();
+            best.sort_by(|a, b| b.0.total_cmp(&a.0));
+            best.truncate(HOLD_TESTS);
+            best.reverse();
+            best
+        });
+        let Some((pfc, query)) = queue.pop() else {
+            let count = |f: fn(&HoldRecord) -> bool| t.holds.iter().filter(|h| f(h)).count() as u32;
+            let summary = TrialSummary {
+                trial: t.control.header.trial,
+                method: t.method,
+                progress: t.planner.as_ref().map(|p| p.progress()).unwrap_or_default(),
+                hold_tests: t.holds.len() as u32,
+                lift_passed: count(|h| h.lift_held),
+                shake_passed: count(|h| h.shake_held == Some(true)),
+            };
+            self.trial = None;
+            return Outbox {
+                summary: Some(summary),
+                ..Outbox::default()
+            };
+        };
+        let attempt = t.next_attempt;
+        t.next_attempt += 1;
+        t.hold = Some(HoldTest {
+            attempt,
+            query,
+            pfc,
+            step: HoldStep::Close,
+            lift: None,
+        });
+        let target = self.hand.target_for(&query);
+        let mut command = hand_command(t.control.header.trial, attempt, HandMode::CloseGuarded);
+        command.wrist = from_isometry(&target.wrist);
+        command.joint_targets = target.solution.joints;
+        info!(attempt, pfc, "lift and shake test of a stable grasp");
+        Outbox {
+            command: Some(command),
+            ..Outbox::default()
+        }
+    }
+
+    /// The hand finished a step of a hold test: send the next one, or record the test.
+    fn hold_step(&mut self, state: &HandState) -> Outbox {
+        let Some(t) = self.trial.as_mut() else {
+            return Outbox::default();
+        };
+        let Some(h) = t.hold.as_mut() else {
+            return Outbox::default();
+        };
+        let status = HandStatus::try_from(state.status).unwrap_or(HandStatus::Fault);
+        if matches!(status, HandStatus::Moving | HandStatus::Idle) {
+            return Outbox::default();
+        }
+        let done = status == HandStatus::Done;
+        let trial = t.control.header.trial;
+        let next = match (h.step, done) {
+            (HoldStep::Close, true) => Some((HoldStep::Squeeze, HandMode::Squeeze)),
+            (HoldStep::Squeeze, true) => Some((HoldStep::Lift, HandMode::Lift)),
+            (HoldStep::Lift, true) => {
+                h.lift = Some((true, state.object_displacement));
+                Some((HoldStep::Shake, HandMode::Shake))
+            }
+            (HoldStep::Lift, false) => {
+                h.lift = Some((false, state.object_displacement));
+                None
+            }
+            (HoldStep::Shake, _) => None,
+            // The grasp could not be made again: it fails the test.
+            (HoldStep::Close | HoldStep::Squeeze, false) => None,
+        };
+        if let Some((step, mode)) = next {
+            h.step = step;
+            return Outbox {
+                command: Some(hand_command(trial, h.attempt, mode)),
+                ..Outbox::default()
+            };
+        }
+        let (lift_held, lift_displacement) = h.lift.unwrap_or((false, 0.0));
+        let shaken = h.step == HoldStep::Shake;
+        let record = HoldRecord {
+            trial,
+            attempt: h.attempt,
+            method: t.method,
+            query: h.query,
+            pfc: h.pfc,
+            lift_held,
+            lift_displacement,
+            shake_held: shaken.then_some(done),
+            shake_displacement: if shaken {
+                state.object_displacement
+            } else {
+                0.0
+            },
+        };
+        info!(attempt = h.attempt, lift = lift_held, shake = ?record.shake_held, "hold test done");
+        t.holds.push(record);
+        t.hold = None;
+        let mut out = self.next_hold_test();
+        out.hold = Some(record);
+        out
+    }
+}
+
+/// A command of `mode` for an attempt; the wrist and joints are the caller's to set (the
+/// squeeze, lift and shake act on the grasp in place).
+fn hand_command(trial: u32, attempt: u32, mode: HandMode) -> HandCommand {
+    let mut command: HandCommand = bytemuck::Zeroable::zeroed();
+    command.header.trial = trial;
+    command.header.attempt = attempt;
+    command.wrist = shared_types::Pose::IDENTITY;
+    command.mode = mode.as_u32();
+    command
 }

@@ -41,6 +41,7 @@ pub struct SimWorld {
     pub object_body: RigidBodyHandle,
     pub object_collider: ColliderHandle,
     pub object_mesh_collider: ColliderHandle,
+    table_collider: ColliderHandle,
     object_home: Pose,
     pub rng: ChaCha8Rng,
     /// Physics steps taken since the world was built.
@@ -67,7 +68,7 @@ impl SimWorld {
         p.contact_recycling = false;
         p.contact_clustering = false;
         let friction = config.physics.friction;
-        physics.insert(
+        let (_, table_collider) = physics.insert(
             RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -0.02)),
             ColliderBuilder::cuboid(0.5, 0.5, 0.02)
                 .friction(friction)
@@ -114,6 +115,7 @@ impl SimWorld {
             object_body,
             object_collider,
             object_mesh_collider,
+            table_collider,
             object_home,
             rng,
             steps: 0,
@@ -147,37 +149,38 @@ impl SimWorld {
         to_isometry(self.physics.bodies[self.object_body].position())
     }
 
-    /// Refuses a hand pose whose palm or links would start inside the table or the object.
+    /// Refuses a hand pose whose palm or links would start inside the table or the object
+    /// (at its place on the table, where every placement puts it).
     pub fn check_feasible(
         &self,
         wrist: &Isometry3<f64>,
         q: &JointAngles,
     ) -> Result<(), Infeasible> {
-        let model = &self.hand.model;
-        let filter = QueryFilter::new().groups(InteractionGroups::new(
-            Group::ALL,
-            TABLE_GROUP | OBJECT_GROUP,
-            InteractionTestMode::And,
-        ));
-        let query = self.physics.query_pipeline_with_filter(filter);
-        let what = |h: ColliderHandle| {
-            if h == self.object_collider {
-                "the object"
-            } else {
-                "the table"
-            }
+        let obstacles = [
+            (
+                "the table",
+                self.table_collider,
+                *self.physics.colliders[self.table_collider].position(),
+            ),
+            ("the object", self.object_collider, self.object_home),
+        ];
+        let lying = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
+        let inside = |pose: &Pose, shape: &dyn Shape| {
+            obstacles.iter().find_map(|(name, handle, at)| {
+                let other = self.physics.colliders[*handle].shape();
+                rapier3d::parry::query::intersection_test(pose, shape, at, other)
+                    .is_ok_and(|hit| hit.intersecting)
+                    .then_some(*name)
+            })
         };
         let palm = Cylinder::new(0.035, 0.048);
-        let palm_pose = to_pose(wrist)
-            * Pose::from_parts(
-                Vector::new(0.0, 0.0, -0.035),
-                Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
-            );
-        if let Some((h, _)) = query.intersect_shape(palm_pose, &palm).next() {
+        let palm_pose = to_pose(wrist) * Pose::from_parts(Vector::new(0.0, 0.0, -0.035), lying);
+        if let Some(what) = inside(&palm_pose, &palm) {
             return Err(Infeasible {
-                reason: format!("the palm would be inside {}", what(h)),
+                reason: format!("the palm would be inside {what}"),
             });
         }
+        let model = &self.hand.model;
         for f in Finger::ALL {
             let (p, d) = f.flexion_joints();
             let chain = model.chain(f);
@@ -189,17 +192,10 @@ impl SimWorld {
                 let half = (length / 2.0) as f32;
                 let shape = Cylinder::new(half, glance_kinematics::pad::LINK_RADIUS as f32);
                 let pose = to_pose(&(wrist * frame))
-                    * Pose::from_parts(
-                        Vector::new(0.0, 0.0, half),
-                        Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
-                    );
-                if let Some((h, _)) = query.intersect_shape(pose, &shape).next() {
+                    * Pose::from_parts(Vector::new(0.0, 0.0, half), lying);
+                if let Some(what) = inside(&pose, &shape) {
                     return Err(Infeasible {
-                        reason: format!(
-                            "the {} {name} link would start inside {}",
-                            f.name(),
-                            what(h)
-                        ),
+                        reason: format!("the {} {name} link would start inside {what}", f.name()),
                     });
                 }
             }

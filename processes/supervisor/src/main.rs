@@ -174,11 +174,18 @@ fn print_trials(trials: &[glance_supervisor::run::TrialSummary]) {
         return;
     }
     println!("\nTrials:");
-    println!("trial  object            method     attempts  best PFC  stable grasps");
+    println!("trial  object            method     attempts  best PFC  stable grasps  lift  shake");
     for t in trials {
         println!(
-            "{:>5}  {:<16}  {:<9}  {:>8}  {:>8.3}  {:>13}",
-            t.trial, t.object, t.method, t.attempts, t.best_pfc, t.stable_grasps
+            "{:>5}  {:<16}  {:<9}  {:>8}  {:>8.3}  {:>13}  {:>4}  {:>5}",
+            t.trial,
+            t.object,
+            t.method,
+            t.attempts,
+            t.best_pfc,
+            t.stable_grasps,
+            format!("{}/{}", t.lift_passed, t.hold_tests),
+            format!("{}/{}", t.shake_passed, t.hold_tests)
         );
     }
 }

@@ -61,6 +61,10 @@ pub struct TrialSummary {
     pub best_pfc: f64,
     pub best_y: f64,
     pub stable_grasps: u32,
+    /// Stable grasps tested with lift and shake, and how many passed each.
+    pub hold_tests: u32,
+    pub lift_passed: u32,
+    pub shake_passed: u32,
 }
 
 /// What a finished run leaves behind.
@@ -153,6 +157,9 @@ pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutc
                     best_pfc: r.pfc,
                     best_y: r.y,
                     stable_grasps: r.stable_grasps,
+                    hold_tests: r.hold_tests,
+                    lift_passed: r.lift_passed,
+                    shake_passed: r.shake_passed,
                 })
                 .collect()
         })

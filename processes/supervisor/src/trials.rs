@@ -59,6 +59,12 @@ pub struct ResultLine<'a> {
     pub stable_grasps: u32,
     pub attempts: u32,
     pub query: [f64; 12],
+    /// Hold records: 1/0; summary: counts over the tested grasps.
+    pub hold_tests: u32,
+    pub lift_passed: u32,
+    pub shake_passed: u32,
+    pub lift_displacement: f64,
+    pub shake_displacement: f64,
     /// Per finger: whether it touched, and the contact point.
     pub touched: [bool; 3],
     pub contacts: [[f64; 3]; 3],
@@ -166,18 +172,24 @@ impl TrialRunner {
         let Some(spec) = self.running.clone().filter(|s| s.trial == r.header.trial) else {
             return Ok(());
         };
-        let summary = r.kind == ResultKind::Summary.as_u32();
+        let kind = ResultKind::try_from(r.kind).unwrap_or(ResultKind::Attempt);
+        let summary = kind == ResultKind::Summary;
         let line = ResultLine {
             trial: spec.trial,
             object: &spec.object,
             method: &spec.method,
-            kind: if summary { "summary" } else { "attempt" },
+            kind: kind.label(),
             attempt: r.header.attempt,
             pfc: r.pfc,
             y: r.y,
             stable_grasps: r.stable_grasps,
             attempts: r.attempts,
             query: r.query,
+            hold_tests: r.hold_tests,
+            lift_passed: r.lift_passed,
+            shake_passed: r.shake_passed,
+            lift_displacement: r.lift_displacement,
+            shake_displacement: r.shake_displacement,
             touched: r.contacts.map(|c| c.valid == 1),
             contacts: r.contacts.map(|c| c.point),
         };
@@ -187,6 +199,13 @@ impl TrialRunner {
             .write_all(text.as_bytes())
             .and_then(|()| self.results.sync_data())
             .map_err(|e| io_error(&self.results_path, e))?;
+        if kind == ResultKind::Hold {
+            self.progress.set_message(format!(
+                "trial {} {} {}: lift and shake of a stable grasp",
+                spec.trial, spec.object, spec.method
+            ));
+            return Ok(());
+        }
         self.best_pfc = self.best_pfc.max(r.pfc);
         self.progress.set_message(format!(
             "trial {} {} {}: attempt {}, best PFC {:.2}, stable grasps {}",
