@@ -2,8 +2,8 @@
 //! models, contacts and hand states, and says which hand command to send and which results to
 //! publish. `main.rs` only moves payloads between it and the topics.
 
-use glance_kinematics::HandModel;
 use glance_kinematics::pose::from_isometry;
+use glance_kinematics::{HandModel, HandTarget};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use shared_types::{
@@ -379,12 +379,8 @@ impl Session {
             contacts: [FingerContact::default(); FINGERS],
             done: false,
         });
-        let trial = t.control.header.trial;
-        let mut command = hand_command(trial, attempt, HandMode::CloseGuarded);
-        command.wrist = from_isometry(&target.wrist);
-        command.joint_targets = target.solution.joints;
         Outbox {
-            command: Some(command),
+            command: Some(close_command(t.control.header.trial, attempt, &target)),
             ..Outbox::default()
         }
     }
@@ -427,12 +423,9 @@ impl Session {
             lift: None,
         });
         let target = self.hand.target_for(&query);
-        let mut command = hand_command(t.control.header.trial, attempt, HandMode::CloseGuarded);
-        command.wrist = from_isometry(&target.wrist);
-        command.joint_targets = target.solution.joints;
         info!(attempt, pfc, "lift and shake test of a stable grasp");
         Outbox {
-            command: Some(command),
+            command: Some(close_command(t.control.header.trial, attempt, &target)),
             ..Outbox::default()
         }
     }
@@ -497,6 +490,14 @@ impl Session {
         out.hold = Some(record);
         out
     }
+}
+
+/// The guarded close of a grasp target.
+fn close_command(trial: u32, attempt: u32, target: &HandTarget) -> HandCommand {
+    let mut command = hand_command(trial, attempt, HandMode::CloseGuarded);
+    command.wrist = from_isometry(&target.wrist);
+    command.joint_targets = target.solution.joints;
+    command
 }
 
 /// A command of `mode` for an attempt; the wrist and joints are the caller's to set (the
