@@ -135,3 +135,39 @@ impl Drop for Pipeline {
         let _ = self.glance.wait();
     }
 }
+
+/// The config of the whole exploration over the built binaries (tactile, sim, gpis, planner)
+/// with `trials` as its `[trials]` table. The planner's prior stops after 2 grasps so tests
+/// stay short; its settings file is written into `dir`. Restarts back off 50 ms.
+pub fn exploration_config(dir: &std::path::Path, trials: &str) -> String {
+    let planner_config = dir.join("planner.toml");
+    let shipped = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../configs/planner.toml"
+    ))
+    .expect("configs/planner.toml");
+    std::fs::write(
+        &planner_config,
+        shipped.replace("max_attempts = 30", "max_attempts = 2"),
+    )
+    .expect("planner settings written");
+    let process = |name: &str, bin: &str, after: &str, args: &str| {
+        format!(
+            "[[process]]\nname = \"{name}\"\nexec = \"{}\"\nafter = [{after}]\nargs = [{args}]\n[process.restart]\nbackoff_ms = 50\n",
+            binary(bin).display()
+        )
+    };
+    [
+        process("tactile", "glance-tactile", "", ""),
+        process("sim", "glance-sim", "\"tactile\"", ""),
+        process("gpis", "glance-gpis", "", ""),
+        process(
+            "planner",
+            "glance-planner",
+            "\"sim\", \"gpis\"",
+            &format!("\"--config\", \"{}\"", planner_config.display()),
+        ),
+        format!("[trials]\n{trials}\n"),
+    ]
+    .concat()
+}

@@ -5,7 +5,7 @@
 
 use std::time::Duration;
 
-use glance_tests::{Pipeline, binary, unique_instance};
+use glance_tests::{Pipeline, exploration_config, unique_instance};
 use serde_json::Value;
 
 const TIMEOUT: Duration = Duration::from_secs(300);
@@ -14,38 +14,10 @@ const TIMEOUT: Duration = Duration::from_secs(300);
 fn glance_run_explores_every_trial_and_writes_its_results() {
     let instance = unique_instance("explore");
     let dir = tempfile::tempdir().unwrap();
-    let planner_config = dir.path().join("planner.toml");
-    let shipped = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../configs/planner.toml"
-    ))
-    .unwrap();
-    // A short prior keeps the test quick: at most 2 pre-exploration grasps.
-    std::fs::write(
-        &planner_config,
-        shipped.replace("max_attempts = 30", "max_attempts = 2"),
-    )
-    .unwrap();
-    let process = |name: &str, bin: &str, after: &str, args: &str| {
-        format!(
-            "[[process]]\nname = \"{name}\"\nexec = \"{}\"\nafter = [{after}]\nargs = [{args}]\n",
-            binary(bin).display()
-        )
-    };
-    let config = [
-        process("tactile", "glance-tactile", "", ""),
-        process("sim", "glance-sim", "\"tactile\"", ""),
-        process("gpis", "glance-gpis", "", ""),
-        process(
-            "planner",
-            "glance-planner",
-            "\"sim\", \"gpis\"",
-            &format!("\"--config\", \"{}\"", planner_config.display()),
-        ),
-        "[trials]\nobjects = [\"softball\"]\nmethods = [\"baseline\", \"bo\"]\nattempts = 3\nseed = 4\n"
-            .to_string(),
-    ]
-    .concat();
+    let config = exploration_config(
+        dir.path(),
+        "objects = [\"softball\"]\nmethods = [\"baseline\", \"bo\"]\nattempts = 3\nseed = 4",
+    );
     let mut pipeline = Pipeline::start(&instance, "explore", &config, &["sim", "gpis", "planner"]);
     let status = pipeline.wait_exit(TIMEOUT);
     assert!(status.success(), "glance run ended with {status}");

@@ -190,7 +190,11 @@ fn run(config: GpisConfig) -> Result<()> {
                     changed(result, m.payload.header, m.received_ns);
                 }),
                 Wake::Missed(_) => Ok(0),
-                Wake::Tick => ctx.dump_metrics().map(|_| 0),
+                // A restarted planner gets the latest model from the history.
+                Wake::Tick => models
+                    .offer_history()
+                    .and_then(|()| ctx.dump_metrics())
+                    .map(|_| 0),
             };
             failure.keep(drained);
             failure.flow()

@@ -8,6 +8,7 @@ pub mod baseline;
 pub mod config;
 pub mod domain;
 pub mod ei;
+pub mod journal;
 pub mod pfc;
 /// The 12-D query layout, owned by the kinematics that turns a query into a hand command.
 pub use glance_kinematics::query;

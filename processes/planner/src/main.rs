@@ -45,7 +45,7 @@ fn publish(
     commands: &Publisher<HandCommand>,
     results: &Publisher<TrialResult>,
 ) -> Result<(), RuntimeError> {
-    if let Some(a) = out.attempt {
+    for a in out.attempts {
         results.publish(|r| {
             r.header.trial = a.trial;
             r.header.attempt = a.attempt;
@@ -59,7 +59,7 @@ fn publish(
             r.attempts = a.progress.attempts;
         })?;
     }
-    if let Some(h) = out.hold {
+    for h in out.holds {
         results.publish(|r| {
             r.header.trial = h.trial;
             r.header.attempt = h.attempt;
@@ -109,7 +109,15 @@ fn main() -> Result<()> {
     let results = ctx.publisher(&topics::TRIAL_RESULT)?;
     ctx.notify_ready()?;
 
-    let session = RefCell::new(Session::new(config, HandModel::sdh2()?));
+    let journal =
+        std::env::var_os(glance_runtime::env::RUN_DIR).map(|d| PathBuf::from(d).join("planner"));
+    if journal.is_none() {
+        tracing::warn!(
+            "{} is not set: no journal, so a restart cannot resume a trial",
+            glance_runtime::env::RUN_DIR
+        );
+    }
+    let session = RefCell::new(Session::new(config, HandModel::sdh2()?, journal));
     let waiting_since = RefCell::new(None::<Instant>);
     let hand_since = RefCell::new(None::<(Instant, u32)>);
     let failure = FirstError::default();
@@ -125,7 +133,9 @@ fn main() -> Result<()> {
         .tick(Duration::from_millis(500))
         .run(&sources, |wake| {
             let drained = match wake {
-                Wake::Data(0) => control.drain(|m| session.borrow_mut().on_control(m.payload)),
+                Wake::Data(0) => {
+                    control.drain(|m| send(session.borrow_mut().on_control(m.payload)))
+                }
                 Wake::Data(1) => clouds.drain(|m| {
                     send(
                         session

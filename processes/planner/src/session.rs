@@ -3,6 +3,8 @@
 //! publish. `main.rs` only moves payloads between it and the topics.
 
 use glance_kinematics::pose::from_isometry;
+use std::path::PathBuf;
+
 use glance_kinematics::{HandModel, HandTarget};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -14,6 +16,7 @@ use tracing::{info, warn};
 
 use crate::attempt::{score, score_refused};
 use crate::config::PlannerConfig;
+use crate::journal::{Entry, Journal};
 use crate::prior::Evaluation;
 use crate::query::DIM;
 use crate::trial::{Progress, Stage, TrialPlanner, grasp_domain};
@@ -63,8 +66,9 @@ pub const HOLD_TESTS: usize = 3;
 #[derive(Debug, Clone, Default)]
 pub struct Outbox {
     pub command: Option<HandCommand>,
-    pub attempt: Option<AttemptRecord>,
-    pub hold: Option<HoldRecord>,
+    /// Scored attempts: one as it is scored, or all of a journal replayed after a restart.
+    pub attempts: Vec<AttemptRecord>,
+    pub holds: Vec<HoldRecord>,
     /// The trial finished.
     pub summary: Option<TrialSummary>,
 }
@@ -110,6 +114,9 @@ struct Trial {
     hold_queue: Option<Vec<(f64, [f64; DIM])>>,
     hold: Option<HoldTest>,
     holds: Vec<HoldRecord>,
+    journal: Option<Journal>,
+    /// Journal entries of this trial from before a restart, applied once the search starts.
+    replay: Vec<Entry>,
 }
 
 /// The planner between trials.
@@ -117,14 +124,48 @@ pub struct Session {
     config: PlannerConfig,
     hand: HandModel,
     trial: Option<Trial>,
+    journal_dir: Option<PathBuf>,
+    /// The latest cloud and model whatever the trial: after a restart the topics' histories
+    /// may arrive before the trial's start does.
+    early_cloud: Option<(u32, Vec<[f64; 3]>)>,
+    early_model: Option<Box<GpisModel>>,
 }
 
 impl Session {
-    pub fn new(config: PlannerConfig, hand: HandModel) -> Self {
+    /// A planner; with `journal_dir` every result is journaled there first, and a trial that
+    /// has a journal resumes from it.
+    pub fn new(config: PlannerConfig, hand: HandModel, journal_dir: Option<PathBuf>) -> Self {
         Self {
             config,
             hand,
             trial: None,
+            journal_dir,
+            early_cloud: None,
+            early_model: None,
+        }
+    }
+
+    /// The trial's journal and what it already holds (empty for a new trial).
+    fn open_journal(&self, trial: u32) -> (Option<Journal>, Vec<Entry>) {
+        let Some(dir) = &self.journal_dir else {
+            return (None, Vec::new());
+        };
+        match Journal::open(dir, trial) {
+            Ok((journal, entries)) => {
+                if !entries.is_empty() {
+                    info!(
+                        trial,
+                        entries = entries.len(),
+                        "resuming from {}",
+                        journal.path().display()
+                    );
+                }
+                (Some(journal), entries)
+            }
+            Err(e) => {
+                warn!(trial, "no journal, so no resume after a restart: {e}");
+                (None, Vec::new())
+            }
         }
     }
 
@@ -134,19 +175,32 @@ impl Session {
             .filter(|t| t.control.header.trial == trial)
     }
 
-    pub fn on_control(&mut self, control: &TrialControl) {
+    /// A trial starts (and starts searching at once when its cloud and model came first) or
+    /// ends.
+    pub fn on_control(&mut self, control: &TrialControl) -> Outbox {
         match Phase::try_from(control.phase) {
             Ok(Phase::Start) => {
-                info!(
-                    trial = control.header.trial,
-                    object = control.object_name(),
-                    "trial start"
-                );
+                let trial = control.header.trial;
+                if self
+                    .trial
+                    .as_ref()
+                    .is_some_and(|t| t.control.header.trial == trial)
+                {
+                    return Outbox::default(); // the same start again (history to a late joiner)
+                }
+                info!(trial, object = control.object_name(), "trial start");
+                let (journal, replay) = self.open_journal(trial);
+                let camera = self
+                    .early_cloud
+                    .take()
+                    .filter(|(t, _)| *t == trial)
+                    .map(|(_, c)| c);
+                let model = self.early_model.take().filter(|m| m.header.trial == trial);
                 self.trial = Some(Trial {
                     control: *control,
                     method: Method::try_from(control.method).unwrap_or(Method::Bo),
-                    camera: None,
-                    model: None,
+                    camera,
+                    model,
                     planner: None,
                     pending: None,
                     next_attempt: 1,
@@ -154,22 +208,31 @@ impl Session {
                     hold_queue: None,
                     hold: None,
                     holds: Vec::new(),
+                    journal,
+                    replay,
                 });
+                self.advance()
             }
-            _ => self.trial = None,
+            _ => {
+                self.trial = None;
+                Outbox::default()
+            }
         }
     }
 
     pub fn on_cloud(&mut self, trial: u32, points: &[[f32; 3]]) -> Outbox {
-        if let Some(t) = self.current(trial) {
-            t.camera = Some(points.iter().map(|p| p.map(f64::from)).collect());
+        let cloud: Vec<[f64; 3]> = points.iter().map(|p| p.map(f64::from)).collect();
+        match self.current(trial) {
+            Some(t) => t.camera = Some(cloud),
+            None => self.early_cloud = Some((trial, cloud)),
         }
         self.advance()
     }
 
     pub fn on_model(&mut self, model: &GpisModel) -> Outbox {
-        if let Some(t) = self.current(model.header.trial) {
-            t.model = Some(Box::new(*model));
+        match self.current(model.header.trial) {
+            Some(t) => t.model = Some(Box::new(*model)),
+            None => self.early_model = Some(Box::new(*model)),
         }
         let includes_pending = self
             .trial
@@ -311,6 +374,7 @@ impl Session {
             evaluation,
             progress: planner.progress(),
         };
+        journal(t, &Entry::attempt(&record));
         info!(
             attempt = p.attempt,
             pfc = evaluation.pfc,
@@ -320,7 +384,7 @@ impl Session {
             "attempt scored"
         );
         let mut out = self.advance();
-        out.attempt = Some(record);
+        out.attempts.insert(0, record);
         out
     }
 
@@ -355,6 +419,13 @@ impl Session {
                     warn!("cannot plan this trial: {e}");
                     return Outbox::default();
                 }
+            }
+            let replayed = replay(t);
+            if !replayed.attempts.is_empty() || !replayed.holds.is_empty() {
+                let mut out = self.advance();
+                out.attempts.splice(0..0, replayed.attempts);
+                out.holds.splice(0..0, replayed.holds);
+                return out;
             }
         }
         let planner = t.planner.as_mut().expect("set above");
@@ -394,6 +465,8 @@ impl Session {
             let mut best = t.stable.clone();
             best.sort_by(|a, b| b.0.total_cmp(&a.0));
             best.truncate(HOLD_TESTS);
+            // Tests done before a restart are in `holds` already.
+            best.drain(..t.holds.len().min(best.len()));
             best.reverse();
             best
         });
@@ -484,12 +557,48 @@ impl Session {
             },
         };
         info!(attempt = h.attempt, lift = lift_held, shake = ?record.shake_held, "hold test done");
+        journal(t, &Entry::hold(&record));
         t.holds.push(record);
         t.hold = None;
         let mut out = self.next_hold_test();
-        out.hold = Some(record);
+        out.holds.insert(0, record);
         out
     }
+}
+
+/// Journals an entry; a failing disk costs the resume, not the trial.
+fn journal(t: &mut Trial, entry: &Entry) {
+    if let Some(j) = t.journal.as_mut()
+        && let Err(e) = j.append(entry)
+    {
+        warn!("{}: {e}", j.path().display());
+    }
+}
+
+/// Applies a restarted trial's journal: every attempt is told to the search again (in order)
+/// and every hold test restored; returns the records to publish again.
+fn replay(t: &mut Trial) -> Outbox {
+    let mut out = Outbox::default();
+    let (trial, method) = (t.control.header.trial, t.method);
+    let Some(planner) = t.planner.as_mut() else {
+        return out;
+    };
+    for entry in std::mem::take(&mut t.replay) {
+        if let Some(mut r) = entry.to_attempt(trial, method) {
+            planner.tell(&r.query, r.evaluation);
+            if r.evaluation.pfc > crate::trial::STABLE_PFC {
+                t.stable.push((r.evaluation.pfc, r.query));
+            }
+            r.progress = planner.progress();
+            t.next_attempt = t.next_attempt.max(r.attempt + 1);
+            out.attempts.push(r);
+        } else if let Some(h) = entry.to_hold(trial, method) {
+            t.next_attempt = t.next_attempt.max(h.attempt + 1);
+            t.holds.push(h);
+            out.holds.push(h);
+        }
+    }
+    out
 }
 
 /// The guarded close of a grasp target.
@@ -509,4 +618,68 @@ fn hand_command(trial: u32, attempt: u32, mode: HandMode) -> HandCommand {
     command.wrist = shared_types::Pose::IDENTITY;
     command.mode = mode.as_u32();
     command
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bytemuck::Zeroable;
+
+    fn start(trial: u32) -> TrialControl {
+        let mut c = TrialControl::zeroed();
+        c.header.trial = trial;
+        c.method = Method::Baseline.as_u32();
+        c.phase = Phase::Start.as_u32();
+        c.n_stop = 2;
+        c
+    }
+
+    fn session(dir: Option<PathBuf>) -> Session {
+        Session::new(PlannerConfig::default(), HandModel::sdh2().unwrap(), dir)
+    }
+
+    fn inputs(s: &mut Session, trial: u32) -> Outbox {
+        let cloud = [[0.0, 0.0, 0.05], [0.02, 0.01, 0.07], [-0.01, 0.02, 0.03]];
+        let mut model: Box<GpisModel> = bytemuck::zeroed_box();
+        model.header.trial = trial;
+        s.on_cloud(trial, &cloud);
+        s.on_model(&model)
+    }
+
+    #[test]
+    fn a_cloud_and_model_that_come_before_the_start_are_kept() {
+        let mut s = session(None);
+        assert!(inputs(&mut s, 4).command.is_none(), "no trial yet");
+        let out = s.on_control(&start(4));
+        let command = out.command.expect("the start sends the first close");
+        assert_eq!((command.header.trial, command.header.attempt), (4, 1));
+        assert_eq!(command.mode, HandMode::CloseGuarded.as_u32());
+        assert!(
+            s.on_control(&start(4)).command.is_none(),
+            "a repeated start is ignored"
+        );
+    }
+
+    #[test]
+    fn a_restarted_planner_resumes_from_its_journal() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut first = session(Some(dir.path().to_owned()));
+        first.on_control(&start(2));
+        inputs(&mut first, 2);
+        let mut state = HandState::zeroed();
+        state.header.trial = 2;
+        state.header.attempt = 1;
+        state.status = HandStatus::Infeasible.as_u32();
+        let scored = first.on_state(&state);
+        assert_eq!(scored.attempts.len(), 1);
+        assert_eq!(scored.command.expect("next close").header.attempt, 2);
+
+        // A new process: the journal gives attempt 1 back and the search goes on at 2.
+        let mut second = session(Some(dir.path().to_owned()));
+        second.on_control(&start(2));
+        let out = inputs(&mut second, 2);
+        assert_eq!(out.attempts.len(), 1, "attempt 1 is published again");
+        assert_eq!(out.attempts[0].attempt, 1);
+        assert_eq!(out.command.expect("next close").header.attempt, 2);
+    }
 }

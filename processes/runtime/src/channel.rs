@@ -143,6 +143,20 @@ impl<T: Payload> Publisher<T> {
         self.topic
     }
 
+    /// Hands the topic's history to subscribers that joined since the last send, and wakes
+    /// them: iceoryx2 delivers history only when the publisher touches its connections, so a
+    /// quiet publisher calls this on its tick for late joiners (a restarted process).
+    pub fn offer_history(&self) -> Result<(), RuntimeError> {
+        use iceoryx2::port::update_connections::UpdateConnections;
+        self.publisher
+            .update_connections()
+            .map_err(|e| RuntimeError::ipc("update the connections of", self.topic, e))?;
+        self.notifier
+            .notify()
+            .map_err(|e| RuntimeError::ipc("notify on", self.topic, e))?;
+        Ok(())
+    }
+
     /// Loans a zeroed sample in shared memory, lets `fill` write it in place (no stack copy of
     /// the payload), stamps it as published by this stage, sends it and notifies.
     pub fn publish(&self, fill: impl FnOnce(&mut T)) -> Result<(), RuntimeError> {

@@ -137,3 +137,28 @@ fn a_peer_with_another_layout_version_is_refused_clearly() {
         "{text}"
     );
 }
+
+#[test]
+fn a_late_subscriber_gets_the_history_a_quiet_publisher_offers() {
+    let ctx = context("history");
+    let publisher = ctx.publisher(&topics::CAMERA_CLOUD).unwrap();
+    publisher
+        .publish(|c| {
+            c.header.trial = 7;
+            c.camera_pose = shared_types::Pose::IDENTITY;
+        })
+        .unwrap();
+    // Joins after the only send, like a restarted process.
+    let late = ctx.subscriber(&topics::CAMERA_CLOUD).unwrap();
+    let mut seen = Vec::new();
+    late.drain(|m| seen.push(m.payload.header.trial)).unwrap();
+    publisher.offer_history().unwrap();
+    let got = late
+        .wait_for(Duration::from_secs(2), |m| {
+            seen.push(m.payload.header.trial);
+            true
+        })
+        .unwrap();
+    assert!(got, "no history after offer_history; seen before: {seen:?}");
+    assert_eq!(seen, [7]);
+}

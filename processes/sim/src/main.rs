@@ -133,7 +133,11 @@ fn main() -> Result<()> {
                 }),
                 Wake::Data(_) => commands.drain(|m| on_command(m.payload, m.received_ns)),
                 Wake::Missed(_) => Ok(0),
-                Wake::Tick => ctx.dump_metrics().map(|_| 0),
+                // A restarted consumer gets the trial's cloud from the history.
+                Wake::Tick => clouds
+                    .offer_history()
+                    .and_then(|()| ctx.dump_metrics())
+                    .map(|_| 0),
             };
             failure.keep(drained);
             if flow == Flow::Stop {

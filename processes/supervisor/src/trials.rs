@@ -76,6 +76,9 @@ pub struct TrialRunner {
     next: usize,
     running: Option<TrialSpec>,
     best_pfc: f64,
+    /// Records already written, so a restarted planner's replays are not counted twice.
+    seen: std::collections::HashSet<(u32, u32, u32)>,
+    last_offer: std::time::Instant,
     /// Summaries of the finished trials.
     pub summaries: Vec<(TrialSpec, TrialResult)>,
     results: File,
@@ -120,6 +123,8 @@ impl TrialRunner {
             next: 0,
             running: None,
             best_pfc: 0.0,
+            seen: std::collections::HashSet::new(),
+            last_offer: std::time::Instant::now(),
             summaries: Vec::new(),
             results,
             results_path,
@@ -145,6 +150,11 @@ impl TrialRunner {
             self.start(&spec)?;
             self.running = Some(spec);
             self.best_pfc = 0.0;
+        }
+        if self.last_offer.elapsed() > std::time::Duration::from_secs(1) {
+            // A restarted process learns the running trial from the history.
+            self.control.offer_history()?;
+            self.last_offer = std::time::Instant::now();
         }
         let mut records = Vec::new();
         self.results_in.drain(|m| records.push(*m.payload))?;
@@ -172,6 +182,9 @@ impl TrialRunner {
         let Some(spec) = self.running.clone().filter(|s| s.trial == r.header.trial) else {
             return Ok(());
         };
+        if !self.seen.insert((r.header.trial, r.header.attempt, r.kind)) {
+            return Ok(());
+        }
         let kind = ResultKind::try_from(r.kind).unwrap_or(ResultKind::Attempt);
         let summary = kind == ResultKind::Summary;
         let line = ResultLine {

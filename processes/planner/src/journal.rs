@@ -1,0 +1,190 @@
+//! The planner's record of a trial, appended (and synced) before each result is published:
+//! `$GLANCE_RUN_DIR/planner/trial-<n>.jsonl`. A restarted planner reads it back, tells its
+//! optimiser every scored attempt, publishes them again (the supervisor drops what it has
+//! already written) and carries on with the next attempt, so none is lost or counted twice.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use shared_types::{FINGERS, FingerContact, Method};
+
+use crate::prior::Evaluation;
+use crate::session::{AttemptRecord, HoldRecord};
+use crate::trial::Progress;
+
+/// A finger's contact as logged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LoggedContact {
+    pub valid: bool,
+    pub point: [f64; 3],
+    pub normal: [f64; 3],
+    pub force: f64,
+    pub fingertip: [f64; 3],
+}
+
+impl From<&FingerContact> for LoggedContact {
+    fn from(c: &FingerContact) -> Self {
+        Self {
+            valid: c.valid == 1,
+            point: c.point,
+            normal: c.normal,
+            force: c.force,
+            fingertip: c.fingertip,
+        }
+    }
+}
+
+impl From<&LoggedContact> for FingerContact {
+    fn from(c: &LoggedContact) -> Self {
+        FingerContact {
+            valid: u32::from(c.valid),
+            point: c.point,
+            normal: c.normal,
+            force: c.force,
+            fingertip: c.fingertip,
+            ..FingerContact::default()
+        }
+    }
+}
+
+/// One line of the journal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Entry {
+    Attempt {
+        attempt: u32,
+        query: Vec<f64>,
+        pfc: f64,
+        y: f64,
+        contacts: Vec<LoggedContact>,
+    },
+    Hold {
+        attempt: u32,
+        query: Vec<f64>,
+        pfc: f64,
+        lift_held: bool,
+        lift_displacement: f64,
+        shake_held: Option<bool>,
+        shake_displacement: f64,
+    },
+}
+
+impl Entry {
+    pub fn attempt(r: &AttemptRecord) -> Self {
+        Entry::Attempt {
+            attempt: r.attempt,
+            query: r.query.to_vec(),
+            pfc: r.evaluation.pfc,
+            y: r.evaluation.y,
+            contacts: r.contacts.iter().map(LoggedContact::from).collect(),
+        }
+    }
+
+    pub fn hold(h: &HoldRecord) -> Self {
+        Entry::Hold {
+            attempt: h.attempt,
+            query: h.query.to_vec(),
+            pfc: h.pfc,
+            lift_held: h.lift_held,
+            lift_displacement: h.lift_displacement,
+            shake_held: h.shake_held,
+            shake_displacement: h.shake_displacement,
+        }
+    }
+
+    /// The attempt record of an attempt line (progress filled in by the replay).
+    pub fn to_attempt(&self, trial: u32, method: Method) -> Option<AttemptRecord> {
+        let Entry::Attempt {
+            attempt,
+            query,
+            pfc,
+            y,
+            contacts,
+        } = self
+        else {
+            return None;
+        };
+        let mut fingers = [FingerContact::default(); FINGERS];
+        for (f, c) in fingers.iter_mut().zip(contacts) {
+            *f = c.into();
+        }
+        Some(AttemptRecord {
+            trial,
+            attempt: *attempt,
+            method,
+            query: query.as_slice().try_into().ok()?,
+            contacts: fingers,
+            evaluation: Evaluation { pfc: *pfc, y: *y },
+            progress: Progress::default(),
+        })
+    }
+
+    /// The hold record of a hold line.
+    pub fn to_hold(&self, trial: u32, method: Method) -> Option<HoldRecord> {
+        let Entry::Hold {
+            attempt,
+            query,
+            pfc,
+            lift_held,
+            lift_displacement,
+            shake_held,
+            shake_displacement,
+        } = self
+        else {
+            return None;
+        };
+        Some(HoldRecord {
+            trial,
+            attempt: *attempt,
+            method,
+            query: query.as_slice().try_into().ok()?,
+            pfc: *pfc,
+            lift_held: *lift_held,
+            lift_displacement: *lift_displacement,
+            shake_held: *shake_held,
+            shake_displacement: *shake_displacement,
+        })
+    }
+}
+
+/// An open journal of one trial.
+pub struct Journal {
+    path: PathBuf,
+    file: File,
+}
+
+impl Journal {
+    /// Opens (or creates) the journal of `trial` under `dir` and reads what it holds; a torn
+    /// last line (a crash mid-write) is skipped.
+    pub fn open(dir: &Path, trial: u32) -> std::io::Result<(Self, Vec<Entry>)> {
+        std::fs::create_dir_all(dir)?;
+        let path = dir.join(format!("trial-{trial}.jsonl"));
+        let entries = match std::fs::read_to_string(&path) {
+            Ok(text) => text
+                .lines()
+                .filter_map(|l| serde_json::from_str(l).ok())
+                .collect(),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+            Err(e) => return Err(e),
+        };
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)?;
+        Ok((Self { path, file }, entries))
+    }
+
+    /// Appends one entry and syncs it to disk.
+    pub fn append(&mut self, entry: &Entry) -> std::io::Result<()> {
+        let mut line = serde_json::to_string(entry).expect("an entry serialises");
+        line.push('\n');
+        self.file.write_all(line.as_bytes())?;
+        self.file.sync_data()
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
