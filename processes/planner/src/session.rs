@@ -283,12 +283,7 @@ impl Session {
 
     /// Scores the attempt without waiting for its model (the shape model is late or absent).
     pub fn on_model_timeout(&mut self) -> Outbox {
-        let waiting = self
-            .trial
-            .as_ref()
-            .and_then(|t| t.pending.as_ref())
-            .is_some_and(|p| p.done);
-        if waiting {
+        if self.waiting_for_model() {
             warn!("no gpis/model for the last attempt: scoring it with the model at hand");
             return self.finish_attempt(false);
         }

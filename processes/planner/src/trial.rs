@@ -3,6 +3,7 @@
 //! asks seeded with every prior grasp; with the baseline, N_STOP Gaussian grasps with the thumb
 //! near the camera cloud.
 
+use glance_gpis::SceneBox;
 use shared_types::Method;
 
 use crate::baseline::{AntipodalSampler, GraspBaseline, NoCameraPoints};
@@ -28,15 +29,12 @@ pub const FLOOR_CLEARANCE_M: f64 = 0.01;
 /// `None` for an empty cloud.
 pub fn grasp_domain(camera: &[[f64; 3]]) -> Option<Domain> {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_6};
-    let first = camera.first()?;
-    let (mut lo, mut hi) = (*first, *first);
-    for p in camera {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
+    if camera.is_empty() {
+        return None;
     }
-    let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let cloud = SceneBox::around(camera, 0.0);
+    let (lo, hi) = (cloud.min, cloud.max);
+    let extent = cloud.extent().into_iter().fold(0.0, f64::max);
     let widen = (0.5 * extent).max(0.02);
     let mut lower = vec![0.0; DIM];
     let mut upper = vec![0.0; DIM];

@@ -28,7 +28,3 @@ pub fn to_isometry(pose: &Pose) -> Isometry3<f64> {
 pub fn to_point(v: Vector) -> Point3<f64> {
     Point3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
 }
-
-pub fn to_vector(p: &Point3<f64>) -> Vector {
-    Vector::new(p.x as f32, p.y as f32, p.z as f32)
-}

@@ -40,7 +40,6 @@ pub struct SimHand {
     pub links: [(RigidBodyHandle, RigidBodyHandle); 3],
     /// Link colliders in pad order: pad 2f proximal, 2f + 1 distal of finger f.
     pub link_colliders: [ColliderHandle; 6],
-    pub colliders: Vec<ColliderHandle>,
     /// The 7 actuated joints in `JointAngles` order, then finger 3's knuckle (the mimic).
     actuators: [Actuator; 8],
     /// Motor position gain (N m/rad) and damping (N m s/rad).
@@ -118,7 +117,6 @@ impl SimHand {
                 .collision_groups(groups),
         );
         world.insert_impulse_joint(wrist_body, palm, FixedJointBuilder::new());
-        let mut colliders = vec![palm_collider];
         let mut link_colliders = [palm_collider; 6];
         let mut links = [(palm, palm); 3];
         let mut actuators = Vec::with_capacity(8);
@@ -212,7 +210,6 @@ impl SimHand {
             links[f as usize] = (proximal, distal);
             link_colliders[2 * f as usize] = pc;
             link_colliders[2 * f as usize + 1] = dc;
-            colliders.extend([pc, dc]);
         }
         // Order: knuckle, thumb p/d, finger1 p/d, finger3 p/d, then finger 3's knuckle.
         let mut ordered = vec![knuckle.expect("finger 1 has the knuckle")];
@@ -224,7 +221,6 @@ impl SimHand {
             palm,
             links,
             link_colliders,
-            colliders,
             actuators: ordered.try_into().expect("8 actuators"),
             gains,
         };

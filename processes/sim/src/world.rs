@@ -44,8 +44,6 @@ pub struct SimWorld {
     table_collider: ColliderHandle,
     object_home: Pose,
     pub rng: ChaCha8Rng,
-    /// Physics steps taken since the world was built.
-    pub steps: u64,
 }
 
 impl SimWorld {
@@ -118,14 +116,12 @@ impl SimWorld {
             table_collider,
             object_home,
             rng,
-            steps: 0,
         })
     }
 
     /// One physics step.
     pub fn step(&mut self) {
         self.physics.step();
-        self.steps += 1;
     }
 
     /// Holds the object at its place on the table (exploration) or frees it (lift, shake).

@@ -169,7 +169,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
 }
 
 /// The trials' summary lines.
-fn print_trials(trials: &[glance_supervisor::run::TrialSummary]) {
+fn print_trials(trials: &[glance_supervisor::trials::TrialSummary]) {
     if trials.is_empty() {
         return;
     }

@@ -11,7 +11,7 @@ use crate::child::RunPaths;
 use crate::config::Pipeline;
 use crate::report::{Latency, format_table};
 use crate::supervise::{Ending, Supervisor};
-use crate::trials::TrialRunner;
+use crate::trials::{TrialRunner, TrialSummary};
 
 /// Errors that prevent a run from starting or reporting.
 #[derive(Debug, thiserror::Error)]
@@ -47,24 +47,6 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     /// Instance; default the config's, then `GLANCE_INSTANCE`, then `glance`.
     pub instance: Option<String>,
-}
-
-/// One finished trial, as `summary.json` lists it.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct TrialSummary {
-    pub trial: u32,
-    pub object: String,
-    pub method: String,
-    pub seed: u64,
-    pub n_stop: u32,
-    pub attempts: u32,
-    pub best_pfc: f64,
-    pub best_y: f64,
-    pub stable_grasps: u32,
-    /// Stable grasps tested with lift and shake, and how many passed each.
-    pub hold_tests: u32,
-    pub lift_passed: u32,
-    pub shake_passed: u32,
 }
 
 /// What a finished run leaves behind.
@@ -143,26 +125,8 @@ pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutc
     };
     let ending = supervisor.run_with(trials.as_mut());
     let trial_summaries: Vec<TrialSummary> = trials
-        .as_ref()
-        .map(|t| {
-            t.summaries
-                .iter()
-                .map(|(spec, r)| TrialSummary {
-                    trial: spec.trial,
-                    object: spec.object.clone(),
-                    method: spec.method.clone(),
-                    seed: spec.seed,
-                    n_stop: spec.attempts,
-                    attempts: r.attempts,
-                    best_pfc: r.pfc,
-                    best_y: r.y,
-                    stable_grasps: r.stable_grasps,
-                    hold_tests: r.hold_tests,
-                    lift_passed: r.lift_passed,
-                    shake_passed: r.shake_passed,
-                })
-                .collect()
-        })
+        .as_mut()
+        .map(|t| std::mem::take(&mut t.summaries))
         .unwrap_or_default();
     if trials.is_some() {
         let path = run_dir.join("summary.json");

@@ -46,6 +46,24 @@ pub fn plan(section: &TrialsSection) -> Vec<TrialSpec> {
     out
 }
 
+/// One finished trial, as `summary.json` lists it.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrialSummary {
+    pub trial: u32,
+    pub object: String,
+    pub method: String,
+    pub seed: u64,
+    pub n_stop: u32,
+    pub attempts: u32,
+    pub best_pfc: f64,
+    pub best_y: f64,
+    pub stable_grasps: u32,
+    /// Stable grasps tested with lift and shake, and how many passed each.
+    pub hold_tests: u32,
+    pub lift_passed: u32,
+    pub shake_passed: u32,
+}
+
 /// One line of `results.jsonl`.
 #[derive(Debug, Clone, Serialize)]
 pub struct ResultLine<'a> {
@@ -80,7 +98,7 @@ pub struct TrialRunner {
     seen: std::collections::HashSet<(u32, u32, u32)>,
     last_offer: std::time::Instant,
     /// Summaries of the finished trials.
-    pub summaries: Vec<(TrialSpec, TrialResult)>,
+    pub summaries: Vec<TrialSummary>,
     results: File,
     results_path: PathBuf,
     progress: ProgressBar,
@@ -226,7 +244,20 @@ impl TrialRunner {
         ));
         if summary {
             self.progress.inc(1);
-            self.summaries.push((spec, *r));
+            self.summaries.push(TrialSummary {
+                trial: spec.trial,
+                object: spec.object.clone(),
+                method: spec.method.clone(),
+                seed: spec.seed,
+                n_stop: spec.attempts,
+                attempts: r.attempts,
+                best_pfc: r.pfc,
+                best_y: r.y,
+                stable_grasps: r.stable_grasps,
+                hold_tests: r.hold_tests,
+                lift_passed: r.lift_passed,
+                shake_passed: r.shake_passed,
+            });
             self.running = None;
             self.control.publish(|c| {
                 c.header.trial = r.header.trial;
