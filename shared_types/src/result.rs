@@ -22,6 +22,9 @@ checked_enum! {
     }
 }
 
+/// PFC above which a grasp counts as stable (the paper's 0.5): what `stable_grasps` counts.
+pub const STABLE_PFC: f64 = 0.5;
+
 /// An attempt's query, contacts, PFC and target value, or the trial summary.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
@@ -38,7 +41,7 @@ pub struct TrialResult {
     pub pfc: f64,
     /// Target value y = lambda * PFC - sum f_IS^2 of this attempt, or the best one.
     pub y: f64,
-    /// Stable grasps (PFC > 0.5) so far.
+    /// Stable grasps (PFC > [`STABLE_PFC`]) so far.
     pub stable_grasps: u32,
     /// Attempts made so far.
     pub attempts: u32,

@@ -1,11 +1,11 @@
 //! Settings of the shape model, every value with its unit.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::GpisError;
 
 /// Observation noise variances, in squared target units (targets are -1, 0, +1).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Noise {
     pub camera: f64,
@@ -16,7 +16,7 @@ pub struct Noise {
 }
 
 /// How the model is built.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GpisConfig {
     pub noise: Noise,

@@ -13,7 +13,7 @@ use glance_gpis::trial_log::TrialLog;
 use glance_gpis::{GpisConfig, centre_of_mass, extract, ply, snapshot};
 use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{
-    EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, Source, Wake, env,
+    EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, Source, Wake, env, run_files,
 };
 use shared_types::{GpisModel, Header, Stage, StageEvent, topics};
 use tracing::{info, warn};
@@ -117,15 +117,26 @@ fn publish(
     Ok(())
 }
 
+/// Leaves the settings in the run folder, so the report rebuilds the very models published.
+fn write_settings(config: &GpisConfig, path: &Path) -> Result<()> {
+    let text = toml::to_string(config).context("serialising the settings")?;
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}
+
 fn run(config: GpisConfig) -> Result<()> {
     let ctx = ProcessContext::from_env("gpis", Stage::Gpis)?;
-    let log_dir = std::env::var_os(env::RUN_DIR).map(|d| PathBuf::from(d).join("gpis"));
-    if log_dir.is_none() {
-        warn!(
+    let run_dir = run_files::run_dir_from_env();
+    match &run_dir {
+        Some(dir) => write_settings(&config, &run_files::gpis_settings(dir))?,
+        None => warn!(
             "{} is not set: no trial log, so a restart cannot rebuild the model",
             env::RUN_DIR
-        );
+        ),
     }
+    let log_dir = run_dir.as_deref().map(run_files::gpis_dir);
     let control = ctx.subscriber(&topics::TRIAL_CONTROL)?;
     let clouds = ctx.subscriber(&topics::CAMERA_CLOUD)?;
     let contacts = ctx.subscriber(&topics::TACTILE_CONTACTS)?;

@@ -6,8 +6,9 @@ use std::path::Path;
 
 use crate::mesh::SurfaceMesh;
 
-/// Blue (0) to red (1) through purple.
-fn colour(t: f64) -> [u8; 3] {
+/// Variance colour, blue (0) to red (1) through purple: the PLY files and the report's
+/// pictures share it, so one reads like the other.
+pub fn colour(t: f64) -> [u8; 3] {
     let t = t.clamp(0.0, 1.0);
     [
         (255.0 * t).round() as u8,

@@ -159,9 +159,14 @@ impl Tracker {
                         touches.chain(free_space.iter().map(|&p| (p, Kind::FreeSpace)))
                     {
                         // A touch the model cannot take (outside the scene box, or the model is
-                        // full) is skipped, so one bad point never blocks a replay.
-                        if let Err(e) = model.add(Observation { point, kind }) {
-                            tracing::warn!(attempt, "skipped a {kind:?} point: {e}");
+                        // full) is skipped, so one bad point never blocks a replay. Fingertips
+                        // that closed past the object often end outside the box: no news.
+                        match model.add(Observation { point, kind }) {
+                            Err(e) if kind == Kind::FreeSpace => {
+                                tracing::debug!(attempt, "skipped a free-space point: {e}")
+                            }
+                            Err(e) => tracing::warn!(attempt, "skipped a {kind:?} point: {e}"),
+                            Ok(()) => {}
                         }
                     }
                 }

@@ -3,10 +3,9 @@
 //! optimiser every scored attempt, publishes them again (the supervisor drops what it has
 //! already written) and carries on with the next attempt, so none is lost or counted twice.
 
-use std::fs::File;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+use glance_runtime::json_lines::{self, JsonLines, JsonLinesError};
 use serde::{Deserialize, Serialize};
 use shared_types::{FINGERS, FingerContact, Method};
 
@@ -150,41 +149,23 @@ impl Entry {
 }
 
 /// An open journal of one trial.
-pub struct Journal {
-    path: PathBuf,
-    file: File,
-}
+pub struct Journal(JsonLines);
 
 impl Journal {
     /// Opens (or creates) the journal of `trial` under `dir` and reads what it holds; a torn
     /// last line (a crash mid-write) is skipped.
-    pub fn open(dir: &Path, trial: u32) -> std::io::Result<(Self, Vec<Entry>)> {
-        std::fs::create_dir_all(dir)?;
+    pub fn open(dir: &Path, trial: u32) -> Result<(Self, Vec<Entry>), JsonLinesError> {
         let path = dir.join(format!("trial-{trial}.jsonl"));
-        let entries = match std::fs::read_to_string(&path) {
-            Ok(text) => text
-                .lines()
-                .filter_map(|l| serde_json::from_str(l).ok())
-                .collect(),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-            Err(e) => return Err(e),
-        };
-        let file = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&path)?;
-        Ok((Self { path, file }, entries))
+        let entries = json_lines::read(&path)?;
+        Ok((Self(JsonLines::open(&path)?), entries))
     }
 
     /// Appends one entry and syncs it to disk.
-    pub fn append(&mut self, entry: &Entry) -> std::io::Result<()> {
-        let mut line = serde_json::to_string(entry).expect("an entry serialises");
-        line.push('\n');
-        self.file.write_all(line.as_bytes())?;
-        self.file.sync_data()
+    pub fn append(&mut self, entry: &Entry) -> Result<(), JsonLinesError> {
+        self.0.append(entry)
     }
 
     pub fn path(&self) -> &Path {
-        &self.path
+        self.0.path()
     }
 }

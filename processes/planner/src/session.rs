@@ -357,7 +357,7 @@ impl Session {
             )
         };
         planner.tell(&p.query, evaluation);
-        if evaluation.pfc > crate::trial::STABLE_PFC {
+        if evaluation.pfc > shared_types::STABLE_PFC {
             t.stable.push((evaluation.pfc, p.query));
         }
         let record = AttemptRecord {
@@ -581,7 +581,7 @@ fn replay(t: &mut Trial) -> Outbox {
     for entry in std::mem::take(&mut t.replay) {
         if let Some(mut r) = entry.to_attempt(trial, method) {
             planner.tell(&r.query, r.evaluation);
-            if r.evaluation.pfc > crate::trial::STABLE_PFC {
+            if r.evaluation.pfc > shared_types::STABLE_PFC {
                 t.stable.push((r.evaluation.pfc, r.query));
             }
             r.progress = planner.progress();

@@ -13,8 +13,7 @@ use crate::prior::Evaluation;
 use crate::query::{APPROACH, DIM, FINGER1, FINGER3_PLANE, THUMB, WRIST_EULER};
 use crate::search::{BayesOpt, Optimizer};
 
-/// PFC above which a grasp counts as stable (the paper's 0.5).
-pub const STABLE_PFC: f64 = 0.5;
+use shared_types::STABLE_PFC;
 
 /// Finger targets stay this far above the lowest camera point (the support surface).
 pub const FLOOR_CLEARANCE_M: f64 = 0.01;

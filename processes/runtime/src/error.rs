@@ -43,6 +43,8 @@ pub enum RuntimeError {
     MetricsFormat { path: PathBuf, detail: String },
     #[error("{}: {detail}", path.display())]
     Settings { path: PathBuf, detail: String },
+    #[error(transparent)]
+    JsonLines(#[from] crate::json_lines::JsonLinesError),
 }
 
 impl RuntimeError {

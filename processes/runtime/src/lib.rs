@@ -11,8 +11,10 @@ pub mod env;
 pub mod error;
 pub mod event_loop;
 pub mod instance;
+pub mod json_lines;
 pub mod logging;
 pub mod metrics;
+pub mod run_files;
 pub mod settings;
 
 pub use channel::{Publisher, Received, Subscriber};

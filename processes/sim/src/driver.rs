@@ -81,6 +81,16 @@ impl Driver {
         Ok(world.capture())
     }
 
+    /// Writes the trial object's true surface, where it stands, as OBJ (see
+    /// `glance_runtime::run_files::truth_mesh`); false when no trial has started.
+    pub fn write_truth(&self, path: &std::path::Path) -> std::io::Result<bool> {
+        let Some(world) = &self.world else {
+            return Ok(false);
+        };
+        world.object.mesh.write_obj(path, &world.object_pose())?;
+        Ok(true)
+    }
+
     /// Executes one command; a command before any trial is a fault.
     pub fn execute(&mut self, cmd: &HandCommand, reflex: &mut impl Reflex) -> Report {
         let mode = HandMode::try_from(cmd.mode).unwrap_or(HandMode::Open);

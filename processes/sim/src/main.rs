@@ -12,7 +12,7 @@ use clap::Parser;
 use glance_kinematics::HandModel;
 use glance_kinematics::pose::from_isometry;
 use glance_runtime::clock::monotonic_ns;
-use glance_runtime::{EventLoop, FirstError, Flow, ProcessContext, Source, Wake};
+use glance_runtime::{EventLoop, FirstError, Flow, ProcessContext, Source, Wake, run_files};
 use glance_sim::SimConfig;
 use glance_sim::driver::Driver;
 use shared_types::{HandCommand, Phase, Stage, TactileFrame, TrialControl, topics};
@@ -54,10 +54,11 @@ fn main() -> Result<()> {
         match Phase::try_from(c.phase) {
             Ok(Phase::Start) => {
                 let started = monotonic_ns();
-                match driver
-                    .borrow_mut()
-                    .start_trial(c.object_name(), c.header.trial, c.seed)
-                {
+                let started_trial =
+                    driver
+                        .borrow_mut()
+                        .start_trial(c.object_name(), c.header.trial, c.seed);
+                match started_trial {
                     Ok((points, pose)) => {
                         failure.keep(clouds.publish(|out| {
                             out.header.trial = c.header.trial;
@@ -67,6 +68,12 @@ fn main() -> Result<()> {
                         }));
                         ctx.metrics()
                             .record("stage/sim/camera", monotonic_ns().saturating_sub(started));
+                        if let Some(dir) = run_files::run_dir_from_env() {
+                            let path = run_files::truth_mesh(&dir, c.object_name());
+                            if let Err(e) = driver.borrow().write_truth(&path) {
+                                warn!("cannot write the true mesh {}: {e}", path.display());
+                            }
+                        }
                         info!(
                             trial = c.header.trial,
                             object = c.object_name(),

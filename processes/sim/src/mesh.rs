@@ -3,6 +3,7 @@
 use std::f32::consts::TAU;
 use std::path::Path;
 
+use nalgebra::Isometry3;
 use rapier3d::math::Vector;
 
 use crate::error::SimError;
@@ -29,6 +30,25 @@ impl Mesh {
             (Vector::splat(f32::MAX), Vector::splat(f32::MIN)),
             |(lo, hi), v| (lo.min(*v), hi.max(*v)),
         )
+    }
+
+    /// Writes the mesh as OBJ (metres, 1-based indices): the ground truth a report compares
+    /// the shape model with.
+    pub fn write_obj(&self, path: &Path, pose: &Isometry3<f64>) -> std::io::Result<()> {
+        use std::io::Write;
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
+        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(out, "# Glance ground truth, world frame, metres")?;
+        for v in &self.vertices {
+            let p = pose * nalgebra::Point3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
+            writeln!(out, "v {} {} {}", p.x as f32, p.y as f32, p.z as f32)?;
+        }
+        for t in &self.triangles {
+            writeln!(out, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
+        }
+        out.flush()
     }
 
     /// The box from `min` to `max`.

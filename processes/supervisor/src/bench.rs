@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use glance_runtime::metrics::parse_bench_stage;
 
-use crate::report::{Latency, us};
+use crate::latency::{Latency, us};
 
 /// The transport every other is compared with.
 pub const REFERENCE: &str = "uds";

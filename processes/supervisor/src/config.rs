@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::exec::resolve_executable;
 
@@ -197,6 +197,93 @@ fn default_attempts() -> u32 {
     60
 }
 
+/// The `[experiment]` table: how `glance experiment` runs the trials (DESIGN section 6).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentSection {
+    /// Pipelines side by side, each under its own instance, taking trials from one queue.
+    #[serde(default = "default_lanes")]
+    pub lanes: u32,
+    /// The attempts-to-N-grasps study, if any.
+    pub ten_grasps: Option<TenGraspsSection>,
+}
+
+/// The `[experiment.ten_grasps]` table: attempts needed to find `grasps` grasps with PFC above
+/// `pfc`, over `runs` trials per method of at most `cap` attempts each.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TenGraspsSection {
+    pub object: String,
+    #[serde(default = "default_runs")]
+    pub runs: u32,
+    #[serde(default = "default_cap")]
+    pub cap: u32,
+    #[serde(default = "default_grasps")]
+    pub grasps: u32,
+    #[serde(default = "default_grasp_pfc")]
+    pub pfc: f64,
+}
+
+fn default_lanes() -> u32 {
+    1
+}
+fn default_runs() -> u32 {
+    5
+}
+fn default_cap() -> u32 {
+    300
+}
+fn default_grasps() -> u32 {
+    10
+}
+fn default_grasp_pfc() -> f64 {
+    0.8
+}
+
+/// Most pipelines an experiment runs side by side.
+pub const MAX_LANES: u32 = 16;
+
+impl ExperimentSection {
+    /// The key and the problem of the first bad value.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        if !(1..=MAX_LANES).contains(&self.lanes) {
+            return Err((
+                "experiment.lanes".into(),
+                format!("{} must be within 1..={MAX_LANES}", self.lanes),
+            ));
+        }
+        if let Some(t) = &self.ten_grasps {
+            check_object("experiment.ten_grasps.object".into(), &t.object)?;
+            if t.runs == 0 || t.cap == 0 || t.grasps == 0 {
+                return Err((
+                    "experiment.ten_grasps".into(),
+                    "runs, cap and grasps must be at least 1".into(),
+                ));
+            }
+            if !(t.pfc > 0.0 && t.pfc < 1.0) {
+                return Err((
+                    "experiment.ten_grasps.pfc".into(),
+                    format!("{} must be within (0, 1)", t.pfc),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn check_object(key: String, name: &str) -> Result<(), (String, String)> {
+    if name.is_empty() || name.len() > shared_types::text::NAME_CAPACITY {
+        return Err((
+            key,
+            format!(
+                "'{name}' must have 1 to {} bytes",
+                shared_types::text::NAME_CAPACITY
+            ),
+        ));
+    }
+    Ok(())
+}
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ConfigFile {
@@ -204,6 +291,7 @@ struct ConfigFile {
     #[serde(default)]
     process: Vec<ProcessEntry>,
     trials: Option<TrialsSection>,
+    experiment: Option<ExperimentSection>,
 }
 
 /// A process ready to be spawned: executable resolved, dependencies as indices.
@@ -232,6 +320,8 @@ pub struct Pipeline {
     pub start_order: Vec<usize>,
     /// The trials to run, if the pipeline explores.
     pub trials: Option<TrialsSection>,
+    /// How `glance experiment` runs them, if the config says.
+    pub experiment: Option<ExperimentSection>,
 }
 
 impl Pipeline {
@@ -364,15 +454,8 @@ impl Pipeline {
                 }
             }
             for (i, o) in t.objects.iter().enumerate() {
-                if o.is_empty() || o.len() > shared_types::text::NAME_CAPACITY {
-                    return Err(invalid(
-                        format!("trials.objects[{i}]"),
-                        format!(
-                            "'{o}' must have 1 to {} bytes",
-                            shared_types::text::NAME_CAPACITY
-                        ),
-                    ));
-                }
+                check_object(format!("trials.objects[{i}]"), o)
+                    .map_err(|(key, problem)| invalid(key, problem))?;
             }
             if t.trials == 0 || t.attempts == 0 {
                 return Err(invalid(
@@ -380,6 +463,15 @@ impl Pipeline {
                     "trials and attempts must be at least 1".into(),
                 ));
             }
+        }
+        if let Some(e) = &file.experiment {
+            if file.trials.is_none() {
+                return Err(invalid(
+                    "experiment".into(),
+                    "an experiment needs a [trials] table".into(),
+                ));
+            }
+            e.check().map_err(|(key, problem)| invalid(key, problem))?;
         }
         let start_order = topological_order(&processes).map_err(|cycle| {
             invalid(
@@ -393,6 +485,7 @@ impl Pipeline {
             processes,
             start_order,
             trials: file.trials,
+            experiment: file.experiment,
         })
     }
 }

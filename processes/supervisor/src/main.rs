@@ -7,7 +7,9 @@ use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use glance_supervisor::bench;
 use glance_supervisor::config::Pipeline;
-use glance_supervisor::run::{RunOptions, print_latency, run_pipeline};
+use glance_supervisor::experiment::{ExperimentPlan, Shrink, run_experiment};
+use glance_supervisor::report::markdown::trials_table;
+use glance_supervisor::run::{RunOptions, print_latency, rewrite_report, run_pipeline};
 use glance_supervisor::supervise::Ending;
 
 /// The latency pipeline used by `glance bench` when no config is given.
@@ -49,6 +51,24 @@ enum Command {
         #[command(flatten)]
         options: RunFlags,
     },
+    /// Run the paper's protocol (DESIGN section 6): every object with every method, many
+    /// trials, on several pipelines side by side; then Table I (Markdown and CSV), the
+    /// attempts-to-10-grasps study and report.md. Run the same command with --out DIR again to
+    /// resume an interrupted experiment: finished trials are not run again.
+    Experiment {
+        /// Experiment config: a pipeline with [trials] and [experiment] tables
+        /// (configs/paper.toml has the paper's settings).
+        config: PathBuf,
+        #[command(flatten)]
+        shrink: Shrink,
+        /// Experiment folder (default experiments/<date-time>-<name>/); an existing one is
+        /// resumed.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Instance prefix of the lanes (lane k runs under <NAME>-l<k>).
+        #[arg(long, value_name = "NAME")]
+        instance: Option<String>,
+    },
     /// Measure transport latency between real processes: a 64 KiB point-cloud hop and a
     /// tactile frame -> contacts round trip, over iceoryx2 (event-driven, and spinning before
     /// blocking) and over a copying Unix socket, with ratios against the socket.
@@ -57,6 +77,12 @@ enum Command {
         config: Option<PathBuf>,
         #[command(flatten)]
         options: RunFlags,
+    },
+    /// Write the report of a run folder again (plots, meshes, pictures, report.md,
+    /// summary.json) from its results, shape-model logs and true meshes.
+    Report {
+        /// A run folder written by `glance run`.
+        run_dir: PathBuf,
     },
     /// Check a pipeline config (keys, names, dependencies, executables, numbers) and print the
     /// start order, without starting anything.
@@ -85,6 +111,8 @@ impl From<RunFlags> for RunOptions {
         RunOptions {
             out: flags.out,
             instance: flags.instance,
+            report: true,
+            ..RunOptions::default()
         }
     }
 }
@@ -121,6 +149,18 @@ fn dispatch(command: Command) -> Result<ExitCode> {
         Command::Bench { config, options } => {
             let pipeline = load_or_builtin(config, LATENCY_CONFIG, "configs/latency.toml")?;
             supervise(&pipeline, options.into(), true)
+        }
+        Command::Experiment {
+            config,
+            shrink,
+            out,
+            instance,
+        } => experiment(&config, &shrink, out, instance.as_deref()),
+        Command::Report { run_dir } => {
+            let (path, trials) = rewrite_report(&run_dir)?;
+            print_trials(&trials);
+            println!("\nreport: {}", path.display());
+            Ok(ExitCode::SUCCESS)
         }
         Command::Check { config } => {
             let pipeline = Pipeline::load(&config)?;
@@ -168,25 +208,53 @@ fn dispatch(command: Command) -> Result<ExitCode> {
     }
 }
 
+fn experiment(
+    config: &Path,
+    shrink: &Shrink,
+    out: Option<PathBuf>,
+    instance: Option<&str>,
+) -> Result<ExitCode> {
+    let pipeline = Pipeline::load(config)?;
+    let plan = ExperimentPlan::new(
+        &pipeline.section.name,
+        pipeline.trials.as_ref(),
+        pipeline.experiment.as_ref(),
+        shrink,
+    )?;
+    let dir = out.unwrap_or_else(|| {
+        let stamp = jiff::Zoned::now().strftime("%Y%m%d-%H%M%S").to_string();
+        PathBuf::from("experiments").join(format!("{stamp}-{}", plan.name))
+    });
+    let started = std::time::Instant::now();
+    let outcome = run_experiment(&pipeline, &plan, &dir, instance)?;
+    println!("\nTable I:\n{}", outcome.table);
+    if let Some(ten) = &outcome.ten_grasps {
+        println!("{ten}");
+    }
+    println!(
+        "{} of {} trials finished; {:.0} s this session\nexperiment folder: {}",
+        outcome.finished,
+        outcome.planned,
+        started.elapsed().as_secs_f64(),
+        outcome.dir.display()
+    );
+    Ok(match outcome.stopped {
+        None => ExitCode::SUCCESS,
+        Some(Ending::Interrupted(sig)) => {
+            println!("interrupted by signal {sig}: run the same command to resume");
+            ExitCode::from(128u8.saturating_add(sig as u8))
+        }
+        Some(other) => {
+            eprintln!("error: a lane stopped: {other:?}; run the same command to resume");
+            ExitCode::FAILURE
+        }
+    })
+}
+
 /// The trials' summary lines.
 fn print_trials(trials: &[glance_supervisor::trials::TrialSummary]) {
-    if trials.is_empty() {
-        return;
-    }
-    println!("\nTrials:");
-    println!("trial  object            method     attempts  best PFC  stable grasps  lift  shake");
-    for t in trials {
-        println!(
-            "{:>5}  {:<16}  {:<9}  {:>8}  {:>8.3}  {:>13}  {:>4}  {:>5}",
-            t.trial,
-            t.object,
-            t.method,
-            t.attempts,
-            t.best_pfc,
-            t.stable_grasps,
-            format!("{}/{}", t.lift_passed, t.hold_tests),
-            format!("{}/{}", t.shake_passed, t.hold_tests)
-        );
+    if !trials.is_empty() {
+        println!("\nTrials:\n{}", trials_table(trials).aligned());
     }
 }
 

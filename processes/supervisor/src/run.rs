@@ -5,13 +5,14 @@ use std::path::{Path, PathBuf};
 
 use glance_runtime::Instance;
 use serde_json::json;
-use tracing::info;
+use tracing::{info, warn};
 
 use crate::child::RunPaths;
 use crate::config::Pipeline;
-use crate::report::{Latency, format_table};
+use crate::latency::{Latency, table};
+use crate::report;
 use crate::supervise::{Ending, Supervisor};
-use crate::trials::{TrialRunner, TrialSummary};
+use crate::trials::{TrialQueue, TrialRunner, TrialSummary, plan, progress_bar};
 
 /// Errors that prevent a run from starting or reporting.
 #[derive(Debug, thiserror::Error)]
@@ -31,6 +32,8 @@ pub enum RunError {
     },
     #[error("collecting metrics: {0}")]
     Metrics(String),
+    #[error("writing the report: {0}")]
+    Report(String),
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
@@ -47,6 +50,12 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     /// Instance; default the config's, then `GLANCE_INSTANCE`, then `glance`.
     pub instance: Option<String>,
+    /// Write the plots, meshes, pictures and `report.md` of the trials at the end.
+    pub report: bool,
+    /// The trials to run instead of the config's (an experiment's shared queue).
+    pub trials: Option<TrialQueue>,
+    /// A progress line to advance instead of a new one (an experiment's, shared by lanes).
+    pub progress: Option<indicatif::ProgressBar>,
 }
 
 /// What a finished run leaves behind.
@@ -90,6 +99,36 @@ fn default_run_dir(name: &str) -> PathBuf {
     dir
 }
 
+/// Writes `summary.json`: the trials of the run with their GPIS evolution.
+pub fn write_summary(run_dir: &Path, trials: &[TrialSummary]) -> Result<(), RunError> {
+    let path = run_dir.join("summary.json");
+    let text =
+        serde_json::to_string_pretty(&json!({ "trials": trials })).expect("summary serialises");
+    std::fs::write(&path, text).map_err(io(&path))
+}
+
+/// Writes the report of a finished (or interrupted) run folder again from what it holds:
+/// `results.jsonl`, the GPIS logs, the true meshes and the metrics.
+pub fn rewrite_report(run_dir: &Path) -> Result<(PathBuf, Vec<TrialSummary>), RunError> {
+    let lines = crate::results::read(run_dir).map_err(|e| RunError::Report(e.to_string()))?;
+    let mut trials: Vec<TrialSummary> = lines
+        .iter()
+        .filter(|l| l.is_summary())
+        .map(TrialSummary::from)
+        .collect();
+    let run_json = run_dir.join("run.json");
+    let pipeline = std::fs::read_to_string(&run_json)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["pipeline"].as_str().map(str::to_owned))
+        .unwrap_or_else(|| run_dir.display().to_string());
+    let latency = Latency::collect(&run_dir.join("metrics")).map_err(RunError::Metrics)?;
+    let path = report::write_run_report(run_dir, &pipeline, &mut trials, &latency.rows())
+        .map_err(|e| RunError::Report(e.to_string()))?;
+    write_summary(run_dir, &trials)?;
+    Ok((path, trials))
+}
+
 /// Cleans stale resources, runs the pipeline to its end and writes the latency reports.
 pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutcome, RunError> {
     let instance = choose_instance(pipeline, options.instance.as_deref())?;
@@ -119,24 +158,48 @@ pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutc
     );
     let started = jiff::Timestamp::now();
     let supervisor = Supervisor::new(pipeline, &paths).map_err(io(&run_dir))?;
+    let progress = options.progress.clone().unwrap_or_else(|| {
+        let n = pipeline.trials.as_ref().map_or(0, |t| plan(t).len());
+        progress_bar(n as u64)
+    });
     let mut trials = match &pipeline.trials {
-        Some(section) => Some(TrialRunner::new(section, &instance, &run_dir)?),
+        Some(section) => {
+            let queue = options
+                .trials
+                .clone()
+                .unwrap_or_else(|| TrialQueue::new(plan(section)));
+            Some(TrialRunner::new(
+                queue,
+                progress.clone(),
+                &instance,
+                &run_dir,
+            )?)
+        }
         None => None,
     };
     let ending = supervisor.run_with(trials.as_mut());
-    let trial_summaries: Vec<TrialSummary> = trials
+    if options.progress.is_none() {
+        progress.finish_and_clear();
+    }
+    let mut trial_summaries: Vec<TrialSummary> = trials
         .as_mut()
         .map(|t| std::mem::take(&mut t.summaries))
         .unwrap_or_default();
-    if trials.is_some() {
-        let path = run_dir.join("summary.json");
-        let text = serde_json::to_string_pretty(&json!({ "trials": trial_summaries }))
-            .expect("summary serialises");
-        std::fs::write(&path, text).map_err(io(&path))?;
-    }
+    let explored = trials.is_some();
     drop(trials);
     let latency = Latency::collect(&paths.metrics_dir).map_err(RunError::Metrics)?;
     latency.write(&run_dir).map_err(io(&run_dir))?;
+    if explored {
+        if options.report {
+            let name = &pipeline.section.name;
+            match report::write_run_report(&run_dir, name, &mut trial_summaries, &latency.rows()) {
+                Ok(path) => info!("report {}", path.display()),
+                // The results are safe in results.jsonl; a report that fails loses nothing.
+                Err(e) => warn!("the report is incomplete: {e}"),
+            }
+        }
+        write_summary(&run_dir, &trial_summaries)?;
+    }
     let summary = json!({
         "pipeline": pipeline.section.name,
         "config": pipeline.source,
@@ -168,7 +231,7 @@ pub fn print_latency(latency: &Latency) {
     } else {
         println!(
             "\nPer-stage latency (microseconds):\n{}",
-            format_table(&rows)
+            table(&rows).aligned()
         );
     }
     for (topic, n) in &latency.rejected {

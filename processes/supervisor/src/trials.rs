@@ -3,21 +3,23 @@
 //! records (appending each attempt to `results.jsonl` as it comes), shows progress, and ends
 //! the run when the last trial's summary arrives.
 
-use std::fs::File;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::collections::VecDeque;
+use std::path::Path;
+use std::sync::{Arc, Mutex};
 
 use glance_runtime::{Instance, ProcessContext, Publisher, RuntimeError, Subscriber};
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use shared_types::text::encode_name;
 use shared_types::{Method, Phase, ResultKind, Stage, TrialControl, TrialResult, topics};
 use tracing::info;
 
 use crate::config::TrialsSection;
+use crate::results::{ResultLine, ResultsFile};
 
 /// One trial to run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrialSpec {
     pub trial: u32,
     pub object: String,
@@ -62,36 +64,71 @@ pub struct TrialSummary {
     pub hold_tests: u32,
     pub lift_passed: u32,
     pub shake_passed: u32,
+    /// How the shape model changed from the first to the last attempt (the report fills it).
+    pub shape: Option<crate::report::evolution::Evolution>,
 }
 
-/// One line of `results.jsonl`.
-#[derive(Debug, Clone, Serialize)]
-pub struct ResultLine<'a> {
-    pub trial: u32,
-    pub object: &'a str,
-    pub method: &'a str,
-    pub kind: &'static str,
-    pub attempt: u32,
-    pub pfc: f64,
-    pub y: f64,
-    pub stable_grasps: u32,
-    pub attempts: u32,
-    pub query: [f64; 12],
-    /// Hold records: 1/0; summary: counts over the tested grasps.
-    pub hold_tests: u32,
-    pub lift_passed: u32,
-    pub shake_passed: u32,
-    pub lift_displacement: f64,
-    pub shake_displacement: f64,
-    /// Per finger: whether it touched, and the contact point.
-    pub touched: [bool; 3],
-    pub contacts: [[f64; 3]; 3],
+impl From<&ResultLine> for TrialSummary {
+    /// The summary a trial's `summary` line holds (no shape evolution yet).
+    fn from(line: &ResultLine) -> Self {
+        Self {
+            trial: line.trial,
+            object: line.object.clone(),
+            method: line.method.clone(),
+            seed: line.seed,
+            n_stop: line.n_stop,
+            attempts: line.attempts,
+            best_pfc: line.pfc,
+            best_y: line.y,
+            stable_grasps: line.stable_grasps,
+            hold_tests: line.hold_tests,
+            lift_passed: line.lift_passed,
+            shake_passed: line.shake_passed,
+            shape: None,
+        }
+    }
+}
+
+/// Trials waiting to run, shared by the pipelines of an experiment (each takes the next when
+/// it is free) or owned by one run.
+#[derive(Debug, Clone, Default)]
+pub struct TrialQueue(Arc<Mutex<VecDeque<TrialSpec>>>);
+
+impl TrialQueue {
+    pub fn new(trials: impl IntoIterator<Item = TrialSpec>) -> Self {
+        Self(Arc::new(Mutex::new(trials.into_iter().collect())))
+    }
+
+    fn take(&self) -> Option<TrialSpec> {
+        self.0.lock().expect("no holder panics").pop_front()
+    }
+
+    /// Trials not taken yet.
+    pub fn len(&self) -> usize {
+        self.0.lock().expect("no holder panics").len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The progress line of trials: `trials` long, its message the latest attempt.
+pub fn progress_bar(trials: u64) -> ProgressBar {
+    let progress = ProgressBar::new(trials);
+    progress.set_style(
+        ProgressStyle::with_template(
+            "{prefix} [{elapsed_precise}] {bar:20} {pos}/{len} trials  {msg}",
+        )
+        .expect("valid template"),
+    );
+    progress.set_prefix("glance");
+    progress
 }
 
 /// Announces trials and collects their results.
 pub struct TrialRunner {
-    plan: Vec<TrialSpec>,
-    next: usize,
+    queue: TrialQueue,
     running: Option<TrialSpec>,
     best_pfc: f64,
     /// Records already written, so a restarted planner's replays are not counted twice.
@@ -99,8 +136,7 @@ pub struct TrialRunner {
     last_offer: std::time::Instant,
     /// Summaries of the finished trials.
     pub summaries: Vec<TrialSummary>,
-    results: File,
-    results_path: PathBuf,
+    results: ResultsFile,
     progress: ProgressBar,
     // The node goes last: the ports above must close before it.
     control: Publisher<TrialControl>,
@@ -108,44 +144,26 @@ pub struct TrialRunner {
     _ctx: ProcessContext,
 }
 
-fn io_error(path: &Path, e: std::io::Error) -> RuntimeError {
-    RuntimeError::io(path, e)
-}
-
 impl TrialRunner {
+    /// Runs the trials of `queue`, appending results in `run_dir` and advancing `progress`.
     pub fn new(
-        section: &TrialsSection,
+        queue: TrialQueue,
+        progress: ProgressBar,
         instance: &Instance,
         run_dir: &Path,
     ) -> Result<Self, RuntimeError> {
         let ctx = ProcessContext::new("supervisor", Stage::Supervisor, instance.clone())?;
         let control = ctx.publisher(&topics::TRIAL_CONTROL)?;
         let results_in = ctx.subscriber(&topics::TRIAL_RESULT)?;
-        let results_path = run_dir.join("results.jsonl");
-        let results = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&results_path)
-            .map_err(|e| io_error(&results_path, e))?;
-        let plan = plan(section);
-        let progress = ProgressBar::new(plan.len() as u64);
-        progress.set_style(
-            ProgressStyle::with_template(
-                "{prefix} [{elapsed_precise}] {bar:20} {pos}/{len} trials  {msg}",
-            )
-            .expect("valid template"),
-        );
-        progress.set_prefix("glance");
+        let results = ResultsFile::open(run_dir)?;
         Ok(Self {
-            plan,
-            next: 0,
+            queue,
             running: None,
             best_pfc: 0.0,
             seen: std::collections::HashSet::new(),
             last_offer: std::time::Instant::now(),
             summaries: Vec::new(),
             results,
-            results_path,
             progress,
             control,
             results_in,
@@ -157,14 +175,12 @@ impl TrialRunner {
     /// every trial has finished.
     pub fn poll(&mut self, ready: bool) -> Result<bool, RuntimeError> {
         if self.running.is_none() {
-            if self.next >= self.plan.len() {
-                return Ok(true);
-            }
             if !ready {
-                return Ok(false);
+                return Ok(self.queue.is_empty());
             }
-            let spec = self.plan[self.next].clone();
-            self.next += 1;
+            let Some(spec) = self.queue.take() else {
+                return Ok(true);
+            };
             self.start(&spec)?;
             self.running = Some(spec);
             self.best_pfc = 0.0;
@@ -179,7 +195,7 @@ impl TrialRunner {
         for r in records {
             self.record(&r)?;
         }
-        Ok(self.running.is_none() && self.next >= self.plan.len())
+        Ok(self.running.is_none() && self.queue.is_empty())
     }
 
     fn start(&mut self, spec: &TrialSpec) -> Result<(), RuntimeError> {
@@ -207,9 +223,11 @@ impl TrialRunner {
         let summary = kind == ResultKind::Summary;
         let line = ResultLine {
             trial: spec.trial,
-            object: &spec.object,
-            method: &spec.method,
-            kind: kind.label(),
+            object: spec.object.clone(),
+            method: spec.method.clone(),
+            seed: spec.seed,
+            n_stop: spec.attempts,
+            kind: kind.label().to_owned(),
             attempt: r.header.attempt,
             pfc: r.pfc,
             y: r.y,
@@ -224,12 +242,7 @@ impl TrialRunner {
             touched: r.contacts.map(|c| c.valid == 1),
             contacts: r.contacts.map(|c| c.point),
         };
-        let mut text = serde_json::to_string(&line).expect("a result line serialises");
-        text.push('\n');
-        self.results
-            .write_all(text.as_bytes())
-            .and_then(|()| self.results.sync_data())
-            .map_err(|e| io_error(&self.results_path, e))?;
+        self.results.append(&line)?;
         if kind == ResultKind::Hold {
             self.progress.set_message(format!(
                 "trial {} {} {}: lift and shake of a stable grasp",
@@ -244,20 +257,7 @@ impl TrialRunner {
         ));
         if summary {
             self.progress.inc(1);
-            self.summaries.push(TrialSummary {
-                trial: spec.trial,
-                object: spec.object.clone(),
-                method: spec.method.clone(),
-                seed: spec.seed,
-                n_stop: spec.attempts,
-                attempts: r.attempts,
-                best_pfc: r.pfc,
-                best_y: r.y,
-                stable_grasps: r.stable_grasps,
-                hold_tests: r.hold_tests,
-                lift_passed: r.lift_passed,
-                shake_passed: r.shake_passed,
-            });
+            self.summaries.push(TrialSummary::from(&line));
             self.running = None;
             self.control.publish(|c| {
                 c.header.trial = r.header.trial;
@@ -268,9 +268,8 @@ impl TrialRunner {
         Ok(())
     }
 
-    /// Tells every process the pipeline is stopping, and clears the progress line.
+    /// Tells every process the pipeline is stopping.
     pub fn shutdown(&mut self) -> Result<(), RuntimeError> {
-        self.progress.finish_and_clear();
         self.control.publish(|c| {
             c.phase = Phase::Shutdown.as_u32();
             c.method = Method::Bo.as_u32();

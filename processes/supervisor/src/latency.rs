@@ -10,6 +10,8 @@ use glance_runtime::{CpuUsage, MetricsDump};
 use hdrhistogram::Histogram;
 use serde::Serialize;
 
+use crate::text_table::{Align, TextTable};
+
 /// One stage's latency summary, nanoseconds.
 #[derive(Debug, Clone, Serialize)]
 pub struct StageRow {
@@ -111,25 +113,27 @@ pub fn us(ns: u64) -> String {
     format!("{:.1}", ns as f64 / 1000.0)
 }
 
-/// The table as aligned text, latencies in microseconds.
-pub fn format_table(rows: &[StageRow]) -> String {
-    let width = rows.iter().map(|r| r.stage.len()).max().unwrap_or(5).max(5);
-    let mut out = format!(
-        "{:<width$} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10}\n",
-        "stage", "count", "p50 us", "p90 us", "p99 us", "p99.9 us", "max us"
-    );
+/// The table of `rows`, latencies in microseconds.
+pub fn table(rows: &[StageRow]) -> TextTable {
+    let mut t = TextTable::new(&[
+        ("stage", Align::Left),
+        ("count", Align::Right),
+        ("p50 us", Align::Right),
+        ("p90 us", Align::Right),
+        ("p99 us", Align::Right),
+        ("p99.9 us", Align::Right),
+        ("max us", Align::Right),
+    ]);
     for r in rows {
-        let _ = writeln!(
-            out,
-            "{:<width$} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10}",
-            r.stage,
-            r.count,
+        t.row(vec![
+            r.stage.clone(),
+            r.count.to_string(),
             us(r.p50_ns),
             us(r.p90_ns),
             us(r.p99_ns),
             us(r.p999_ns),
-            us(r.max_ns)
-        );
+            us(r.max_ns),
+        ]);
     }
-    out
+    t
 }

@@ -1,0 +1,309 @@
+//! `glance experiment`: the paper's protocol (DESIGN section 6). The trials of the plan go
+//! into one queue that several pipelines (lanes, each under its own instance and run folder)
+//! take from side by side; finished trials are found again in the lanes' `results.jsonl`, so
+//! an interrupted experiment resumes where it stopped. At the end Table I, the
+//! attempts-to-N-grasps study and a `report.md` are written into the experiment folder.
+
+pub mod plan;
+pub mod table;
+pub mod ten_grasps;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use tracing::{info, warn};
+
+use crate::config::Pipeline;
+use crate::report::{self, ReportError};
+use crate::results::{self, ResultLine};
+use crate::run::{RunError, RunOptions, choose_instance, run_pipeline};
+use crate::supervise::Ending;
+use crate::trials::{TrialQueue, TrialSpec, TrialSummary, progress_bar};
+pub use plan::{ExperimentPlan, PlanError, Shrink};
+
+/// Why an experiment stopped or could not report.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Report(#[from] ReportError),
+    #[error(transparent)]
+    Results(#[from] glance_runtime::json_lines::JsonLinesError),
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ExperimentError + '_ {
+    move |source| ExperimentError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// A finished trial: its summary line and the lane folder that holds its logs.
+#[derive(Debug, Clone)]
+pub struct Finished {
+    pub summary: ResultLine,
+    pub run_dir: PathBuf,
+}
+
+/// The lane folders of an experiment, oldest first.
+fn lane_dirs(dir: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
+    let lanes = dir.join("lanes");
+    let mut out = Vec::new();
+    match std::fs::read_dir(&lanes) {
+        Ok(entries) => {
+            for e in entries {
+                let e = e.map_err(io(&lanes))?;
+                if e.path().is_dir() {
+                    out.push(e.path());
+                }
+            }
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(io(&lanes)(e)),
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// What the lanes have recorded so far.
+struct Recorded {
+    /// The trials of the plan that some lane finished, by number.
+    done: BTreeMap<u32, Finished>,
+    /// Every result line of each lane folder.
+    lines: BTreeMap<PathBuf, Vec<ResultLine>>,
+}
+
+/// The trials of `plan` that some lane finished (their summary line matches the plan's
+/// object, method, seed and N_STOP), with every result line of their lane.
+fn finished(dir: &Path, plan: &ExperimentPlan) -> Result<Recorded, ExperimentError> {
+    let specs: BTreeMap<u32, &TrialSpec> = plan.all().map(|t| (t.trial, t)).collect();
+    let mut done = BTreeMap::new();
+    let mut lines_of = BTreeMap::new();
+    for run_dir in lane_dirs(dir)? {
+        let lines = results::read(&run_dir)?;
+        for l in lines.iter().filter(|l| l.is_summary()) {
+            let matches = specs.get(&l.trial).is_some_and(|s| {
+                s.object == l.object
+                    && s.method == l.method
+                    && s.seed == l.seed
+                    && s.attempts == l.n_stop
+            });
+            if matches && !done.contains_key(&l.trial) {
+                done.insert(
+                    l.trial,
+                    Finished {
+                        summary: l.clone(),
+                        run_dir: run_dir.clone(),
+                    },
+                );
+            }
+        }
+        lines_of.insert(run_dir, lines);
+    }
+    Ok(Recorded {
+        done,
+        lines: lines_of,
+    })
+}
+
+/// Runs the trials not finished yet on `plan.lanes` pipelines; returns how they ended.
+fn run_lanes(
+    pipeline: &Pipeline,
+    plan: &ExperimentPlan,
+    dir: &Path,
+    todo: Vec<TrialSpec>,
+    instance: Option<&str>,
+) -> Result<Vec<Ending>, ExperimentError> {
+    let base = choose_instance(pipeline, instance).map_err(RunError::from)?;
+    // Each session of a resumed experiment writes new lane folders: s<n>-lane<k>.
+    let session = lane_dirs(dir)?
+        .iter()
+        .filter_map(|d| {
+            let name = d.file_name()?.to_str()?;
+            name.strip_prefix('s')?
+                .split('-')
+                .next()?
+                .parse::<u32>()
+                .ok()
+        })
+        .max()
+        .unwrap_or(0)
+        + 1;
+    let progress = progress_bar(todo.len() as u64);
+    let queue = TrialQueue::new(todo);
+    let lanes = plan.lanes.min(queue.len() as u32).max(1);
+    info!(
+        trials = queue.len(),
+        lanes,
+        "running the experiment in {}",
+        dir.display()
+    );
+    let endings = std::thread::scope(|scope| {
+        let handles: Vec<_> = (1..=lanes)
+            .map(|k| {
+                let options = RunOptions {
+                    out: Some(dir.join("lanes").join(format!("s{session}-lane{k}"))),
+                    instance: Some(format!("{}-l{k}", base.name())),
+                    report: false,
+                    trials: Some(queue.clone()),
+                    progress: Some(progress.clone()),
+                };
+                scope.spawn(move || run_pipeline(pipeline, &options))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a lane never panics"))
+            .collect::<Vec<_>>()
+    });
+    progress.finish_and_clear();
+    endings
+        .into_iter()
+        .map(|r| r.map(|o| o.ending).map_err(ExperimentError::from))
+        .collect()
+}
+
+/// What an experiment leaves behind.
+#[derive(Debug)]
+pub struct ExperimentOutcome {
+    pub dir: PathBuf,
+    /// Trials of the plan, and how many have finished.
+    pub planned: usize,
+    pub finished: usize,
+    /// Set when a lane was interrupted or failed.
+    pub stopped: Option<Ending>,
+    pub table: String,
+    pub ten_grasps: Option<String>,
+}
+
+/// Runs (or resumes) the experiment of `pipeline` in `dir` and writes its tables.
+pub fn run_experiment(
+    pipeline: &Pipeline,
+    plan: &ExperimentPlan,
+    dir: &Path,
+    instance: Option<&str>,
+) -> Result<ExperimentOutcome, ExperimentError> {
+    plan.record(dir)?;
+    let done = finished(dir, plan)?.done;
+    let todo: Vec<TrialSpec> = plan
+        .all()
+        .filter(|t| !done.contains_key(&t.trial))
+        .cloned()
+        .collect();
+    if !done.is_empty() {
+        info!(
+            "{} of {} trials finished before: running the other {}",
+            done.len(),
+            done.len() + todo.len(),
+            todo.len()
+        );
+    }
+    let stopped = if todo.is_empty() {
+        None
+    } else {
+        run_lanes(pipeline, plan, dir, todo, instance)?
+            .into_iter()
+            .find(|e| *e != Ending::Completed)
+    };
+    write_tables(plan, dir, &finished(dir, plan)?, stopped)
+}
+
+fn write_tables(
+    plan: &ExperimentPlan,
+    dir: &Path,
+    recorded: &Recorded,
+    stopped: Option<Ending>,
+) -> Result<ExperimentOutcome, ExperimentError> {
+    let (done, lines) = (&recorded.done, &recorded.lines);
+    let mut summaries = Vec::new();
+    for spec in &plan.table {
+        let Some(f) = done.get(&spec.trial) else {
+            continue;
+        };
+        let mut summary = TrialSummary::from(&f.summary);
+        match report::evolution(&f.run_dir, &summary) {
+            Ok(shape) => summary.shape = shape,
+            Err(e) => warn!(trial = spec.trial, "no GPIS evolution: {e}"),
+        }
+        summaries.push(summary);
+    }
+    let rows = table::rows(&plan.objects, &summaries);
+    let table_md = table::markdown(&rows);
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(io(&path))
+    };
+    write("table1.md", &table_md)?;
+    write("table1.csv", &table::csv(&rows))?;
+    write(
+        "trials.json",
+        &serde_json::to_string_pretty(&summaries).expect("summaries serialise"),
+    )?;
+    let ten = match &plan.ten_grasps {
+        Some(study) => {
+            let runs: Vec<ten_grasps::Run> = study
+                .trials
+                .iter()
+                .filter_map(|spec| {
+                    let f = done.get(&spec.trial)?;
+                    Some(ten_grasps::run_of(&lines[&f.run_dir], spec, &study.study))
+                })
+                .collect();
+            let rows = ten_grasps::rows(&plan.methods, &runs, study.study.cap);
+            let md = ten_grasps::markdown(&study.study, &rows);
+            write("ten-grasps.md", &md)?;
+            write("ten-grasps.csv", &ten_grasps::csv(&runs))?;
+            let figure = ten_grasps::GraspsPlot {
+                study: &study.study,
+                runs: &runs,
+            };
+            report::plots::write_png_and_svg(&dir.join("ten-grasps"), &figure)?;
+            Some(md)
+        }
+        None => None,
+    };
+    let planned = plan.all().count();
+    let mut report = format!(
+        "# Glance experiment `{}`\n\n{} of {} trials finished{}.\n\n\
+         ## Table I\n\n{table_md}\n\
+         GPIS evolution: improvement of the Hausdorff distance to the true surface and drop of \
+         the mean surface variance from the first to the last attempt, percent (mean over \
+         trials). Lifting and shaking: passed over tested stable grasps (at most 3 per trial). \
+         CSV: [table1.csv](table1.csv); every trial: [trials.json](trials.json).\n",
+        plan.name,
+        done.len(),
+        planned,
+        match &stopped {
+            Some(e) => format!(" (stopped: {e:?}; run the same command again to resume)"),
+            None => String::new(),
+        }
+    );
+    if let Some(md) = &ten {
+        report.push_str(&format!(
+            "\n## Attempts to grasps\n\n{md}\n![grasps found against the attempt](ten-grasps.png)\n\n\
+             Per run: [ten-grasps.csv](ten-grasps.csv) ([SVG plot](ten-grasps.svg)).\n"
+        ));
+    }
+    report.push_str(
+        "\n## Files\n\n- [experiment.json](experiment.json): the plan (trials, seeds, lanes)\n\
+         - `lanes/`: one run folder per pipeline and session, each with its results, logs and latency\n",
+    );
+    write("report.md", &report)?;
+    Ok(ExperimentOutcome {
+        dir: dir.to_owned(),
+        planned,
+        finished: done.len(),
+        stopped,
+        table: table_md,
+        ten_grasps: ten,
+    })
+}

@@ -1,0 +1,250 @@
+//! The paper's Table I from the experiment's trials: per object and method the best PFC
+//! (mean, std), the stable grasps (total, mean and std per trial), the GPIS evolution
+//! (Hausdorff improvement and variance drop, percent), and the lift and shake success rates of
+//! the tested stable grasps. Written as Markdown and CSV.
+
+use std::fmt::Write as _;
+
+use crate::trials::TrialSummary;
+
+/// Mean and sample standard deviation (0 for fewer than two values).
+pub fn mean_std(values: &[f64]) -> (f64, f64) {
+    if values.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    if values.len() < 2 {
+        return (mean, 0.0);
+    }
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, var.sqrt())
+}
+
+/// One object and method.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cell {
+    pub trials: usize,
+    pub best_pfc: (f64, f64),
+    pub stable_total: u32,
+    pub stable: (f64, f64),
+    /// Mean over the trials that have them, percent.
+    pub hausdorff_improvement_pct: Option<f64>,
+    pub variance_drop_pct: Option<f64>,
+    /// Passed over tested, percent; none when no grasp was tested.
+    pub lift_pct: Option<f64>,
+    pub shake_pct: Option<f64>,
+    pub hold_tests: u32,
+}
+
+fn mean_of(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let v: Vec<f64> = values.collect();
+    (!v.is_empty()).then(|| mean_std(&v).0)
+}
+
+impl Cell {
+    pub fn of(trials: &[&TrialSummary]) -> Option<Self> {
+        if trials.is_empty() {
+            return None;
+        }
+        let best: Vec<f64> = trials.iter().map(|t| t.best_pfc).collect();
+        let stable: Vec<f64> = trials.iter().map(|t| f64::from(t.stable_grasps)).collect();
+        let tests: u32 = trials.iter().map(|t| t.hold_tests).sum();
+        let rate = |passed: u32| (tests > 0).then(|| 100.0 * f64::from(passed) / f64::from(tests));
+        Some(Self {
+            trials: trials.len(),
+            best_pfc: mean_std(&best),
+            stable_total: trials.iter().map(|t| t.stable_grasps).sum(),
+            stable: mean_std(&stable),
+            hausdorff_improvement_pct: mean_of(
+                trials
+                    .iter()
+                    .filter_map(|t| t.shape.and_then(|s| s.hausdorff_improvement_pct)),
+            ),
+            variance_drop_pct: mean_of(
+                trials
+                    .iter()
+                    .filter_map(|t| t.shape.map(|s| s.variance_drop_pct)),
+            ),
+            lift_pct: rate(trials.iter().map(|t| t.lift_passed).sum()),
+            shake_pct: rate(trials.iter().map(|t| t.shake_passed).sum()),
+            hold_tests: tests,
+        })
+    }
+}
+
+/// One object: BO and the baseline side by side.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub object: String,
+    pub bo: Option<Cell>,
+    pub baseline: Option<Cell>,
+}
+
+/// The rows, in the order of `objects`.
+pub fn rows(objects: &[String], trials: &[TrialSummary]) -> Vec<Row> {
+    objects
+        .iter()
+        .map(|object| {
+            let of = |method: &str| {
+                let picked: Vec<&TrialSummary> = trials
+                    .iter()
+                    .filter(|t| &t.object == object && t.method == method)
+                    .collect();
+                Cell::of(&picked)
+            };
+            Row {
+                object: object.clone(),
+                bo: of("bo"),
+                baseline: of("baseline"),
+            }
+        })
+        .collect()
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "–".into(), |v| format!("{v:.digits$}"))
+}
+
+/// The table in the paper's layout.
+pub fn markdown(rows: &[Row]) -> String {
+    let mut out = String::from(
+        "| object | best PFC BO (std) | best PFC baseline (std) | GPIS evolution BO [%] (Hausdorff, variance) \
+         | GPIS evolution baseline [%] | stable grasps BO total (mean, std) | stable grasps baseline total (mean, std) \
+         | lifting % BO | lifting % baseline | shaking % BO | shaking % baseline | trials BO / baseline |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let pfc = |c: &Option<Cell>| {
+        c.as_ref().map_or_else(
+            || "–".into(),
+            |c| format!("{:.2} ({:.2})", c.best_pfc.0, c.best_pfc.1),
+        )
+    };
+    let gpis = |c: &Option<Cell>| {
+        c.as_ref().map_or_else(
+            || "–".into(),
+            |c| {
+                format!(
+                    "{}, {}",
+                    opt(c.hausdorff_improvement_pct, 1),
+                    opt(c.variance_drop_pct, 1)
+                )
+            },
+        )
+    };
+    let stable = |c: &Option<Cell>| {
+        c.as_ref().map_or_else(
+            || "–".into(),
+            |c| format!("{} ({:.1}, {:.1})", c.stable_total, c.stable.0, c.stable.1),
+        )
+    };
+    let rate = |c: &Option<Cell>, lift: bool| {
+        c.as_ref().map_or_else(
+            || "–".into(),
+            |c| opt(if lift { c.lift_pct } else { c.shake_pct }, 1),
+        )
+    };
+    let n = |c: &Option<Cell>| c.as_ref().map_or(0, |c| c.trials);
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |",
+            r.object,
+            pfc(&r.bo),
+            pfc(&r.baseline),
+            gpis(&r.bo),
+            gpis(&r.baseline),
+            stable(&r.bo),
+            stable(&r.baseline),
+            rate(&r.bo, true),
+            rate(&r.baseline, true),
+            rate(&r.bo, false),
+            rate(&r.baseline, false),
+            n(&r.bo),
+            n(&r.baseline),
+        );
+    }
+    out
+}
+
+/// The table as CSV, one line per object and method.
+pub fn csv(rows: &[Row]) -> String {
+    let mut out = String::from(
+        "object,method,trials,best_pfc_mean,best_pfc_std,stable_total,stable_mean,stable_std,\
+         hausdorff_improvement_pct,variance_drop_pct,hold_tests,lift_pct,shake_pct\n",
+    );
+    for r in rows {
+        for (method, cell) in [("bo", &r.bo), ("baseline", &r.baseline)] {
+            let Some(c) = cell else { continue };
+            let _ = writeln!(
+                out,
+                "{},{method},{},{:.4},{:.4},{},{:.3},{:.3},{},{},{},{},{}",
+                r.object,
+                c.trials,
+                c.best_pfc.0,
+                c.best_pfc.1,
+                c.stable_total,
+                c.stable.0,
+                c.stable.1,
+                c.hausdorff_improvement_pct
+                    .map_or_else(String::new, |v| format!("{v:.2}")),
+                c.variance_drop_pct
+                    .map_or_else(String::new, |v| format!("{v:.2}")),
+                c.hold_tests,
+                c.lift_pct.map_or_else(String::new, |v| format!("{v:.2}")),
+                c.shake_pct.map_or_else(String::new, |v| format!("{v:.2}")),
+            );
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trial(method: &str, best: f64, stable: u32, tests: u32, lifted: u32) -> TrialSummary {
+        TrialSummary {
+            trial: 1,
+            object: "softball".into(),
+            method: method.into(),
+            seed: 1,
+            n_stop: 60,
+            attempts: 60,
+            best_pfc: best,
+            best_y: best,
+            stable_grasps: stable,
+            hold_tests: tests,
+            lift_passed: lifted,
+            shake_passed: 0,
+            shape: None,
+        }
+    }
+
+    #[test]
+    fn cells_average_over_trials_and_rate_over_tested_grasps() {
+        let trials = [
+            trial("bo", 1.0, 4, 3, 3),
+            trial("bo", 0.5, 2, 1, 0),
+            trial("baseline", 0.2, 0, 0, 0),
+        ];
+        let rows = rows(&["softball".into(), "book".into()], &trials);
+        let bo = rows[0].bo.as_ref().unwrap();
+        assert_eq!(bo.trials, 2);
+        assert!((bo.best_pfc.0 - 0.75).abs() < 1e-12);
+        assert!((bo.best_pfc.1 - 0.5f64.sqrt() * 0.5).abs() < 1e-12);
+        assert_eq!(bo.stable_total, 6);
+        assert_eq!(bo.lift_pct, Some(75.0));
+        assert_eq!(rows[0].baseline.as_ref().unwrap().lift_pct, None);
+        assert!(rows[1].bo.is_none() && rows[1].baseline.is_none());
+        let md = markdown(&rows);
+        assert!(
+            md.contains("| softball | 0.75 (0.35) | 0.20 (0.00) |"),
+            "{md}"
+        );
+        assert!(md.contains("| book | – |"), "{md}");
+        let csv = csv(&rows);
+        assert_eq!(csv.lines().count(), 3, "{csv}");
+        assert!(csv.contains("softball,bo,2,0.7500,"), "{csv}");
+    }
+}

@@ -1,0 +1,131 @@
+//! `report.md`: the run's trials, GPIS evolution, plots, pictures and latency in one page
+//! that links every file of the run folder.
+
+use std::fmt::Write as _;
+
+use super::TrialFiles;
+use crate::latency::{StageRow, table};
+use crate::text_table::{Align, TextTable};
+use crate::trials::TrialSummary;
+
+fn mm(m: Option<f64>) -> String {
+    m.map_or_else(|| "–".into(), |m| format!("{:.1}", 1000.0 * m))
+}
+
+fn pct(p: Option<f64>) -> String {
+    p.map_or_else(|| "–".into(), |p| format!("{p:.0} %"))
+}
+
+/// The trials with their holds and GPIS evolution: the terminal's summary and the report's.
+pub fn trials_table(summaries: &[TrialSummary]) -> TextTable {
+    let right = Align::Right;
+    let mut t = TextTable::new(&[
+        ("trial", right),
+        ("object", Align::Left),
+        ("method", Align::Left),
+        ("attempts", right),
+        ("best PFC", right),
+        ("stable grasps", right),
+        ("lift", right),
+        ("shake", right),
+        ("Hausdorff first → last (mm)", right),
+        ("Hausdorff improvement", right),
+        ("mean variance drop", right),
+    ]);
+    for s in summaries {
+        let shape = s.shape.as_ref();
+        t.row(vec![
+            s.trial.to_string(),
+            s.object.clone(),
+            s.method.clone(),
+            s.attempts.to_string(),
+            format!("{:.3}", s.best_pfc),
+            s.stable_grasps.to_string(),
+            format!("{}/{}", s.lift_passed, s.hold_tests),
+            format!("{}/{}", s.shake_passed, s.hold_tests),
+            format!(
+                "{} → {}",
+                mm(shape.and_then(|e| e.hausdorff_first_m)),
+                mm(shape.and_then(|e| e.hausdorff_last_m))
+            ),
+            pct(shape.and_then(|e| e.hausdorff_improvement_pct)),
+            pct(shape.map(|e| e.variance_drop_pct)),
+        ]);
+    }
+    t
+}
+
+fn trial_section(out: &mut String, summary: &TrialSummary, files: &TrialFiles) {
+    let plot = files.plot.display();
+    let _ = writeln!(
+        out,
+        "\n## Trial {}: {} with {}\n\n![PFC and y against the attempt]({plot}.png)\n\n\
+         PFC of each attempt, the best so far and the objective y ([SVG]({plot}.svg)).\n",
+        summary.trial, summary.object, summary.method
+    );
+    if files.snapshots.is_empty() {
+        out.push_str("The shape model left no trial log, so there are no meshes.\n");
+        return;
+    }
+    if files.no_truth {
+        out.push_str("The driver left no true surface, so there is no Hausdorff distance.\n\n");
+    }
+    out.push_str(
+        "| after attempt | Hausdorff to the truth (mm) | mean variance | mesh (PLY) | picture |\n\
+         |---:|---:|---:|---|---|\n",
+    );
+    for s in &files.snapshots {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {:.3e} | [{}]({}) | [{}]({}) |",
+            s.attempt,
+            mm(s.hausdorff_m),
+            s.mean_variance,
+            s.mesh.display(),
+            s.mesh.display(),
+            s.picture.display(),
+            s.picture.display()
+        );
+    }
+    out.push('\n');
+    for s in &files.snapshots {
+        let _ = writeln!(
+            out,
+            "![model after attempt {}]({})\n",
+            s.attempt,
+            s.picture.display()
+        );
+    }
+}
+
+/// The whole page.
+pub fn render(
+    pipeline: &str,
+    summaries: &[TrialSummary],
+    files: &[TrialFiles],
+    latency: &[StageRow],
+) -> String {
+    let mut out = format!(
+        "# Glance run `{pipeline}`\n\n\
+         A stable grasp has PFC > {}; lift and shake test the best stable grasps. The GPIS \
+         evolution compares the shape model after the first and the last attempt with the true \
+         surface (Hausdorff distance) and by its mean variance on the surface.\n\n",
+        shared_types::STABLE_PFC
+    );
+    out.push_str(&trials_table(summaries).markdown());
+    for (summary, f) in summaries.iter().zip(files) {
+        trial_section(&mut out, summary, f);
+    }
+    out.push_str("\n## Latency per stage (microseconds)\n\n");
+    out.push_str(&table(latency).markdown());
+    out.push_str(
+        "\n## Files\n\n\
+         - [results.jsonl](results.jsonl): every attempt, hold test and trial summary as it came\n\
+         - [summary.json](summary.json): the trials with their GPIS evolution\n\
+         - [latency.csv](latency.csv), [latency.json](latency.json): the table above\n\
+         - [run.json](run.json), [processes.json](processes.json), `logs/`: the run and its processes\n\
+         - `gpis/`: the shape model's trial logs (rebuild any model with `glance-gpis export`)\n\
+         - `truth/`: the true surfaces the driver placed (OBJ)\n",
+    );
+    out
+}

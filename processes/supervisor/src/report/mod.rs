@@ -1,0 +1,185 @@
+//! The report of an exploring run, written into its folder at the end: per trial a plot of
+//! PFC and y against the attempt, the GPIS mesh (PLY, variance as colour) and its picture at
+//! the first, middle and last attempt, the GPIS evolution in the summary, and `report.md`
+//! that links them all.
+
+pub mod evolution;
+pub mod markdown;
+pub mod picture;
+pub mod plots;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use glance_gpis::ply::write_ply;
+
+use crate::latency::StageRow;
+use crate::results;
+use crate::trials::TrialSummary;
+use evolution::{Evolution, Pick, Snapshot, Truth};
+
+/// Why a part of the report could not be made, naming the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Results(#[from] glance_runtime::json_lines::JsonLinesError),
+    #[error(transparent)]
+    Mesh(#[from] glance_gpis::metrics::MeshError),
+    #[error(transparent)]
+    Settings(#[from] glance_runtime::RuntimeError),
+    #[error("{path}: the true mesh: {detail}")]
+    Truth { path: PathBuf, detail: String },
+    #[error("{path}: rebuilding the model: {detail}")]
+    Model { path: PathBuf, detail: String },
+    #[error("{path}: drawing: {detail}")]
+    Plot { path: PathBuf, detail: String },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
+    move |source| ReportError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// One snapshot's files, relative to the run folder.
+#[derive(Debug, Clone)]
+pub struct SnapshotFiles {
+    pub attempt: u32,
+    pub mesh: PathBuf,
+    pub picture: PathBuf,
+    pub hausdorff_m: Option<f64>,
+    pub mean_variance: f64,
+}
+
+/// One trial's files, relative to the run folder.
+#[derive(Debug, Clone)]
+pub struct TrialFiles {
+    pub trial: u32,
+    /// The plot, without extension (`.png` and `.svg` exist).
+    pub plot: PathBuf,
+    pub snapshots: Vec<SnapshotFiles>,
+    /// Set when the driver left no true surface to compare with.
+    pub no_truth: bool,
+}
+
+/// The variance range over all snapshots, so their pictures share one colour scale.
+fn variance_range(snapshots: &[Snapshot]) -> (f64, f64) {
+    snapshots
+        .iter()
+        .flat_map(|s| s.mesh.variance.iter().copied())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        })
+}
+
+/// The trial's shape evolution from its first to its last attempt (no files written): what
+/// an experiment needs of every trial.
+pub fn evolution(run_dir: &Path, summary: &TrialSummary) -> Result<Option<Evolution>, ReportError> {
+    let config = evolution::gpis_settings(run_dir)?;
+    let truth = Truth::load(run_dir, &summary.object)?;
+    let snapshots = evolution::snapshots(
+        run_dir,
+        summary.trial,
+        summary.attempts,
+        config,
+        truth.as_ref(),
+        Pick::Ends,
+    )?;
+    Ok(Evolution::of(&snapshots))
+}
+
+fn trial_files(
+    run_dir: &Path,
+    summary: &mut TrialSummary,
+    lines: &[results::ResultLine],
+    truths: &mut BTreeMap<String, Option<Truth>>,
+) -> Result<TrialFiles, ReportError> {
+    let trial = summary.trial;
+    let name = format!("trial-{trial}");
+    let title = format!("trial {trial}: {} with {}", summary.object, summary.method);
+    for folder in ["plots", "meshes", "pictures"] {
+        let dir = run_dir.join(folder);
+        std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    }
+    let plot = Path::new("plots").join(&name);
+    let points = plots::points(lines, trial);
+    let figure = plots::TrialPlot {
+        title: &title,
+        points: &points,
+    };
+    plots::write_png_and_svg(&run_dir.join(&plot), &figure)?;
+
+    if !truths.contains_key(&summary.object) {
+        let truth = Truth::load(run_dir, &summary.object)?;
+        truths.insert(summary.object.clone(), truth);
+    }
+    let truth = truths[&summary.object].as_ref();
+    let config = evolution::gpis_settings(run_dir)?;
+    let snapshots = evolution::snapshots(
+        run_dir,
+        trial,
+        summary.attempts,
+        config,
+        truth,
+        Pick::FirstMiddleLast,
+    )?;
+    let range = variance_range(&snapshots);
+    let mut files = Vec::new();
+    for s in &snapshots {
+        let stem = format!("{name}-attempt-{}", s.attempt);
+        let mesh = Path::new("meshes").join(format!("{stem}.ply"));
+        let full = run_dir.join(&mesh);
+        write_ply(&full, &s.mesh).map_err(io(&full))?;
+        let picture = Path::new("pictures").join(format!("{stem}.png"));
+        let heading = match s.distance {
+            Some(d) => format!(
+                "{title}, model after attempt {} (Hausdorff {:.1} mm)",
+                s.attempt,
+                1000.0 * d.hausdorff
+            ),
+            None => format!("{title}, model after attempt {}", s.attempt),
+        };
+        picture::write(&run_dir.join(&picture), &heading, s, truth, range)?;
+        files.push(SnapshotFiles {
+            attempt: s.attempt,
+            mesh,
+            picture,
+            hausdorff_m: s.distance.map(|d| d.hausdorff),
+            mean_variance: s.mesh.mean_variance(),
+        });
+    }
+    summary.shape = Evolution::of(&snapshots);
+    Ok(TrialFiles {
+        trial,
+        plot,
+        snapshots: files,
+        no_truth: truth.is_none(),
+    })
+}
+
+/// Writes every trial's plot, meshes and pictures, fills each summary's GPIS evolution, and
+/// writes `report.md`; returns its path.
+pub fn write_run_report(
+    run_dir: &Path,
+    pipeline: &str,
+    summaries: &mut [TrialSummary],
+    latency: &[StageRow],
+) -> Result<PathBuf, ReportError> {
+    let lines = results::read(run_dir)?;
+    let mut truths = BTreeMap::new();
+    let mut files = Vec::with_capacity(summaries.len());
+    for summary in summaries.iter_mut() {
+        files.push(trial_files(run_dir, summary, &lines, &mut truths)?);
+    }
+    let path = run_dir.join("report.md");
+    let text = markdown::render(pipeline, summaries, &files, latency);
+    std::fs::write(&path, text).map_err(io(&path))?;
+    Ok(path)
+}

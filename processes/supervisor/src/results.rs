@@ -1,0 +1,120 @@
+//! `results.jsonl`: one line per planner record (attempt, hold test, trial summary), appended
+//! and synced as it arrives, and read back by the reports and by a resumed experiment.
+
+use std::path::Path;
+
+use glance_runtime::json_lines::{self, JsonLines, JsonLinesError};
+use serde::{Deserialize, Serialize};
+
+/// The file's name in a run folder.
+pub const FILE: &str = "results.jsonl";
+
+/// One line of `results.jsonl`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResultLine {
+    pub trial: u32,
+    pub object: String,
+    pub method: String,
+    /// The trial's seed and N_STOP, so a line alone says which trial it belongs to.
+    pub seed: u64,
+    pub n_stop: u32,
+    /// `attempt`, `hold` or `summary`.
+    pub kind: String,
+    pub attempt: u32,
+    pub pfc: f64,
+    pub y: f64,
+    pub stable_grasps: u32,
+    pub attempts: u32,
+    pub query: [f64; 12],
+    /// Hold records: 1/0; summary: counts over the tested grasps.
+    pub hold_tests: u32,
+    pub lift_passed: u32,
+    pub shake_passed: u32,
+    pub lift_displacement: f64,
+    pub shake_displacement: f64,
+    /// Per finger: whether it touched, and the contact point.
+    pub touched: [bool; 3],
+    pub contacts: [[f64; 3]; 3],
+}
+
+impl ResultLine {
+    /// An attempt line of the softball with BO, for tests.
+    #[cfg(test)]
+    pub fn sample(trial: u32, attempt: u32, pfc: f64) -> Self {
+        Self {
+            trial,
+            object: "softball".into(),
+            method: "bo".into(),
+            seed: 2,
+            n_stop: 60,
+            kind: "attempt".into(),
+            attempt,
+            pfc,
+            y: pfc,
+            stable_grasps: 0,
+            attempts: attempt,
+            query: [0.0; 12],
+            hold_tests: 0,
+            lift_passed: 0,
+            shake_passed: 0,
+            lift_displacement: 0.0,
+            shake_displacement: 0.0,
+            touched: [true, false, true],
+            contacts: [[0.0, 0.0, 0.05]; 3],
+        }
+    }
+
+    pub fn is_attempt(&self) -> bool {
+        self.kind == "attempt"
+    }
+    pub fn is_summary(&self) -> bool {
+        self.kind == "summary"
+    }
+}
+
+/// The append end of a run's results file.
+#[derive(Debug)]
+pub struct ResultsFile(JsonLines);
+
+impl ResultsFile {
+    /// Opens `dir/results.jsonl` for appending (created if missing).
+    pub fn open(dir: &Path) -> Result<Self, JsonLinesError> {
+        JsonLines::open(&dir.join(FILE)).map(Self)
+    }
+
+    /// Appends one line and syncs it, so a crash right after loses nothing.
+    pub fn append(&mut self, line: &ResultLine) -> Result<(), JsonLinesError> {
+        self.0.append(line)
+    }
+}
+
+/// Every line of `dir/results.jsonl` (none when the file is missing); a torn last line (a
+/// crash mid-write) is skipped, any other bad line is an error naming it.
+pub fn read(dir: &Path) -> Result<Vec<ResultLine>, JsonLinesError> {
+    json_lines::read(&dir.join(FILE))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(attempt: u32) -> ResultLine {
+        ResultLine::sample(1, attempt, 0.5)
+    }
+
+    #[test]
+    fn lines_read_back_as_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut file = ResultsFile::open(dir.path()).unwrap();
+        let summary = ResultLine {
+            kind: "summary".into(),
+            ..line(2)
+        };
+        file.append(&line(1)).unwrap();
+        file.append(&summary).unwrap();
+        let back = read(dir.path()).unwrap();
+        assert_eq!(back, vec![line(1), summary]);
+        assert!(back[0].is_attempt() && back[1].is_summary());
+    }
+}
