@@ -10,21 +10,28 @@ help:
 	@echo "make run    set up, build (release) and explore the softball by touch (glance run)"
 	@echo "make test   set up, check formatting and clippy, build and run every test"
 	@echo "make bench  criterion micro-benchmarks, then the cross-process latency and reflex benchmarks"
-	@echo "make setup  install what the build needs when it is missing (libclang-dev)"
+	@echo "make setup  install what the build needs when it is missing (libclang, fontconfig, freetype)"
 
-# iceoryx2 (bindgen) and qhull need libclang. Install it with apt-get when it is missing, or
-# say exactly what to install.
+# iceoryx2 (bindgen) and qhull need libclang; the plots (plotters) need fontconfig and
+# freetype, found with pkg-config, and one font for their labels. Install what is missing with apt-get, or say exactly what to
+# install.
 setup:
 	@command -v $(CARGO) >/dev/null || { echo "error: cargo not found; install the Rust toolchain (https://rustup.rs)"; exit 1; }
-	@if ldconfig -p 2>/dev/null | grep -Eq 'libclang(-[0-9.]+)?\.so'; then :; \
+	@missing=""; \
+	ldconfig -p 2>/dev/null | grep -Eq 'libclang(-[0-9.]+)?\.so' || missing="$$missing libclang-dev"; \
+	command -v pkg-config >/dev/null || missing="$$missing pkg-config"; \
+	pkg-config --exists fontconfig 2>/dev/null || missing="$$missing libfontconfig1-dev"; \
+	pkg-config --exists freetype2 2>/dev/null || missing="$$missing libfreetype-dev"; \
+	fc-list 2>/dev/null | grep -q . || missing="$$missing fontconfig fonts-dejavu-core"; \
+	if [ -z "$$missing" ]; then :; \
 	elif command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ]; then \
-		echo "libclang is missing: installing libclang-dev with apt-get"; \
-		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null; \
+		echo "installing$$missing with apt-get"; \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
 	elif command -v apt-get >/dev/null && command -v sudo >/dev/null; then \
-		echo "libclang is missing: installing libclang-dev with sudo apt-get"; \
-		sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null; \
+		echo "installing$$missing with sudo apt-get"; \
+		sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
 	else \
-		echo "error: libclang is missing. Install libclang-dev (Debian/Ubuntu: apt-get install libclang-dev; Fedora: dnf install clang-devel)"; exit 1; \
+		echo "error: missing$$missing. Install them (Debian/Ubuntu: apt-get install$$missing; Fedora: dnf install clang-devel fontconfig-devel freetype-devel pkgconf)"; exit 1; \
 	fi
 
 build: setup

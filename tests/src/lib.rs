@@ -151,6 +151,19 @@ pub fn exploration_config(dir: &std::path::Path, trials: &str) -> String {
         shipped.replace("max_attempts = 30", "max_attempts = 2"),
     )
     .expect("planner settings written");
+    processes_and_trials(
+        &format!("\"--config\", \"{}\"", planner_config.display()),
+        trials,
+    )
+}
+
+/// Like [`exploration_config`], with the planner's shipped settings (the full prior, as
+/// `glance run` has it).
+pub fn shipped_exploration_config(trials: &str) -> String {
+    processes_and_trials("", trials)
+}
+
+fn processes_and_trials(planner_args: &str, trials: &str) -> String {
     let process = |name: &str, bin: &str, after: &str, args: &str| {
         format!(
             "[[process]]\nname = \"{name}\"\nexec = \"{}\"\nafter = [{after}]\nargs = [{args}]\n[process.restart]\nbackoff_ms = 50\n",
@@ -165,7 +178,7 @@ pub fn exploration_config(dir: &std::path::Path, trials: &str) -> String {
             "planner",
             "glance-planner",
             "\"sim\", \"gpis\"",
-            &format!("\"--config\", \"{}\"", planner_config.display()),
+            planner_args,
         ),
         format!("[trials]\n{trials}\n"),
     ]

@@ -1,0 +1,125 @@
+//! `glance experiment` over the real processes, shrunken to 2 objects, 3 trials of 20
+//! attempts and a short attempts-to-grasps study, on two lanes: interrupted after its first
+//! finished trial, then resumed with the same command, it runs every trial exactly once and
+//! writes Table I for both methods.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use glance_tests::{binary, exploration_config, unique_instance, wait_for};
+use serde_json::Value;
+
+const TIMEOUT: Duration = Duration::from_secs(600);
+
+fn start(config: &Path, out: &Path, instance: &str) -> Child {
+    Command::new(binary("glance"))
+        .arg("experiment")
+        .arg(config)
+        .arg("--out")
+        .arg(out)
+        .args(["--instance", instance])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("glance starts")
+}
+
+/// Trial numbers with a summary line, per lane folder of session `s<n>`.
+fn summaries(out: &Path, session: u32) -> Vec<u64> {
+    let mut trials = Vec::new();
+    let Ok(lanes) = std::fs::read_dir(out.join("lanes")) else {
+        return trials;
+    };
+    for lane in lanes {
+        let lane = lane.unwrap().path();
+        let name = lane.file_name().unwrap().to_str().unwrap().to_owned();
+        if !name.starts_with(&format!("s{session}-")) {
+            continue;
+        }
+        let text = std::fs::read_to_string(lane.join("results.jsonl")).unwrap_or_default();
+        for line in text.lines() {
+            let Ok(v) = serde_json::from_str::<Value>(line) else {
+                continue;
+            };
+            if v["kind"] == "summary" {
+                trials.push(v["trial"].as_u64().unwrap());
+            }
+        }
+    }
+    trials
+}
+
+#[test]
+fn a_shrunken_experiment_resumes_and_writes_table_one_for_both_methods() {
+    let instance = unique_instance("experiment");
+    let dir = tempfile::tempdir().unwrap();
+    let trials = "objects = [\"softball\", \"wood_block\"]\nmethods = [\"bo\", \"baseline\"]\n\
+                  trials = 3\nattempts = 20\nseed = 3";
+    let config = format!(
+        "[pipeline]\nname = \"shrunken\"\n{}\n[experiment]\nlanes = 2\n\
+         [experiment.ten_grasps]\nobject = \"softball\"\nruns = 1\ncap = 10\ngrasps = 2\n",
+        exploration_config(dir.path(), trials)
+    );
+    let config_path = dir.path().join("experiment.toml");
+    std::fs::write(&config_path, config).unwrap();
+    let out = dir.path().join("exp");
+
+    // Interrupt the first session once a trial has finished.
+    let mut first = start(&config_path, &out, &instance);
+    wait_for(TIMEOUT, || (!summaries(&out, 1).is_empty()).then_some(()))
+        .expect("no trial finished");
+    let pid = nix::unistd::Pid::from_raw(first.id() as i32);
+    nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT).unwrap();
+    let status = first.wait().unwrap();
+    assert!(
+        !status.success(),
+        "the interrupted session says so: {status}"
+    );
+    let before: BTreeSet<u64> = summaries(&out, 1).into_iter().collect();
+    assert!(!before.is_empty() && before.len() < 14, "{before:?}");
+
+    let mut second = start(&config_path, &out, &instance);
+    let status = wait_for(TIMEOUT, || second.try_wait().unwrap()).expect("resumed in time");
+    assert!(status.success(), "the resumed session ended with {status}");
+    let after = summaries(&out, 2);
+    let mut all: Vec<u64> = before
+        .iter()
+        .copied()
+        .chain(after.iter().copied())
+        .collect();
+    all.sort();
+    assert_eq!(
+        all,
+        (1..=14).collect::<Vec<_>>(),
+        "12 Table I trials and 2 grasp runs, each once: before {before:?}, after {after:?}"
+    );
+
+    let table = std::fs::read_to_string(out.join("table1.md")).unwrap();
+    for object in ["softball", "wood_block"] {
+        let row = table
+            .lines()
+            .find(|l| l.starts_with(&format!("| {object} |")))
+            .unwrap_or_else(|| panic!("no {object} row in\n{table}"));
+        assert!(row.ends_with("| 3 / 3 |"), "{row}");
+    }
+    let csv = std::fs::read_to_string(out.join("table1.csv")).unwrap();
+    let methods: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap())
+        .collect();
+    assert_eq!(methods, ["bo", "baseline", "bo", "baseline"], "{csv}");
+    let ten = std::fs::read_to_string(out.join("ten-grasps.csv")).unwrap();
+    assert_eq!(ten.lines().count(), 3, "{ten}");
+    for file in [
+        "report.md",
+        "trials.json",
+        "ten-grasps.md",
+        "ten-grasps.png",
+        "ten-grasps.svg",
+    ] {
+        assert!(out.join(file).is_file(), "{file} is missing");
+    }
+}
