@@ -344,7 +344,15 @@ fn help_explains_every_subcommand() {
     let out = glance_output(&["--help"]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success());
-    for word in ["run", "bench", "check", "clean", "iceoryx2"] {
+    for word in [
+        "run",
+        "experiment",
+        "report",
+        "bench",
+        "check",
+        "clean",
+        "iceoryx2",
+    ] {
         assert!(
             text.contains(word),
             "--help does not mention {word}:\n{text}"
@@ -352,4 +360,19 @@ fn help_explains_every_subcommand() {
     }
     let out = glance_output(&["run", "--help"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("--instance"));
+    let out = glance_output(&["experiment", "--help"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for flag in [
+        "--objects",
+        "--trials",
+        "--attempts",
+        "--lanes",
+        "--cap",
+        "--out",
+    ] {
+        assert!(
+            text.contains(flag),
+            "experiment --help lacks {flag}:\n{text}"
+        );
+    }
 }

@@ -23,9 +23,13 @@ pub struct GpisConfig {
     /// Camera points kept after voxel downsampling, at most.
     pub voxel_budget: usize,
     /// Scene box margin around the camera cloud, metres: at least `margin_min_m`, and
-    /// `margin_ratio` times the cloud's largest extent (the hidden side can be that deep).
+    /// `margin_ratio` times the cloud's largest horizontal extent (the hidden side lies behind
+    /// the seen one and can be about as deep as the object is wide; its height is seen).
     pub margin_min_m: f64,
     pub margin_ratio: f64,
+    /// The box ends this far below the lowest camera point, metres: the object stands on a
+    /// support there and nothing below it is the object, so the model must not put any there.
+    pub floor_margin_m: f64,
     /// +1 points per box edge (a grid of this many squared on each face).
     pub boundary_per_edge: usize,
     /// Cells per axis of the centre-of-mass grid.
@@ -48,6 +52,7 @@ impl Default for GpisConfig {
             voxel_budget: 400,
             margin_min_m: 0.03,
             margin_ratio: 0.6,
+            floor_margin_m: 0.01,
             boundary_per_edge: 5,
             com_grid: 16,
             mesh_grid: 40,
@@ -80,6 +85,12 @@ impl GpisConfig {
             return bad(
                 "margin_ratio",
                 format!("{} must be zero or positive", self.margin_ratio),
+            );
+        }
+        if !(self.floor_margin_m >= 0.0 && self.floor_margin_m.is_finite()) {
+            return bad(
+                "floor_margin_m",
+                format!("{} must be zero or positive", self.floor_margin_m),
             );
         }
         if self.voxel_budget == 0 {

@@ -85,12 +85,13 @@ impl Gpis {
             return Err(GpisError::NonFinite { index, point: *p });
         }
         let tight = SceneBox::around(cloud, 0.0);
-        let largest = tight.extent().into_iter().fold(0.0, f64::max);
-        if largest <= 1e-9 {
+        let [dx, dy, dz] = tight.extent();
+        if dx.max(dy).max(dz) <= 1e-9 {
             return Err(GpisError::Degenerate { count: cloud.len() });
         }
-        let margin = config.margin_min_m.max(config.margin_ratio * largest);
-        let scene = SceneBox::around(cloud, margin);
+        let margin = config.margin_min_m.max(config.margin_ratio * dx.max(dy));
+        let mut scene = SceneBox::around(cloud, margin);
+        scene.min[2] = scene.min[2].max(tight.min[2] - config.floor_margin_m);
         let surface = voxel_downsample(cloud, config.voxel_budget);
         let n = cloud.len() as f64;
         let centroid = cloud.iter().fold([0.0; 3], |c, p| {

@@ -277,10 +277,10 @@ mod tests {
         set.header.trial = trial;
         set.header.attempt = attempt;
         set.fingers[0].valid = 1;
-        set.fingers[0].point = [0.0, 0.0, -0.05];
-        set.fingers[0].normal = [0.0, 0.0, -1.0];
-        set.fingers[1].fingertip = [0.0, 0.09, -0.02];
-        set.fingers[2].fingertip = [0.09, 0.0, -0.02];
+        set.fingers[0].point = [0.0, -0.05, 0.02];
+        set.fingers[0].normal = [0.0, -1.0, 0.0];
+        set.fingers[1].fingertip = [0.0, 0.09, 0.02];
+        set.fingers[2].fingertip = [0.09, 0.0, 0.02];
         let mut state = HandState::zeroed();
         state.header = set.header;
         state.status = HandStatus::Done.as_u32();

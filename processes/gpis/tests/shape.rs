@@ -111,9 +111,10 @@ fn surface_normals_point_outwards() {
 #[test]
 fn incremental_model_equals_a_batch_fit() {
     let mut rng = Lcg(11);
-    let near = sphere_points(600, 0.001, &mut rng, |u| u[2] > 0.0);
+    // Seen from +x, touched on the far side (the box ends just below the lowest seen point).
+    let near = sphere_points(600, 0.001, &mut rng, |u| u[0] > 0.0);
     let mut model = Gpis::from_camera(&near, GpisConfig::default()).unwrap();
-    for (i, p) in sphere_points(30, 0.0, &mut rng, |u| u[2] < 0.0)
+    for (i, p) in sphere_points(30, 0.0, &mut rng, |u| u[0] < 0.0)
         .into_iter()
         .enumerate()
     {
@@ -217,6 +218,35 @@ fn centre_of_mass_of_a_cylinder_seen_from_both_sides() {
     );
     assert!(err < 0.005, "COM {:?} is {err} m from {truth:?}", com.mean);
     assert!((0..3).all(|a| com.covariance[a][a] >= 0.0));
+    // The box ends 1 cm below the support and is widened by the can's width, not its height.
+    let (scene, config) = (model.scene(), GpisConfig::default());
+    assert!(
+        (scene.min[2] - (-config.floor_margin_m)).abs() < 1e-3,
+        "{scene:?}"
+    );
+    let margin = cx + rad - scene.max[0];
+    assert!(
+        margin.abs() > 0.6 * 0.06 && margin.abs() < 0.6 * 0.08,
+        "{scene:?}"
+    );
+}
+
+#[test]
+fn nothing_is_inside_below_the_support() {
+    // The near half of a tall can seen from +x, as the camera gives it: with a box down to
+    // the support the model puts no inside there; deeper boxes grew phantom volume below.
+    let (rad, h) = (0.0375, 0.242);
+    let mut rng = Lcg(9);
+    let mut near = Vec::new();
+    while near.len() < 800 {
+        let a = (rng.unit() - 0.5) * std::f64::consts::PI;
+        near.push([rad * a.cos(), rad * a.sin(), h * rng.unit()]);
+    }
+    let model = Gpis::from_camera(&near, GpisConfig::default()).unwrap();
+    let scene = *model.scene();
+    assert!(scene.min[2] >= -0.011, "{scene:?}");
+    let com = centre_of_mass(&model, 16).expect("some cells are inside");
+    assert!(com.mean[2] > 0.05 && com.mean[2] < h, "COM {:?}", com.mean);
 }
 
 #[test]

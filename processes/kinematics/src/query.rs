@@ -3,7 +3,9 @@
 //! in its knuckle plane (metres), each the point where that finger's distal pad should touch
 //! (the pad, not the link's end, is what senses and holds), wrist Euler angles (roll, pitch,
 //! yaw, radians) turning from the grasp frame (palm y from the thumb target to the finger-1
-//! target, palm z as near straight down as that allows), and an approach offset along the palm
+//! target, palm z as near straight down as that allows) and followed by a twist about the palm
+//! normal that lets finger 1 oppose the thumb without a knuckle turn, and an approach offset
+//! along the palm
 //! normal (metres). The wrist position follows from the
 //! fingertip targets: the palm is placed so that the midpoint of the thumb and finger-1
 //! targets sits at the hand's nominal grasp point in height and depth (backed off by the
@@ -27,7 +29,8 @@ pub const FINGER1: Range<usize> = 3..6;
 /// Finger-3 target in its knuckle plane: (y, z) offsets from the mirror image of finger 1's
 /// target (zero: finger 3 touches where finger 1 does, on its own side).
 pub const FINGER3_PLANE: Range<usize> = 6..8;
-/// Wrist roll, pitch, yaw, turning from the [`grasp_frame`] of the thumb and finger-1 targets.
+/// Wrist roll, pitch, yaw, turning from the [`grasp_frame`] of the thumb and finger-1 targets
+/// (before the [`HandModel::pinch_twist`]).
 pub const WRIST_EULER: Range<usize> = 8..11;
 /// Approach offset along the palm normal (positive: further from the object).
 pub const APPROACH: usize = 11;
@@ -35,6 +38,9 @@ pub const APPROACH: usize = 11;
 /// Where, in the palm frame, the midpoint of the thumb and finger-1 targets is placed (y and
 /// z): between the fingers' bases, at mid reach.
 pub const GRASP_POINT: [f64; 3] = [0.0165, -0.0095, 0.12];
+
+/// Sense of the pinch twist about the palm normal.
+const TWIST_SENSE: f64 = 1.0;
 
 /// A query turned into a hand command.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,6 +68,23 @@ pub fn grasp_frame(thumb: &Point3<f64>, finger1: &Point3<f64>) -> UnitQuaternion
 }
 
 impl HandModel {
+    /// The last turn of the palm, about its normal, after the query's Euler angles: finger 1's
+    /// target then sits as far across the palm from the thumb's as finger 1's base sits from
+    /// the thumb's flexion plane, so finger 1 meets it with the knuckle near zero, flexing
+    /// towards the thumb, instead of turned a quarter round to reach into the thumb's plane
+    /// (where its flexion would sweep along the object).
+    pub fn pinch_twist(&self, thumb: &Point3<f64>, finger1: &Point3<f64>) -> UnitQuaternion<f64> {
+        let offset = self.chain(Finger::Finger1).mount.origin.translation.x
+            - self.chain(Finger::Thumb).mount.origin.translation.x;
+        let width = (finger1 - thumb).norm();
+        let turn = if width > offset.abs() {
+            (offset / width).asin()
+        } else {
+            offset.signum() * std::f64::consts::FRAC_PI_2
+        };
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), TWIST_SENSE * turn)
+    }
+
     /// Finger 1's target in its own flexion-plane frame (palm-frame input).
     fn finger1_in_plane(&self, knuckle: f64, target: &Point3<f64>) -> Point3<f64> {
         self.chain(Finger::Finger1)
@@ -80,7 +103,8 @@ impl HandModel {
                 x[WRIST_EULER.start],
                 x[WRIST_EULER.start + 1],
                 x[WRIST_EULER.start + 2],
-            );
+            )
+            * self.pinch_twist(&thumb, &finger1);
         let midpoint = nalgebra::center(&thumb, &finger1);
         let thumb_plane_x = self.chain(Finger::Thumb).mount.origin.translation.x;
         let sideways = thumb_plane_x - (rotation.inverse() * (thumb - midpoint)).x;
@@ -119,7 +143,9 @@ impl HandModel {
         let mirror = self.finger1_in_plane(joints[0], &tips[1]);
         let in_plane = plane.inverse() * tips[2] - mirror.coords;
         let (thumb, finger1) = (wrist * tips[0], wrist * tips[1]);
-        let relative = grasp_frame(&thumb, &finger1).inverse() * wrist.rotation;
+        let relative = grasp_frame(&thumb, &finger1).inverse()
+            * wrist.rotation
+            * self.pinch_twist(&thumb, &finger1).inverse();
         let (roll, pitch, yaw) = relative.euler_angles();
         let mut x = [0.0; DIM];
         x[THUMB].copy_from_slice(thumb.coords.as_slice());

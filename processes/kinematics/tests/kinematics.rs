@@ -227,6 +227,28 @@ mod query {
     }
 
     #[test]
+    fn a_pinch_opposes_finger_one_to_the_thumb_without_turning_the_knuckle() {
+        let hand = HandModel::sdh2().unwrap();
+        // Pinches 60 to 100 mm wide, from above and from the side (a quarter swing).
+        for (width, swing) in [(0.06, 0.0), (0.08, 1.5), (0.1, -1.5), (0.075, 0.7)] {
+            let mut x = [0.0; DIM];
+            x[THUMB].copy_from_slice(&[width / 2.0, 0.0, 0.12]);
+            x[FINGER1].copy_from_slice(&[-width / 2.0, 0.0, 0.12]);
+            x[9] = swing;
+            let target = hand.target_for(&x);
+            let knuckle = target.solution.joints[0];
+            assert!(knuckle.abs() < 0.05, "width {width}: knuckle {knuckle} rad");
+            let miss = target.solution.max_distance();
+            assert!(
+                miss < 1e-6,
+                "width {width}, swing {swing}: misses by {miss} m"
+            );
+            let back = hand.query_for(&target.wrist, &target.solution.joints);
+            assert!((back[9] - swing).abs() < 1e-6, "{} vs {swing}", back[9]);
+        }
+    }
+
+    #[test]
     fn the_approach_offset_backs_the_palm_off_along_its_normal() {
         let hand = HandModel::sdh2().unwrap();
         let mut x = [0.0; DIM];

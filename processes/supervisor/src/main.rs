@@ -28,10 +28,14 @@ const EXPLORE_CONFIG: &str = include_str!("../../../configs/explore.toml");
         order from a pipeline config, waits for each to report ready, restarts crashed ones, \
         forwards Ctrl-C, stops them all at the end and prints a per-stage latency table. \
         Every run writes a folder (default runs/<date-time>-<pipeline>/) with logs/, \
-        latency.csv, latency.json, processes.json and run.json.",
+        latency.csv, latency.json, processes.json and run.json; an exploring run adds its \
+        results, plots, GPIS meshes and pictures and report.md.",
     after_help = "Examples:\n  glance run                        explore the softball by touch (BO, 60 attempts)\n  \
         glance bench                      compare iceoryx2 and a Unix socket\n  \
         glance run configs/latency.toml   supervise the pipeline in a config\n  \
+        glance experiment configs/paper.toml --objects softball,book --trials 3 --attempts 20\n                                    \
+        a shrunken run of the paper's protocol\n  \
+        glance report runs/<run>          write a run folder's report again\n  \
         glance check configs/latency.toml validate a config and show the start order\n  \
         glance clean                      remove shared memory left by killed processes"
 )]
