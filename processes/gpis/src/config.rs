@@ -44,9 +44,9 @@ impl Default for GpisConfig {
     fn default() -> Self {
         Self {
             noise: Noise {
-                camera: 4e-4,
-                tactile: 1e-4,
-                free_space: 1e-3,
+                camera: 1e-4,
+                tactile: 1e-6,
+                free_space: 1e-4,
                 anchor: 1e-3,
             },
             voxel_budget: 400,
