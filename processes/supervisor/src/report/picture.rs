@@ -163,19 +163,6 @@ fn draw_panel<DB: DrawingBackend>(
     Ok(())
 }
 
-/// The box of the true surface, else of the model.
-fn bounds(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
-    points.iter().fold(
-        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
-        |(lo, hi), p| {
-            (
-                [lo[0].min(p[0]), lo[1].min(p[1]), lo[2].min(p[2])],
-                [hi[0].max(p[0]), hi[1].max(p[1]), hi[2].max(p[2])],
-            )
-        },
-    )
-}
-
 /// Writes the picture of `snapshot` as PNG. `range` is the variance range shared by the
 /// trial's pictures, so their colours compare; the camera looks from +x.
 pub fn write(
@@ -185,9 +172,10 @@ pub fn write(
     truth: Option<&Truth>,
     range: (f64, f64),
 ) -> Result<(), ReportError> {
+    // The sections cut through the middle of the true surface, else of the model.
     let reference = truth.map_or(&snapshot.mesh.vertices, |t| &t.vertices);
-    let (lo, hi) = bounds(reference);
-    let mid = |k: usize| 0.5 * (lo[k] + hi[k]);
+    let around = glance_gpis::SceneBox::around(reference, 0.0);
+    let mid = |k: usize| 0.5 * (around.min[k] + around.max[k]);
     let across = Plane {
         axis: 2,
         offset: mid(2),
