@@ -25,7 +25,7 @@ pub mod wrench;
 pub use baseline::GraspBaseline;
 pub use config::PlannerConfig;
 pub use domain::{Domain, DomainError};
-pub use ei::expected_improvement;
+pub use ei::{expected_improvement, log_expected_improvement};
 pub use pfc::{ComEstimate, NoiseModel, PfcConfig, nominal_epsilon, probability_of_force_closure};
 pub use prior::{Evaluation, Prior, PriorConfig, pre_explore};
 pub use quality::ferrari_canny;

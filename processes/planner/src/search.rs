@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use crate::domain::Domain;
-use crate::ei::expected_improvement;
+use crate::ei::log_expected_improvement;
 use crate::surrogate::{Hyper, Surrogate};
 
 /// Proposes queries and learns from their values (maximisation).
@@ -59,7 +59,7 @@ impl Default for BoConfig {
     fn default() -> Self {
         Self {
             hyper: Hyper::PAPER,
-            fit_marginal_likelihood: false,
+            fit_marginal_likelihood: true,
             refit_every: 5,
             candidates: 1000,
             local_starts: 4,
@@ -94,9 +94,10 @@ impl BayesOpt {
         &self.surrogate
     }
 
+    /// log EI: the same maximiser as EI, without its underflow to 0 in the far tail.
     fn ei(&self, u: &[f64], best: f64) -> f64 {
         let (mean, sd) = self.surrogate.predict(u);
-        expected_improvement(mean, sd, best)
+        log_expected_improvement(mean, sd, best)
     }
 
     /// Coordinate (compass) search inside the unit cube from `start`.
@@ -238,5 +239,37 @@ impl Optimizer for GaussianSearch {
 
     fn best(&self) -> Option<(&[f64], f64)> {
         self.history.best()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_search_refines_near_a_best_far_above_the_rest() {
+        // With the paper's signal sd (0.001) a best grasp 3 above the others lies 3000 sd
+        // away: EI underflows and the search wanders. Fitted by marginal likelihood (the
+        // default) the surrogate's scale follows the data and the search refines near it.
+        let domain = Domain::new(vec![0.0; 4], vec![1.0; 4]).unwrap();
+        let mut bo = BayesOpt::new(domain, BoConfig::default(), 3);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        for _ in 0..12 {
+            let x: Vec<f64> = (0..4).map(|_| rng.random()).collect();
+            bo.tell(&x, -3.0 + rng.random::<f64>());
+        }
+        let best = [0.7, 0.2, 0.5, 0.9];
+        bo.tell(&best, 1.0);
+        for _ in 0..3 {
+            let x = bo.ask();
+            let d = x
+                .iter()
+                .zip(best)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            assert!(d < 0.3, "asked {x:?}, {d} from the best");
+            bo.tell(&x, 0.9);
+        }
     }
 }
