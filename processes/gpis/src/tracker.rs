@@ -191,11 +191,17 @@ impl Tracker {
     pub fn on_cloud(&mut self, trial: u32, points: &[[f32; 3]]) -> Result<bool, TrackError> {
         let points = checked_cloud(points)?;
         match self.trial {
+            // The driver answers the next trial's start with its cloud, which can come in
+            // before that start does: keep it for the start (dropping it stalled the trial).
+            Some(t) if t == trial && self.model.is_some() => Ok(false),
+            Some(t) if t != trial => {
+                self.early_cloud = Some((trial, points));
+                Ok(false)
+            }
             None => {
                 self.early_cloud = Some((trial, points));
                 Ok(false)
             }
-            Some(t) if t != trial || self.model.is_some() => Ok(false),
             Some(_) => {
                 self.record(Entry::Camera { points })?;
                 Ok(true)
@@ -345,6 +351,22 @@ mod tests {
         let n = t.model().unwrap().len();
         assert!(!t.on_cloud(6, &cloud()).unwrap());
         assert_eq!(t.model().unwrap().len(), n);
+    }
+
+    #[test]
+    fn the_next_trials_cloud_before_its_start_is_kept_for_it() {
+        // The driver answers trial 2's start with its cloud; it can arrive while the model
+        // still serves trial 1.
+        let mut t = Tracker::new(GpisConfig::default(), None);
+        t.on_control(&control(1)).unwrap();
+        assert!(t.on_cloud(1, &cloud()).unwrap());
+        assert!(!t.on_cloud(2, &cloud()).unwrap(), "trial 2 has not started");
+        assert_eq!(t.trial(), Some(1));
+        assert!(
+            t.on_control(&control(2)).unwrap(),
+            "trial 2 starts with the cloud that came first"
+        );
+        assert!(t.model().is_some());
     }
 
     #[test]
