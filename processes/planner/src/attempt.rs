@@ -72,7 +72,10 @@ pub fn score(
     }
 }
 
-/// The score of a command the hand refused: no contact, fingertips where IK put them.
+/// The score of a command the hand refused: no contact, fingertips where IK put them, and y
+/// lowered by a whole grasp's worth (lambda). Those fingertips sit on the targets, near the
+/// modelled surface, so unpenalised a refusal scored better than any real miss and BO kept
+/// asking for the same infeasible pose (288 refusals in one 330-attempt chips-can run).
 pub fn score_refused(
     fingertips: &[[f64; 3]; FINGERS],
     model: &GpisModel,
@@ -80,6 +83,39 @@ pub fn score_refused(
 ) -> Evaluation {
     Evaluation {
         pfc: 0.0,
-        y: target(0.0, config.lambda, model, fingertips),
+        y: target(0.0, config.lambda, model, fingertips) - config.lambda,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_refusal_scores_below_a_miss_with_the_same_fingertips() {
+        let cloud: Vec<[f64; 3]> = (0..300)
+            .map(|i| {
+                let (a, z) = (i as f64 * 2.4, 1.0 - 2.0 * (i as f64 + 0.5) / 300.0);
+                let r = (1.0 - z * z).sqrt();
+                [0.05 * r * a.cos(), 0.05 * r * a.sin(), 0.05 + 0.05 * z]
+            })
+            .collect();
+        let gpis = glance_gpis::Gpis::from_camera(&cloud, Default::default()).unwrap();
+        let mut model: Box<GpisModel> = bytemuck::allocation::zeroed_box();
+        glance_gpis::snapshot::write_payload(&gpis, None, &mut model);
+        let tips = [[0.05, 0.0, 0.05], [-0.05, 0.0, 0.05], [0.0, 0.05, 0.05]];
+        let mut fingers = [FingerContact::default(); FINGERS];
+        for (f, t) in fingers.iter_mut().zip(tips) {
+            f.fingertip = t;
+        }
+        let config = PlannerConfig::default();
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
+        let miss = score(&fingers, &model, &config, &mut rng);
+        let refused = score_refused(&tips, &model, &config);
+        assert_eq!((miss.pfc, refused.pfc), (0.0, 0.0));
+        assert!(
+            (miss.y - refused.y - config.lambda).abs() < 1e-12,
+            "{miss:?} {refused:?}"
+        );
     }
 }
