@@ -190,23 +190,17 @@ impl Tracker {
     /// ignored, and a cloud that comes before its trial's start waits for it.
     pub fn on_cloud(&mut self, trial: u32, points: &[[f32; 3]]) -> Result<bool, TrackError> {
         let points = checked_cloud(points)?;
-        match self.trial {
+        if self.trial != Some(trial) {
             // The driver answers the next trial's start with its cloud, which can come in
             // before that start does: keep it for the start (dropping it stalled the trial).
-            Some(t) if t == trial && self.model.is_some() => Ok(false),
-            Some(t) if t != trial => {
-                self.early_cloud = Some((trial, points));
-                Ok(false)
-            }
-            None => {
-                self.early_cloud = Some((trial, points));
-                Ok(false)
-            }
-            Some(_) => {
-                self.record(Entry::Camera { points })?;
-                Ok(true)
-            }
+            self.early_cloud = Some((trial, points));
+            return Ok(false);
         }
+        if self.model.is_some() {
+            return Ok(false);
+        }
+        self.record(Entry::Camera { points })?;
+        Ok(true)
     }
 
     /// Keeps the latest contacts of each attempt of the current trial.

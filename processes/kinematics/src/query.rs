@@ -39,9 +39,6 @@ pub const APPROACH: usize = 11;
 /// z): between the fingers' bases, at mid reach.
 pub const GRASP_POINT: [f64; 3] = [0.0165, -0.0095, 0.12];
 
-/// Sense of the pinch twist about the palm normal.
-const TWIST_SENSE: f64 = 1.0;
-
 /// A query turned into a hand command.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HandTarget {
@@ -82,7 +79,7 @@ impl HandModel {
         } else {
             offset.signum() * std::f64::consts::FRAC_PI_2
         };
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), TWIST_SENSE * turn)
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn)
     }
 
     /// Finger 1's target in its own flexion-plane frame (palm-frame input).

@@ -99,15 +99,12 @@ fn trial_files(
     run_dir: &Path,
     summary: &mut TrialSummary,
     lines: &[results::ResultLine],
+    config: glance_gpis::GpisConfig,
     truths: &mut BTreeMap<String, Option<Truth>>,
 ) -> Result<TrialFiles, ReportError> {
     let trial = summary.trial;
     let name = format!("trial-{trial}");
     let title = format!("trial {trial}: {} with {}", summary.object, summary.method);
-    for folder in ["plots", "meshes", "pictures"] {
-        let dir = run_dir.join(folder);
-        std::fs::create_dir_all(&dir).map_err(io(&dir))?;
-    }
     let plot = Path::new("plots").join(&name);
     let points = plots::points(lines, trial);
     let figure = plots::TrialPlot {
@@ -121,7 +118,6 @@ fn trial_files(
         truths.insert(summary.object.clone(), truth);
     }
     let truth = truths[&summary.object].as_ref();
-    let config = evolution::gpis_settings(run_dir)?;
     let snapshots = evolution::snapshots(
         run_dir,
         trial,
@@ -173,10 +169,15 @@ pub fn write_run_report(
     latency: &[StageRow],
 ) -> Result<PathBuf, ReportError> {
     let lines = results::read(run_dir)?;
+    for folder in ["plots", "meshes", "pictures"] {
+        let dir = run_dir.join(folder);
+        std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    }
+    let config = evolution::gpis_settings(run_dir)?;
     let mut truths = BTreeMap::new();
     let mut files = Vec::with_capacity(summaries.len());
     for summary in summaries.iter_mut() {
-        files.push(trial_files(run_dir, summary, &lines, &mut truths)?);
+        files.push(trial_files(run_dir, summary, &lines, config, &mut truths)?);
     }
     let path = run_dir.join("report.md");
     let text = markdown::render(pipeline, summaries, &files, latency);
