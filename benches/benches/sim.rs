@@ -5,7 +5,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use glance_kinematics::HandModel;
 use glance_sim::grasp::parallel_grasp;
-use glance_sim::{ObjectModel, SimConfig, SimWorld};
+use glance_sim::{ObjectModel, ReflexAnswer, SimConfig, SimWorld};
 use glance_tactile::{Extractor, TactileConfig};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use shared_types::TactileFrame;
@@ -21,7 +21,13 @@ fn closed_on_block() -> (SimWorld, Extractor, Box<TactileFrame>) {
     );
     let q = parallel_grasp(0.0, [-0.0309, -0.05, -0.05], 0.0865);
     let mut frame: Box<TactileFrame> = bytemuck::zeroed_box();
-    let mut reflex = |f: &TactileFrame| Some(extractor.extract(f));
+    let mut reflex = |f: &TactileFrame| {
+        Some(ReflexAnswer {
+            seq: 1,
+            contacts: extractor.extract(f),
+            missed: 0,
+        })
+    };
     let out = world
         .close_guarded(&wrist, &q, &mut frame, &mut reflex)
         .unwrap();

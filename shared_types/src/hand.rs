@@ -3,6 +3,7 @@
 use bytemuck::{Pod, Zeroable};
 use iceoryx2::prelude::ZeroCopySend;
 
+use crate::contacts::FingerContact;
 use crate::error::{Checker, Field, ValidationError};
 use crate::geometry::Pose;
 use crate::header::Header;
@@ -37,10 +38,16 @@ checked_enum! {
         /// A lift or shake lost the object.
         Dropped = 5 => "dropped",
         Fault = 6 => "fault",
+        /// The step acts on a grasp this driver did not make (it restarted since the step
+        /// before): the sender starts the sequence again from its close.
+        Lost = 7 => "lost",
     }
 }
 
-/// A wrist pose, seven joint targets (radians) and a mode.
+/// A wrist pose, seven joint targets (radians) and a mode. `(header.trial, header.attempt,
+/// step)` names the command: a driver that has executed it answers again with the reply it
+/// recorded instead of executing it twice, so a sender may repeat a command whose reply it
+/// did not see.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::HandCommand")]
@@ -52,7 +59,8 @@ pub struct HandCommand {
     pub holding_force: f64,
     /// [`HandMode`] as an integer.
     pub mode: u32,
-    pub _reserved: u32,
+    /// The command's place in its attempt, from 1 (close, squeeze, lift, shake of a hold test).
+    pub step: u32,
 }
 
 impl Payload for HandCommand {
@@ -79,7 +87,10 @@ impl Payload for HandCommand {
     }
 }
 
-/// Joint angles, wrist and fingertip poses, and the status of the last command.
+/// Joint angles, wrist and fingertip poses, and the status of the command it answers (same
+/// trial, attempt and step). It carries the contact set the command ended on, so every
+/// consumer scores and learns from exactly the contacts the driver acted on, whatever order
+/// the topics are delivered in.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::HandState")]
@@ -90,9 +101,15 @@ pub struct HandState {
     pub fingertips: [Pose; FINGERS],
     /// [`HandStatus`] as an integer.
     pub status: u32,
-    pub _reserved: u32,
+    /// The step of the command answered.
+    pub step: u32,
     /// After a lift or shake: how far the object moved in the hand, metres (0 otherwise).
     pub object_displacement: f64,
+    /// `header.seq` of the `tactile/contacts` set the command ended on (0: none, e.g. a
+    /// refused close or a lift).
+    pub contacts_seq: u64,
+    /// That contact set: per finger whether it touches, where, the fingertip.
+    pub contacts: [FingerContact; FINGERS],
 }
 
 impl Payload for HandState {
@@ -122,6 +139,9 @@ impl Payload for HandState {
             0.0,
             f64::MAX,
         )?;
+        for (i, c) in self.contacts.iter().enumerate() {
+            c.validate(&check, i)?;
+        }
         Ok(())
     }
 }

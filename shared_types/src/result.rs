@@ -19,6 +19,11 @@ checked_enum! {
         Summary = 2 => "summary",
         /// A lift and shake test of one of the trial's best grasps.
         Hold = 3 => "hold",
+        /// An attempt the hand never answered (the driver died or hung): not a refusal, so
+        /// the search does not learn from it.
+        NoAnswer = 4 => "no-answer",
+        /// A trial that could not go on (the supervisor writes it from a `trial/fault`).
+        Failed = 5 => "failed",
     }
 }
 

@@ -5,7 +5,7 @@ use core::marker::PhantomData;
 
 use crate::{
     ContactSet, GpisModel, HandCommand, HandState, PointCloud, TactileFrame, TrialControl,
-    TrialResult,
+    TrialFault, TrialResult,
 };
 
 /// Buffering of one pub-sub service.
@@ -72,7 +72,14 @@ pub const TRIAL_CONTROL: Topic<TrialControl> = Topic::new(
 );
 pub const CAMERA_CLOUD: Topic<PointCloud> = Topic::new("camera/cloud", LARGE);
 pub const HAND_COMMAND: Topic<HandCommand> = Topic::new("hand/command", FREQUENT);
-pub const HAND_STATE: Topic<HandState> = Topic::new("hand/state", FREQUENT);
+/// The last reply is kept: a consumer restarted while the driver answered still gets it.
+pub const HAND_STATE: Topic<HandState> = Topic::new(
+    "hand/state",
+    QoS {
+        history: 1,
+        ..FREQUENT
+    },
+);
 pub const TACTILE_FRAME: Topic<TactileFrame> = Topic::new("tactile/frame", FREQUENT);
 pub const TACTILE_CONTACTS: Topic<ContactSet> = Topic::new("tactile/contacts", FREQUENT);
 pub const GPIS_MODEL: Topic<GpisModel> = Topic::new("gpis/model", LARGE);
@@ -82,6 +89,16 @@ pub const TRIAL_RESULT: Topic<TrialResult> = Topic::new(
         max_publishers: 2,
         max_subscribers: 4,
         buffer: 64,
+        history: 0,
+    },
+);
+/// Any process -> supervisor: a trial that cannot go on, with the reason.
+pub const TRIAL_FAULT: Topic<TrialFault> = Topic::new(
+    "trial/fault",
+    QoS {
+        max_publishers: 8,
+        max_subscribers: 2,
+        buffer: 16,
         history: 0,
     },
 );

@@ -66,7 +66,29 @@ pub fn wait_for<T>(timeout: Duration, mut check: impl FnMut() -> Option<T>) -> O
 pub struct Pipeline {
     glance: std::process::Child,
     dir: tempfile::TempDir,
+    instance: String,
     logs: Vec<String>,
+}
+
+/// `glance run DIR/pipeline.toml --out DIR/run`, its output appended to `DIR/glance.out` and
+/// `DIR/glance.err`.
+fn spawn_glance(dir: &std::path::Path, instance: &str) -> std::process::Child {
+    let log = |name: &str| {
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(dir.join(name))
+            .expect("log file")
+    };
+    std::process::Command::new(binary("glance"))
+        .arg("run")
+        .arg(dir.join("pipeline.toml"))
+        .args(["--instance", instance, "--out"])
+        .arg(dir.join("run"))
+        .stdout(log("glance.out"))
+        .stderr(log("glance.err"))
+        .spawn()
+        .expect("glance starts")
 }
 
 impl Pipeline {
@@ -78,20 +100,30 @@ impl Pipeline {
             format!("[pipeline]\nname = \"{name}\"\n{processes}"),
         )
         .expect("pipeline config written");
-        let glance = std::process::Command::new(binary("glance"))
-            .arg("run")
-            .arg(&config)
-            .args(["--instance", instance, "--out"])
-            .arg(dir.path().join("run"))
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .expect("glance starts");
+        let glance = spawn_glance(dir.path(), instance);
         Pipeline {
             glance,
             dir,
+            instance: instance.to_owned(),
             logs: logs.iter().map(|s| s.to_string()).collect(),
         }
+    }
+
+    /// Starts `glance run` again into the same run folder, once the running one has exited.
+    pub fn rerun(&mut self, timeout: Duration) {
+        self.wait_exit(timeout);
+        self.glance = spawn_glance(self.dir.path(), &self.instance);
+    }
+
+    /// Sends SIGINT to the supervisor (Ctrl-C).
+    pub fn interrupt(&self) {
+        let pid = nix::unistd::Pid::from_raw(self.glance.id() as i32);
+        nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT).expect("glance is alive");
+    }
+
+    /// What the supervisors printed on standard error so far (every start of this pipeline).
+    pub fn stderr(&self) -> String {
+        std::fs::read_to_string(self.dir.path().join("glance.err")).unwrap_or_default()
     }
 
     /// The run folder (`--out`).
@@ -105,6 +137,52 @@ impl Pipeline {
             self.glance.try_wait().expect("glance can be waited for")
         })
         .expect("glance did not finish in time")
+    }
+
+    /// Attempt records in the run's `results.jsonl` so far.
+    pub fn attempts_written(&self) -> usize {
+        std::fs::read_to_string(self.run_dir().join("results.jsonl"))
+            .map(|t| {
+                t.lines()
+                    .filter(|l| l.contains("\"kind\":\"attempt\""))
+                    .count()
+            })
+            .unwrap_or(0)
+    }
+
+    /// The pid of process `name` while it runs (from `processes.json`).
+    pub fn pid_of(&self, name: &str) -> Option<i32> {
+        let text = std::fs::read_to_string(self.run_dir().join("processes.json")).ok()?;
+        let all: serde_json::Value = serde_json::from_str(&text).ok()?;
+        let p = all.as_array()?.iter().find(|p| p["name"] == name)?;
+        (p["state"] == "running")
+            .then(|| p["pid"].as_i64())?
+            .map(|pid| pid as i32)
+    }
+
+    /// Waits until `count` attempts are in the results, then SIGKILLs process `name`.
+    pub fn kill_after(&self, count: usize, name: &str, timeout: Duration) {
+        wait_for(timeout, || (self.attempts_written() >= count).then_some(()))
+            .unwrap_or_else(|| panic!("{count} attempts never came"));
+        let pid = self.pid_of(name).expect("the process runs");
+        nix::sys::signal::kill(
+            nix::unistd::Pid::from_raw(pid),
+            nix::sys::signal::Signal::SIGKILL,
+        )
+        .unwrap();
+    }
+
+    /// The supervisor's pid.
+    pub fn glance_pid(&self) -> i32 {
+        self.glance.id() as i32
+    }
+
+    /// How often process `name` was restarted (from `processes.json`).
+    pub fn restarts_of(&self, name: &str) -> u64 {
+        let text = std::fs::read_to_string(self.run_dir().join("processes.json")).unwrap();
+        let all: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let p = all.as_array().unwrap().iter().find(|p| p["name"] == name);
+        p.and_then(|p| p["restarts"].as_u64()).unwrap_or(0)
     }
 
     /// Waits until `count` processes run (their ready files are written, so their ports
@@ -124,6 +202,7 @@ impl Pipeline {
 impl Drop for Pipeline {
     fn drop(&mut self) {
         if std::thread::panicking() {
+            eprintln!("--- glance stderr ---\n{}", self.stderr());
             for name in &self.logs {
                 let path = self.run_dir().join(format!("logs/{name}.log"));
                 let log = std::fs::read_to_string(path).unwrap_or_default();

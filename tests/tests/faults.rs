@@ -4,41 +4,10 @@
 
 use std::time::Duration;
 
-use glance_tests::{Pipeline, exploration_config, unique_instance, wait_for};
-use nix::sys::signal::{Signal, kill};
-use nix::unistd::Pid;
+use glance_tests::{Pipeline, exploration_config, unique_instance};
 use serde_json::Value;
 
 const TIMEOUT: Duration = Duration::from_secs(240);
-
-fn attempts_written(pipeline: &Pipeline) -> usize {
-    std::fs::read_to_string(pipeline.run_dir().join("results.jsonl"))
-        .map(|t| {
-            t.lines()
-                .filter(|l| l.contains("\"kind\":\"attempt\""))
-                .count()
-        })
-        .unwrap_or(0)
-}
-
-fn pid_of(pipeline: &Pipeline, name: &str) -> Option<i32> {
-    let text = std::fs::read_to_string(pipeline.run_dir().join("processes.json")).ok()?;
-    let all: Value = serde_json::from_str(&text).ok()?;
-    let p = all.as_array()?.iter().find(|p| p["name"] == name)?;
-    (p["state"] == "running")
-        .then(|| p["pid"].as_i64())?
-        .map(|pid| pid as i32)
-}
-
-/// Waits until `count` attempts are in the results, then SIGKILLs `name`.
-fn kill_after(pipeline: &Pipeline, count: usize, name: &str) {
-    wait_for(TIMEOUT, || {
-        (attempts_written(pipeline) >= count).then_some(())
-    })
-    .unwrap_or_else(|| panic!("{count} attempts never came"));
-    let pid = pid_of(pipeline, name).expect("the process runs");
-    kill(Pid::from_raw(pid), Signal::SIGKILL).unwrap();
-}
 
 #[test]
 fn killed_planner_and_shape_model_restart_and_the_trial_completes_without_duplicates() {
@@ -49,8 +18,8 @@ fn killed_planner_and_shape_model_restart_and_the_trial_completes_without_duplic
         "objects = [\"softball\"]\nmethods = [\"bo\"]\nattempts = 8\nseed = 2",
     );
     let mut pipeline = Pipeline::start(&instance, "faults", &config, &["planner", "gpis", "sim"]);
-    kill_after(&pipeline, 3, "planner");
-    kill_after(&pipeline, 6, "gpis");
+    pipeline.kill_after(3, "planner", TIMEOUT);
+    pipeline.kill_after(6, "gpis", TIMEOUT);
     let status = pipeline.wait_exit(TIMEOUT);
     assert!(status.success(), "glance run ended with {status}");
 
@@ -68,17 +37,48 @@ fn killed_planner_and_shape_model_restart_and_the_trial_completes_without_duplic
     assert_eq!(attempts, (1..=expected).collect::<Vec<_>>());
     let summary = lines.iter().find(|l| l["kind"] == "summary").unwrap();
     assert_eq!(summary["attempts"], expected);
-    let processes: Value = serde_json::from_str(
-        &std::fs::read_to_string(pipeline.run_dir().join("processes.json")).unwrap(),
+    for name in ["planner", "gpis"] {
+        assert_eq!(pipeline.restarts_of(name), 1, "{name} was restarted once");
+    }
+}
+
+fn alive(pid: i32) -> bool {
+    // A zombie would still answer kill(0): look at its state.
+    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| !s.contains(") Z "))
+}
+
+#[test]
+fn a_killed_supervisor_leaves_no_child_after_one_second_even_mid_close() {
+    let instance = unique_instance("orphans");
+    let dir = tempfile::tempdir().unwrap();
+    let config = exploration_config(
+        dir.path(),
+        "objects = [\"softball\"]\nmethods = [\"bo\"]\nattempts = 8\nseed = 2",
+    );
+    let mut pipeline = Pipeline::start(&instance, "orphans", &config, &["sim"]);
+    glance_tests::wait_for(TIMEOUT, || (pipeline.attempts_written() >= 2).then_some(()))
+        .expect("the trial runs");
+    let names = ["tactile", "sim", "gpis", "planner"];
+    let pids: Vec<i32> = names
+        .iter()
+        .map(|n| pipeline.pid_of(n).expect("running"))
+        .collect();
+    nix::sys::signal::kill(
+        nix::unistd::Pid::from_raw(pipeline.glance_pid()),
+        nix::sys::signal::Signal::SIGKILL,
     )
     .unwrap();
-    for name in ["planner", "gpis"] {
-        let p = processes
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|p| p["name"] == name)
-            .unwrap();
-        assert_eq!(p["restarts"], 1, "{name} was restarted once");
-    }
+    pipeline.wait_exit(TIMEOUT);
+    let gone = glance_tests::wait_for(Duration::from_secs(1), || {
+        pids.iter().all(|&p| !alive(p)).then_some(())
+    });
+    let left: Vec<_> = names
+        .iter()
+        .zip(&pids)
+        .filter(|(_, p)| alive(**p))
+        .collect();
+    assert!(
+        gone.is_some(),
+        "alive 1 s after the supervisor's SIGKILL: {left:?}"
+    );
 }

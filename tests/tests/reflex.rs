@@ -1,7 +1,7 @@
 //! `glance-sim` and `glance-tactile` as real processes under the supervisor: a trial start
 //! gives a camera cloud, a guarded close runs lock-step over tactile/frame and
-//! tactile/contacts and reports done with every finger touching, and the same trial and seed
-//! give identical clouds, contacts and joint angles.
+//! tactile/contacts and reports done with every finger touching and the contact set it ended
+//! on, and the same trial and seed give identical clouds, contacts and joint angles.
 
 use std::time::Duration;
 
@@ -75,7 +75,12 @@ fn trial(p: &Planner, trial: u32) -> (Vec<[f32; 3]>, [FingerContact; 3], [f64; 7
             }
         })
         .unwrap();
-    (cloud, last.expect("contacts of the close"), state.joints)
+    let last = last.expect("contacts of the close");
+    assert_eq!(
+        state.contacts, last,
+        "the reply carries the contact set the close ended on"
+    );
+    (cloud, last, state.joints)
 }
 
 #[test]

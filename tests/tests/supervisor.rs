@@ -42,11 +42,16 @@ impl Setup {
     }
 
     fn glance(&self) -> Command {
+        self.glance_into(&self.run_dir())
+    }
+
+    /// `glance run` of the config into `out`.
+    fn glance_into(&self, out: &std::path::Path) -> Command {
         let mut cmd = Command::new(binary("glance"));
         cmd.arg("run")
             .arg(self.config())
             .arg("--out")
-            .arg(self.run_dir())
+            .arg(out)
             .arg("--instance")
             .arg(&self.instance)
             .stdout(Stdio::piped())
@@ -375,4 +380,59 @@ fn help_explains_every_subcommand() {
             "experiment --help lacks {flag}:\n{text}"
         );
     }
+}
+
+#[test]
+fn of_two_supervisors_started_together_on_one_instance_exactly_one_runs() {
+    for round in 0..4 {
+        let setup = Setup::new("twins", &fixture("echo", "\"echo\"", ""));
+        // The second uses its own run folder, so the two never share files: only the instance.
+        let mut second = setup.glance_into(&setup.dir.path().join("run-2"));
+        let (a, b) = (setup.spawn(), second.spawn().unwrap());
+        // The refused one exits at once; the other runs until interrupted.
+        let mut children = [Some(a), Some(b)];
+        let refused = wait_for(TIMEOUT, || {
+            children
+                .iter_mut()
+                .position(|c| c.as_mut().unwrap().try_wait().unwrap().is_some())
+        })
+        .unwrap_or_else(|| panic!("round {round}: both supervisors run"));
+        let out = finish(children[refused].take().unwrap());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "round {round}: {stderr}");
+        assert!(
+            stderr.contains("is in use by pid") && stderr.contains("pipeline.toml"),
+            "round {round}: the refusal names the holder: {stderr}"
+        );
+        let running = children.into_iter().flatten().next().unwrap();
+        std::thread::sleep(Duration::from_millis(300));
+        let mut running = running;
+        assert!(
+            running.try_wait().unwrap().is_none(),
+            "round {round}: the other one runs"
+        );
+        interrupt(&running);
+        assert_eq!(finish(running).status.code(), Some(130));
+    }
+}
+
+#[test]
+fn old_restarts_leave_the_restart_window() {
+    // Fails 150 ms after each start; one restart allowed within 100 ms: never exhausted.
+    let setup = Setup::new(
+        "window",
+        &fixture(
+            "flaky",
+            "\"exit\", \"--code\", \"3\", \"--after-ms\", \"150\"",
+            "[process.restart]\nmax_restarts = 1\nwindow_ms = 100\nbackoff_ms = 10",
+        ),
+    );
+    let glance = setup.spawn();
+    wait_for(TIMEOUT, || {
+        let starts = setup.status("flaky")?["starts"].as_u64()?;
+        (starts >= 4).then_some(())
+    })
+    .expect("the process is restarted past max_restarts, one window at a time");
+    interrupt(&glance);
+    assert_eq!(finish(glance).status.code(), Some(130));
 }

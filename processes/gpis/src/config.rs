@@ -6,7 +6,7 @@ use crate::error::GpisError;
 
 /// Observation noise variances, in squared target units (targets are -1, 0, +1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Noise {
     pub camera: f64,
     pub tactile: f64,
@@ -15,9 +15,10 @@ pub struct Noise {
     pub anchor: f64,
 }
 
-/// How the model is built.
+/// How the model is built. A settings file may give any part of it: what it leaves out keeps
+/// its default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct GpisConfig {
     pub noise: Noise,
     /// Camera points kept after voxel downsampling, at most.
@@ -40,15 +41,21 @@ pub struct GpisConfig {
     pub capacity: usize,
 }
 
+impl Default for Noise {
+    fn default() -> Self {
+        Self {
+            camera: 1e-4,
+            tactile: 1e-6,
+            free_space: 1e-4,
+            anchor: 1e-3,
+        }
+    }
+}
+
 impl Default for GpisConfig {
     fn default() -> Self {
         Self {
-            noise: Noise {
-                camera: 1e-4,
-                tactile: 1e-6,
-                free_space: 1e-4,
-                anchor: 1e-3,
-            },
+            noise: Noise::default(),
             voxel_budget: 400,
             margin_min_m: 0.03,
             margin_ratio: 0.6,
@@ -107,6 +114,21 @@ impl GpisConfig {
                 return bad(field, format!("{v} must be within 4..=256"));
             }
         }
+        // The box anchors: the n^3 lattice less its inside (n-2)^3, and the centroid point.
+        let n = self.boundary_per_edge;
+        let anchors = n.pow(3) - (n - 2).pow(3) + 1;
+        if self.capacity < self.voxel_budget + anchors {
+            return bad(
+                "capacity",
+                format!(
+                    "{} cannot hold a camera cloud of voxel_budget = {} points and the {anchors} \
+                     box anchors: it must be at least {}",
+                    self.capacity,
+                    self.voxel_budget,
+                    self.voxel_budget + anchors
+                ),
+            );
+        }
         if self.capacity == 0 || self.capacity > shared_types::gpis::GPIS_CAPACITY {
             return bad(
                 "capacity",
@@ -150,6 +172,15 @@ mod tests {
             ..GpisConfig::default()
         };
         assert!(c.check().unwrap_err().to_string().contains("mesh_grid"));
+        let c = GpisConfig {
+            capacity: 300,
+            ..GpisConfig::default()
+        };
+        let e = c.check().unwrap_err().to_string();
+        assert!(e.contains("capacity") && e.contains("voxel_budget"), "{e}");
+        let partial: GpisConfig = toml::from_str("[noise]\ncamera = 2e-4").unwrap();
+        assert_eq!(partial.noise.tactile, GpisConfig::default().noise.tactile);
+        assert_eq!(partial.mesh_grid, GpisConfig::default().mesh_grid);
         let e = toml::from_str::<GpisConfig>("colour = 1")
             .unwrap_err()
             .to_string();

@@ -13,7 +13,8 @@ use glance_gpis::trial_log::TrialLog;
 use glance_gpis::{GpisConfig, centre_of_mass, extract, ply, snapshot};
 use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{
-    EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, Source, Wake, env, run_files,
+    EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, SettingsArgs, Source, Wake,
+    env, run_files,
 };
 use shared_types::{GpisModel, Header, Stage, StageEvent, topics};
 use tracing::{info, warn};
@@ -23,14 +24,14 @@ use tracing::{info, warn};
     about = "Glance shape-model process (GPIS)",
     long_about = "Glance shape-model process. Without a subcommand it joins the pipeline: it \
         builds a Gaussian-process implicit surface from camera/cloud, adds every attempt's \
-        contacts (surface) and empty fingertips (free space) when hand/state reports the close \
-        done, publishes gpis/model, and keeps a trial log in $GLANCE_RUN_DIR/gpis/ from which \
+        contacts (surface) and empty fingertips (free space) from the contact set hand/state \
+        reports the close done with, publishes gpis/model, and keeps a trial log in $GLANCE_RUN_DIR/gpis/ from which \
         it rebuilds its model after a restart."
 )]
 struct Cli {
-    /// Model settings (TOML with the fields of GpisConfig); default: built-in values.
-    #[arg(long, global = true, value_name = "FILE")]
-    config: Option<PathBuf>,
+    /// Model settings: TOML with the fields of GpisConfig (configs/gpis.toml).
+    #[command(flatten)]
+    settings: SettingsArgs,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -51,7 +52,10 @@ enum Command {
 fn main() -> Result<()> {
     glance_runtime::logging::init();
     let cli = Cli::parse();
-    let config: GpisConfig = glance_runtime::load_settings(cli.config.as_deref())?;
+    let config: GpisConfig = cli.settings.load()?;
+    if cli.settings.checked_only("gpis") {
+        return Ok(());
+    }
     match cli.command {
         None => run(config),
         Some(Command::Export { log, out }) => export(config, &log, &out),
@@ -139,9 +143,9 @@ fn run(config: GpisConfig) -> Result<()> {
     let log_dir = run_dir.as_deref().map(run_files::gpis_dir);
     let control = ctx.subscriber(&topics::TRIAL_CONTROL)?;
     let clouds = ctx.subscriber(&topics::CAMERA_CLOUD)?;
-    let contacts = ctx.subscriber(&topics::TACTILE_CONTACTS)?;
     let states = ctx.subscriber(&topics::HAND_STATE)?;
     let models = ctx.publisher(&topics::GPIS_MODEL)?;
+    let faults = ctx.publisher(&topics::TRIAL_FAULT)?;
     ctx.notify_ready()?;
 
     let mut resumed = Tracker::new(config, log_dir);
@@ -155,7 +159,16 @@ fn run(config: GpisConfig) -> Result<()> {
     }
     let tracker = RefCell::new(resumed);
     let failure = FirstError::default();
-    // Bad input is logged and skipped; only IPC failures stop the process.
+    // Bad input is logged and skipped; only IPC failures stop the process. A trial whose
+    // cloud builds no model cannot go on: the supervisor is told why.
+    let refused = |result: &Result<bool, glance_gpis::TrackError>, trial: u32| {
+        if let Err(e) = result {
+            failure.keep(faults.report(
+                trial,
+                &format!("the shape model cannot build the trial's model: {e}"),
+            ));
+        }
+    };
     let changed = |result: Result<bool, glance_gpis::TrackError>,
                    header: Header,
                    received_ns: u64| match result {
@@ -178,7 +191,6 @@ fn run(config: GpisConfig) -> Result<()> {
     let sources = [
         Source::new(&control),
         Source::new(&clouds),
-        Source::new(&contacts),
         Source::new(&states),
     ];
     EventLoop::new()
@@ -187,15 +199,16 @@ fn run(config: GpisConfig) -> Result<()> {
             let drained = match wake {
                 Wake::Data(0) => control.drain(|m| {
                     let result = tracker.borrow_mut().on_control(m.payload);
+                    refused(&result, m.payload.header.trial);
                     changed(result, m.payload.header, m.received_ns);
                 }),
                 Wake::Data(1) => clouds.drain(|m| {
                     let result = tracker
                         .borrow_mut()
                         .on_cloud(m.payload.header.trial, m.payload.points());
+                    refused(&result, m.payload.header.trial);
                     changed(result, m.payload.header, m.received_ns);
                 }),
-                Wake::Data(2) => contacts.drain(|m| tracker.borrow_mut().on_contacts(m.payload)),
                 Wake::Data(_) => states.drain(|m| {
                     let result = tracker.borrow_mut().on_hand_state(m.payload);
                     changed(result, m.payload.header, m.received_ns);

@@ -1,11 +1,11 @@
-//! The GPIS process's state machine, free of IPC: which trial runs, the model of it, the
-//! latest contacts of each attempt, and when an attempt's touches enter the model (when the
-//! driver reports the attempt's close as done). Every input is logged before it is applied.
+//! The GPIS process's state machine, free of IPC: which trial runs, the model of it, and when
+//! an attempt's touches enter the model (when the driver reports the attempt's close as done,
+//! with the contact set it ended on). Every input is logged before it is applied.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::path::PathBuf;
 
-use shared_types::{ContactSet, FingerContact, HandState, HandStatus, Phase, TrialControl};
+use shared_types::{HandState, HandStatus, Phase, TrialControl};
 
 use crate::config::GpisConfig;
 use crate::error::GpisError;
@@ -33,7 +33,6 @@ pub struct Tracker {
     trial: Option<u32>,
     model: Option<Gpis>,
     log: Option<TrialLog>,
-    latest: BTreeMap<u32, [FingerContact; shared_types::FINGERS]>,
     applied: BTreeSet<u32>,
     /// A cloud that arrived before its trial's start (e.g. from history after a restart).
     early_cloud: Option<(u32, Vec<[f64; 3]>)>,
@@ -48,7 +47,6 @@ impl Tracker {
             trial: None,
             model: None,
             log: None,
-            latest: BTreeMap::new(),
             applied: BTreeSet::new(),
             early_cloud: None,
         }
@@ -101,7 +99,6 @@ impl Tracker {
         self.trial = Some(trial);
         self.model = None;
         self.log = None;
-        self.latest.clear();
         self.applied.clear();
         let replayed = self.replay(trial)?;
         match self.early_cloud.take() {
@@ -203,16 +200,10 @@ impl Tracker {
         Ok(true)
     }
 
-    /// Keeps the latest contacts of each attempt of the current trial.
-    pub fn on_contacts(&mut self, set: &ContactSet) {
-        if self.trial == Some(set.header.trial) && !self.applied.contains(&set.header.attempt) {
-            self.latest.insert(set.header.attempt, set.fingers);
-        }
-    }
-
-    /// When the driver reports an attempt's close as done, its latest contacts enter the model
-    /// (contacts as surface points, fingers without contact as free space), once. Returns true
-    /// when the model changed.
+    /// When the driver reports an attempt's close as done, the contacts it ended on enter the
+    /// model (contacts as surface points, fingers without contact as free space), once: a
+    /// repeated reply or a later step of the same attempt changes nothing. Returns true when
+    /// the model changed.
     pub fn on_hand_state(&mut self, state: &HandState) -> Result<bool, TrackError> {
         let attempt = state.header.attempt;
         if self.trial != Some(state.header.trial)
@@ -222,11 +213,9 @@ impl Tracker {
         {
             return Ok(false);
         }
-        let Some(fingers) = self.latest.remove(&attempt) else {
-            return Ok(false);
-        };
         let (contacts, free_space) =
-            fingers
+            state
+                .contacts
                 .iter()
                 .fold((Vec::new(), Vec::new()), |(mut c, mut f), finger| {
                     if finger.valid == 1 {
@@ -272,19 +261,19 @@ mod tests {
             .collect()
     }
 
-    fn attempt(trial: u32, attempt: u32) -> (ContactSet, HandState) {
-        let mut set = ContactSet::zeroed();
-        set.header.trial = trial;
-        set.header.attempt = attempt;
-        set.fingers[0].valid = 1;
-        set.fingers[0].point = [0.0, -0.05, 0.02];
-        set.fingers[0].normal = [0.0, -1.0, 0.0];
-        set.fingers[1].fingertip = [0.0, 0.09, 0.02];
-        set.fingers[2].fingertip = [0.09, 0.0, 0.02];
+    fn attempt(trial: u32, attempt: u32) -> HandState {
         let mut state = HandState::zeroed();
-        state.header = set.header;
+        state.header.trial = trial;
+        state.header.attempt = attempt;
         state.status = HandStatus::Done.as_u32();
-        (set, state)
+        state.contacts_seq = 1;
+        let fingers = &mut state.contacts;
+        fingers[0].valid = 1;
+        fingers[0].point = [0.0, -0.05, 0.02];
+        fingers[0].normal = [0.0, -1.0, 0.0];
+        fingers[1].fingertip = [0.0, 0.09, 0.02];
+        fingers[2].fingertip = [0.09, 0.0, 0.02];
+        state
     }
 
     #[test]
@@ -294,8 +283,7 @@ mod tests {
         assert!(!t.on_control(&control(4)).unwrap());
         assert!(t.on_cloud(4, &cloud()).unwrap());
         let base = t.model().unwrap().len();
-        let (set, state) = attempt(4, 1);
-        t.on_contacts(&set);
+        let state = attempt(4, 1);
         assert!(t.on_hand_state(&state).unwrap());
         assert!(!t.on_hand_state(&state).unwrap(), "an attempt enters once");
         assert_eq!(
@@ -303,8 +291,7 @@ mod tests {
             base + 3,
             "one contact and two free-space fingertips"
         );
-        let (other, other_state) = attempt(5, 2);
-        t.on_contacts(&other);
+        let other_state = attempt(5, 2);
         assert!(
             !t.on_hand_state(&other_state).unwrap(),
             "another trial's data is ignored"

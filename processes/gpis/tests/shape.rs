@@ -271,9 +271,16 @@ fn bad_input_gets_clear_errors() {
     };
     let mut rng = Lcg(1);
     let pts = sphere_points(500, 0.0, &mut rng, |_| true);
+    // A capacity that cannot hold the cloud's budget is refused with the settings.
     let e = Gpis::from_camera(&pts, small).unwrap_err();
     assert!(
-        matches!(e, GpisError::OverCapacity { capacity: 120, .. }),
+        matches!(
+            e,
+            GpisError::Config {
+                field: "capacity",
+                ..
+            }
+        ),
         "{e}"
     );
 

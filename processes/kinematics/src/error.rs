@@ -5,6 +5,12 @@
 pub enum KinematicsError {
     #[error("URDF: {0}")]
     Urdf(String),
+    /// A hand model file could not be read or is wrong: the file, and what.
+    #[error("{}: {detail}", path.display())]
+    File {
+        path: std::path::PathBuf,
+        detail: String,
+    },
     #[error("URDF: joint '{0}' is missing")]
     MissingJoint(String),
     #[error("URDF: joint '{joint}' is {found}, expected {expected}")]

@@ -166,6 +166,20 @@ impl HandModel {
         Self::from_urdf(crate::SDH2_URDF)
     }
 
+    /// The hand of the URDF file at `path` (an SDH2-like hand: its joints as in
+    /// `configs/sdh2.urdf`), or the shipped SDH2 without one; errors name the file.
+    pub fn load(path: Option<&std::path::Path>) -> Result<Self, KinematicsError> {
+        let Some(path) = path else {
+            return Self::sdh2();
+        };
+        let in_file = |detail: String| KinematicsError::File {
+            path: path.to_owned(),
+            detail,
+        };
+        let text = std::fs::read_to_string(path).map_err(|e| in_file(e.to_string()))?;
+        Self::from_urdf(&text).map_err(|e| in_file(e.to_string()))
+    }
+
     pub fn chain(&self, finger: Finger) -> &FingerChain {
         &self.chains[finger as usize]
     }

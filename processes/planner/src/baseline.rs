@@ -113,6 +113,7 @@ impl AntipodalSampler {
 
 impl Optimizer for AntipodalSampler {
     fn ask(&mut self) -> Vec<f64> {
+        self.search.begin_ask();
         let rng = self.search.rng();
         let thumb = self.camera[rng.random_range(0..self.camera.len())];
         let mut centre = vec![0.0; DIM];
@@ -171,6 +172,8 @@ mod tests {
         let (mut side, mut above) = (0, 0);
         for _ in 0..300 {
             let x = sampler.ask();
+            // Each ask's draws follow from the grasps told so far, as in a trial.
+            sampler.tell(&x, 0.0);
             let swing = x[WRIST_EULER.start + 1].abs();
             let height = x[THUMB.start + 2];
             if 0.24 - height > TOP_DOWN_REACH_M + 0.03 {

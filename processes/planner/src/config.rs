@@ -6,9 +6,10 @@ use crate::pfc::PfcConfig;
 use crate::prior::PriorConfig;
 use crate::search::BoConfig;
 
-/// Everything the grasp search needs besides the scene.
+/// Everything the grasp search needs besides the scene. A settings file may give any part of
+/// it: what it leaves out keeps its default.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct PlannerConfig {
     /// Weight of PFC in y = lambda * PFC - sum f_IS^2 (dimensionless).
     pub lambda: f64,
@@ -34,25 +35,79 @@ impl Default for PlannerConfig {
 pub struct ConfigError {
     pub field: &'static str,
     pub value: String,
-    pub reason: &'static str,
+    pub reason: String,
+}
+
+/// What a number must be.
+#[derive(Debug, Clone, Copy)]
+enum Range {
+    Finite,
+    Positive,
+    NonNegative,
+    /// Between 0 and 1, both included.
+    Unit,
+    /// A count of at least this.
+    AtLeast(usize),
+}
+
+impl Range {
+    fn check(self, field: &'static str, value: f64) -> Result<(), ConfigError> {
+        let (ok, reason) = match self {
+            Range::Finite => (value.is_finite(), "must be a finite number".to_owned()),
+            Range::Positive => (
+                value.is_finite() && value > 0.0,
+                "must be a positive finite number".to_owned(),
+            ),
+            Range::NonNegative => (
+                value.is_finite() && value >= 0.0,
+                "must be a finite number, 0 or more".to_owned(),
+            ),
+            Range::Unit => (
+                (0.0..=1.0).contains(&value),
+                "must lie between 0 and 1".to_owned(),
+            ),
+            Range::AtLeast(n) => (value >= n as f64, format!("must be at least {n}")),
+        };
+        if ok {
+            return Ok(());
+        }
+        Err(ConfigError {
+            field,
+            value: value.to_string(),
+            reason,
+        })
+    }
 }
 
 impl PlannerConfig {
-    /// Refuses a non-finite lambda and a PFC without samples.
+    /// Refuses every number outside the range the search can work with, naming its key.
     pub fn check(&self) -> Result<(), ConfigError> {
-        if !self.lambda.is_finite() {
-            return Err(ConfigError {
-                field: "lambda",
-                value: self.lambda.to_string(),
-                reason: "must be a finite number",
-            });
-        }
-        if self.pfc.samples == 0 {
-            return Err(ConfigError {
-                field: "pfc.samples",
-                value: "0".into(),
-                reason: "PFC needs at least one sample",
-            });
+        use Range::*;
+        let (p, b, h, r) = (&self.pfc, &self.bo, &self.bo.hyper, &self.prior);
+        let checks: [(&'static str, f64, Range); 19] = [
+            ("lambda", self.lambda, Finite),
+            ("pfc.samples", p.samples as f64, AtLeast(1)),
+            ("pfc.epsilon_threshold", p.epsilon_threshold, NonNegative),
+            ("pfc.friction_mean", p.friction_mean, Positive),
+            ("pfc.friction_sd", p.friction_sd, NonNegative),
+            ("pfc.normal_sd", p.normal_sd, NonNegative),
+            ("pfc.contact_sd_m", p.contact_sd_m, NonNegative),
+            // Fewer than 3 edges is no cone: the wrench space cannot reach 6 dimensions.
+            ("pfc.cone_edges", p.cone_edges as f64, AtLeast(3)),
+            ("pfc.torsion_m", p.torsion_m.unwrap_or(0.0), NonNegative),
+            ("bo.hyper.signal_sd", h.signal_sd, Positive),
+            ("bo.hyper.length", h.length, Positive),
+            ("bo.hyper.noise_sd", h.noise_sd, Positive),
+            ("bo.refit_every", b.refit_every as f64, AtLeast(1)),
+            ("bo.candidates", b.candidates as f64, AtLeast(1)),
+            ("bo.local_step", b.local_step, Positive),
+            ("bo.local_tolerance", b.local_tolerance, Positive),
+            ("prior.good_pfc", r.good_pfc, Unit),
+            ("prior.max_attempts", r.max_attempts as f64, AtLeast(1)),
+            ("bo.local_starts", b.local_starts as f64, AtLeast(1)),
+        ];
+        for (field, value, range) in checks {
+            range.check(field, value)?;
         }
         Ok(())
     }
@@ -81,5 +136,24 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("lamda"), "{e}");
+    }
+
+    #[test]
+    fn a_partial_file_keeps_the_defaults_and_bad_numbers_are_named() {
+        let partial: PlannerConfig = toml::from_str("[pfc]\nsamples = 20").unwrap();
+        assert_eq!(partial.pfc.samples, 20);
+        assert_eq!(partial.bo, PlannerConfig::default().bo);
+        for (text, key) in [
+            ("[pfc]\nfriction_mean = -0.8", "pfc.friction_mean"),
+            ("[pfc]\ncontact_sd_m = inf", "pfc.contact_sd_m"),
+            ("[pfc]\ncone_edges = 2", "pfc.cone_edges"),
+            ("[bo.hyper]\nlength = 0.0", "bo.hyper.length"),
+            ("[prior]\ngood_pfc = 1.5", "prior.good_pfc"),
+            ("lambda = nan", "lambda"),
+        ] {
+            let config: PlannerConfig = toml::from_str(text).unwrap();
+            let err = config.check().expect_err(text).to_string();
+            assert!(err.starts_with(key), "{text}: {err}");
+        }
     }
 }

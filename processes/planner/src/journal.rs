@@ -59,6 +59,8 @@ pub enum Entry {
         y: f64,
         contacts: Vec<LoggedContact>,
     },
+    /// An attempt the hand never answered (not told to the search).
+    NoAnswer { attempt: u32, query: Vec<f64> },
     Hold {
         attempt: u32,
         query: Vec<f64>,
@@ -72,6 +74,12 @@ pub enum Entry {
 
 impl Entry {
     pub fn attempt(r: &AttemptRecord) -> Self {
+        if !r.answered {
+            return Entry::NoAnswer {
+                attempt: r.attempt,
+                query: r.query.to_vec(),
+            };
+        }
         Entry::Attempt {
             attempt: r.attempt,
             query: r.query.to_vec(),
@@ -95,27 +103,33 @@ impl Entry {
 
     /// The attempt record of an attempt line (progress filled in by the replay).
     pub fn to_attempt(&self, trial: u32, method: Method) -> Option<AttemptRecord> {
-        let Entry::Attempt {
-            attempt,
-            query,
-            pfc,
-            y,
-            contacts,
-        } = self
-        else {
-            return None;
-        };
         let mut fingers = [FingerContact::default(); FINGERS];
-        for (f, c) in fingers.iter_mut().zip(contacts) {
-            *f = c.into();
-        }
+        let (attempt, query, evaluation, answered) = match self {
+            Entry::Attempt {
+                attempt,
+                query,
+                pfc,
+                y,
+                contacts,
+            } => {
+                for (f, c) in fingers.iter_mut().zip(contacts) {
+                    *f = c.into();
+                }
+                (attempt, query, Evaluation { pfc: *pfc, y: *y }, true)
+            }
+            Entry::NoAnswer { attempt, query } => {
+                (attempt, query, Evaluation { pfc: 0.0, y: 0.0 }, false)
+            }
+            Entry::Hold { .. } => return None,
+        };
         Some(AttemptRecord {
             trial,
             attempt: *attempt,
+            answered,
             method,
             query: query.as_slice().try_into().ok()?,
             contacts: fingers,
-            evaluation: Evaluation { pfc: *pfc, y: *y },
+            evaluation,
             progress: Progress::default(),
         })
     }

@@ -13,14 +13,31 @@ use glance_kinematics::HandModel;
 use glance_planner::PlannerConfig;
 use glance_planner::session::{Outbox, Session};
 use glance_runtime::{
-    EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, Source, Wake,
+    EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, SettingsArgs, Source, Wake,
 };
-use shared_types::{HandCommand, ResultKind, Stage, TrialResult, topics};
+use shared_types::{HandCommand, ResultKind, Stage, TrialFault, TrialResult, topics};
 
-/// How long an attempt waits for the shape model that includes it before scoring anyway.
-const MODEL_WAIT: Duration = Duration::from_secs(5);
-/// How long a command waits for the hand's answer (a close or a shake takes seconds).
+/// How long an attempt waits for the shape model that includes it (restarts included) before
+/// the trial fails.
+const MODEL_WAIT: Duration = Duration::from_secs(60);
+/// How long a command waits for the hand's answer, sent again meanwhile, before the attempt
+/// is recorded as unanswered (a close or a shake takes seconds).
 const HAND_WAIT: Duration = Duration::from_secs(60);
+/// Silence after which a command is sent again.
+const RESEND: Duration = Duration::from_secs(2);
+
+/// A command sent and not answered yet.
+struct Awaited {
+    command: HandCommand,
+    first: Instant,
+    last: Instant,
+}
+
+impl Awaited {
+    fn id(&self) -> (u32, u32) {
+        (self.command.header.attempt, self.command.step)
+    }
+}
 
 #[derive(Parser)]
 #[command(
@@ -29,27 +46,35 @@ const HAND_WAIT: Duration = Duration::from_secs(60);
         and the first gpis/model, then runs the trial's method: BO (pre-exploration grasps for \
         the prior, then N_STOP Expected-Improvement asks) or the baseline (N_STOP Gaussian \
         grasps with the thumb near the camera cloud). Each query becomes a guarded close on \
-        hand/command (kinematics IK); the attempt is scored from its last tactile/contacts \
+        hand/command (kinematics IK); the attempt is scored from the contacts hand/state reports \
+        the close done with \
         (PFC with the COM of the gpis/model that includes it, and y) and published on \
         trial/result. At the end the best stable grasps (PFC > 0.5, at most 3) are made again \
         and tested with squeeze, lift and shake; then the trial summary."
 )]
 struct Cli {
-    /// Search settings (TOML with the fields of PlannerConfig, e.g. configs/planner.toml).
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
+    /// Search settings: TOML with the fields of PlannerConfig (configs/planner.toml).
+    #[command(flatten)]
+    settings: SettingsArgs,
 }
 
 fn publish(
+    trial: u32,
     out: Outbox,
     commands: &Publisher<HandCommand>,
     results: &Publisher<TrialResult>,
+    faults: &Publisher<TrialFault>,
 ) -> Result<(), RuntimeError> {
     for a in out.attempts {
         results.publish(|r| {
             r.header.trial = a.trial;
             r.header.attempt = a.attempt;
-            r.kind = ResultKind::Attempt.as_u32();
+            r.kind = if a.answered {
+                ResultKind::Attempt
+            } else {
+                ResultKind::NoAnswer
+            }
+            .as_u32();
             r.method = a.method.as_u32();
             r.query = a.query;
             r.contacts = a.contacts;
@@ -90,6 +115,9 @@ fn publish(
             r.shake_passed = s.shake_passed;
         })?;
     }
+    if let Some(reason) = out.fault {
+        faults.report(trial, &reason)?;
+    }
     if let Some(c) = out.command {
         commands.publish(|out| *out = c)?;
     }
@@ -98,15 +126,20 @@ fn publish(
 
 fn main() -> Result<()> {
     glance_runtime::logging::init();
-    let config: PlannerConfig = glance_runtime::load_settings(Cli::parse().config.as_deref())?;
+    let cli = Cli::parse();
+    let config: PlannerConfig = cli.settings.load()?;
+    let hand = HandModel::load(glance_runtime::env::hand_urdf().as_deref())?;
+    if cli.settings.checked_only("planner") {
+        return Ok(());
+    }
     let ctx = ProcessContext::from_env("planner", Stage::Planner)?;
     let control = ctx.subscriber(&topics::TRIAL_CONTROL)?;
     let clouds = ctx.subscriber(&topics::CAMERA_CLOUD)?;
     let models = ctx.subscriber(&topics::GPIS_MODEL)?;
-    let contacts = ctx.subscriber(&topics::TACTILE_CONTACTS)?;
     let states = ctx.subscriber(&topics::HAND_STATE)?;
     let commands = ctx.publisher(&topics::HAND_COMMAND)?;
     let results = ctx.publisher(&topics::TRIAL_RESULT)?;
+    let faults = ctx.publisher(&topics::TRIAL_FAULT)?;
     ctx.notify_ready()?;
 
     let journal =
@@ -117,54 +150,89 @@ fn main() -> Result<()> {
             glance_runtime::env::RUN_DIR
         );
     }
-    let session = RefCell::new(Session::new(config, HandModel::sdh2()?, journal));
+    let session = RefCell::new(Session::new(config, hand, journal));
     let waiting_since = RefCell::new(None::<Instant>);
-    let hand_since = RefCell::new(None::<(Instant, u32)>);
+    // The command the hand has not answered yet: when it was first sent, when last.
+    let awaited = RefCell::new(None::<Awaited>);
     let failure = FirstError::default();
-    let send = |out: Outbox| failure.keep(publish(out, &commands, &results));
+    let send = |trial: u32, out: Outbox| {
+        if let Some(c) = &out.command {
+            *awaited.borrow_mut() = Some(Awaited {
+                command: *c,
+                first: Instant::now(),
+                last: Instant::now(),
+            });
+        }
+        failure.keep(publish(trial, out, &commands, &results, &faults))
+    };
     let sources = [
         Source::new(&control),
         Source::new(&clouds),
         Source::new(&models),
-        Source::new(&contacts),
         Source::new(&states),
     ];
     EventLoop::new()
         .tick(Duration::from_millis(500))
         .run(&sources, |wake| {
             let drained = match wake {
-                Wake::Data(0) => {
-                    control.drain(|m| send(session.borrow_mut().on_control(m.payload)))
-                }
-                Wake::Data(1) => clouds.drain(|m| {
+                Wake::Data(0) => control.drain(|m| {
                     send(
-                        session
-                            .borrow_mut()
-                            .on_cloud(m.payload.header.trial, m.payload.points()),
+                        m.payload.header.trial,
+                        session.borrow_mut().on_control(m.payload),
                     )
                 }),
-                Wake::Data(2) => models.drain(|m| send(session.borrow_mut().on_model(m.payload))),
-                Wake::Data(3) => contacts.drain(|m| session.borrow_mut().on_contacts(m.payload)),
-                Wake::Data(_) => states.drain(|m| send(session.borrow_mut().on_state(m.payload))),
+                Wake::Data(1) => clouds.drain(|m| {
+                    let trial = m.payload.header.trial;
+                    send(
+                        trial,
+                        session.borrow_mut().on_cloud(trial, m.payload.points()),
+                    )
+                }),
+                Wake::Data(2) => models.drain(|m| {
+                    send(
+                        m.payload.header.trial,
+                        session.borrow_mut().on_model(m.payload),
+                    )
+                }),
+                Wake::Data(_) => states.drain(|m| {
+                    send(
+                        m.payload.header.trial,
+                        session.borrow_mut().on_state(m.payload),
+                    )
+                }),
                 Wake::Missed(_) => Ok(0),
                 Wake::Tick => {
-                    let mut hand = hand_since.borrow_mut();
-                    let marker = session.borrow().command_marker();
-                    match (marker, *hand) {
-                        (Some(m), Some((started, seen))) if m == seen => {
-                            if started.elapsed() > HAND_WAIT {
-                                send(session.borrow_mut().on_hand_timeout());
-                                *hand = None;
-                            }
+                    let waited = session.borrow().awaited();
+                    let mut timed_out = false;
+                    if let Some(a) = awaited.borrow_mut().as_mut()
+                        && Some(a.id()) == waited
+                    {
+                        if a.first.elapsed() > HAND_WAIT {
+                            timed_out = true;
+                        } else if a.last.elapsed() > RESEND {
+                            // The reply (or the command) was lost, e.g. the driver restarted:
+                            // the same command again. A driver that executed it answers with
+                            // its recorded reply.
+                            tracing::info!(
+                                attempt = a.command.header.attempt,
+                                step = a.command.step,
+                                "no reply yet: sending the command again"
+                            );
+                            a.last = Instant::now();
+                            failure.keep(commands.publish(|out| *out = a.command));
                         }
-                        (Some(m), _) => *hand = Some((Instant::now(), m)),
-                        (None, _) => *hand = None,
+                    }
+                    if timed_out {
+                        *awaited.borrow_mut() = None;
+                        let trial = session.borrow().trial().unwrap_or_default();
+                        send(trial, session.borrow_mut().on_hand_timeout());
                     }
                     let mut since = waiting_since.borrow_mut();
                     if session.borrow().waiting_for_model() {
                         let started = *since.get_or_insert_with(Instant::now);
                         if started.elapsed() > MODEL_WAIT {
-                            send(session.borrow_mut().on_model_timeout());
+                            let trial = session.borrow().trial().unwrap_or_default();
+                            send(trial, session.borrow_mut().on_model_timeout());
                             *since = None;
                         }
                     } else {

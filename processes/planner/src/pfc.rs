@@ -21,9 +21,9 @@ pub enum NoiseModel {
     Literal,
 }
 
-/// PFC settings, each with its unit.
+/// PFC settings, each with its unit (left out: the `physical` value).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct PfcConfig {
     pub model: NoiseModel,
     /// N_S.

@@ -12,7 +12,7 @@ pub struct Evaluation {
 
 /// When pre-exploration stops.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct PriorConfig {
     /// Good grasps wanted.
     pub min_good: usize,

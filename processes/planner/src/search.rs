@@ -27,6 +27,10 @@ struct History {
 }
 
 impl History {
+    fn len(&self) -> usize {
+        self.ys.len()
+    }
+
     fn push(&mut self, x: &[f64], y: f64) {
         self.xs.push(x.to_vec());
         self.ys.push(y);
@@ -38,9 +42,18 @@ impl History {
     }
 }
 
+/// The draws of the ask that follows `told` observations: a stream of its own per ask, so an
+/// optimiser told the same observations again (a restarted planner replaying its journal)
+/// asks the same next query as the one that was asked them one by one.
+fn ask_rng(seed: u64, told: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(told as u64);
+    rng
+}
+
 /// How EI is maximised and the surrogate fitted.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct BoConfig {
     pub hyper: Hyper,
     /// Refit hyperparameters by marginal likelihood (every `refit_every` observations).
@@ -76,6 +89,7 @@ pub struct BayesOpt {
     config: BoConfig,
     surrogate: Surrogate,
     history: History,
+    seed: u64,
     rng: ChaCha8Rng,
 }
 
@@ -86,7 +100,8 @@ impl BayesOpt {
             domain,
             config,
             history: History::default(),
-            rng: ChaCha8Rng::seed_from_u64(seed),
+            seed,
+            rng: ask_rng(seed, 0),
         }
     }
 
@@ -128,6 +143,7 @@ impl BayesOpt {
 impl Optimizer for BayesOpt {
     fn ask(&mut self) -> Vec<f64> {
         let d = self.domain.dim();
+        self.rng = ask_rng(self.seed, self.history.len());
         let Some((best_x, best)) = self.history.best() else {
             let u: Vec<f64> = (0..d).map(|_| self.rng.random::<f64>()).collect();
             return self.domain.from_unit(&u);
@@ -180,6 +196,7 @@ pub struct GaussianSearch {
     centre: Vec<f64>,
     sd: Vec<f64>,
     history: History,
+    seed: u64,
     rng: ChaCha8Rng,
 }
 
@@ -191,8 +208,14 @@ impl GaussianSearch {
             centre,
             sd,
             history: History::default(),
-            rng: ChaCha8Rng::seed_from_u64(seed),
+            seed,
+            rng: ask_rng(seed, 0),
         }
+    }
+
+    /// Starts the draws of the next ask (see `ask_rng`); every ask begins with it.
+    pub fn begin_ask(&mut self) {
+        self.rng = ask_rng(self.seed, self.history.len());
     }
 
     /// Centre of the box, sd a quarter of each side.
@@ -229,6 +252,7 @@ impl GaussianSearch {
 
 impl Optimizer for GaussianSearch {
     fn ask(&mut self) -> Vec<f64> {
+        self.begin_ask();
         let centre = self.centre.clone();
         self.sample_around(&centre)
     }

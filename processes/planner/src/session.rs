@@ -9,8 +9,8 @@ use glance_kinematics::{HandModel, HandTarget};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use shared_types::{
-    ContactSet, FINGERS, FingerContact, GpisModel, HandCommand, HandMode, HandState, HandStatus,
-    Method, Phase, TrialControl,
+    FINGERS, FingerContact, GpisModel, HandCommand, HandMode, HandState, HandStatus, Method, Phase,
+    TrialControl,
 };
 use tracing::{info, warn};
 
@@ -26,6 +26,8 @@ use crate::trial::{Progress, Stage, TrialPlanner, grasp_domain};
 pub struct AttemptRecord {
     pub trial: u32,
     pub attempt: u32,
+    /// False when the hand never answered: no score, and the search learns nothing from it.
+    pub answered: bool,
     pub method: Method,
     pub query: [f64; DIM],
     pub contacts: [FingerContact; FINGERS],
@@ -62,6 +64,20 @@ pub struct TrialSummary {
 /// Grasps of a trial tested with lift and shake at its end: the best stable ones.
 pub const HOLD_TESTS: usize = 3;
 
+/// The step number of an exploring attempt's one command (its guarded close).
+pub const EXPLORING_STEP: u32 = 1;
+
+/// How an attempt is scored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Scoring {
+    /// From the contacts the close ended on.
+    Contacts,
+    /// The hand refused the pose (infeasible): the fingertips count as off the surface.
+    Refused,
+    /// The hand never answered.
+    NoAnswer,
+}
+
 /// What the process should publish after an input.
 #[derive(Debug, Clone, Default)]
 pub struct Outbox {
@@ -71,6 +87,18 @@ pub struct Outbox {
     pub holds: Vec<HoldRecord>,
     /// The trial finished.
     pub summary: Option<TrialSummary>,
+    /// Why the trial cannot go on, for the supervisor.
+    pub fault: Option<String>,
+}
+
+impl Outbox {
+    fn fault(reason: String) -> Self {
+        warn!("{reason}");
+        Self {
+            fault: Some(reason),
+            ..Self::default()
+        }
+    }
 }
 
 /// Where a hold test is.
@@ -87,6 +115,9 @@ struct HoldTest {
     query: [f64; DIM],
     pfc: f64,
     step: HoldStep,
+    /// The command number of `step` (a test made again after a driver restart goes on
+    /// counting, so the driver never takes a new command for one it answered).
+    number: u32,
     lift: Option<(bool, f64)>,
 }
 
@@ -95,6 +126,7 @@ struct Pending {
     query: [f64; DIM],
     /// Fingertip targets (world) the IK reached, for a refused command.
     tips: [[f64; 3]; FINGERS],
+    /// The contact set the hand reported the close done with.
     contacts: [FingerContact; FINGERS],
     /// The hand reported done: waiting for the model that includes this attempt.
     done: bool,
@@ -169,6 +201,11 @@ impl Session {
         }
     }
 
+    /// The trial in progress, if any.
+    pub fn trial(&self) -> Option<u32> {
+        self.trial.as_ref().map(|t| t.control.header.trial)
+    }
+
     fn current(&mut self, trial: u32) -> Option<&mut Trial> {
         self.trial
             .as_mut()
@@ -240,20 +277,9 @@ impl Session {
             .and_then(|t| t.pending.as_ref())
             .is_some_and(|p| p.done && model.header.attempt >= p.attempt);
         if includes_pending {
-            return self.finish_attempt(false);
+            return self.finish_attempt(Scoring::Contacts);
         }
         self.advance()
-    }
-
-    pub fn on_contacts(&mut self, contacts: &ContactSet) {
-        let attempt = contacts.header.attempt;
-        if let Some(p) = self
-            .current(contacts.header.trial)
-            .and_then(|t| t.pending.as_mut())
-            .filter(|p| p.attempt == attempt && !p.done)
-        {
-            p.contacts = contacts.fingers;
-        }
     }
 
     pub fn on_state(&mut self, state: &HandState) -> Outbox {
@@ -274,24 +300,42 @@ impl Session {
         match HandStatus::try_from(state.status) {
             Ok(HandStatus::Done) => {
                 p.done = true;
+                p.contacts = state.contacts;
+                // The shape model may have taken this attempt already (a replay after a
+                // restart): then the model at hand includes it.
+                let included = self
+                    .trial
+                    .as_ref()
+                    .and_then(|t| t.model.as_ref())
+                    .is_some_and(|m| m.header.attempt >= state.header.attempt);
+                if included {
+                    return self.finish_attempt(Scoring::Contacts);
+                }
                 Outbox::default()
             }
             Ok(HandStatus::Moving) | Ok(HandStatus::Idle) => Outbox::default(),
-            _ => self.finish_attempt(true),
+            _ => self.finish_attempt(Scoring::Refused),
         }
     }
 
-    /// Scores the attempt without waiting for its model (the shape model is late or absent).
+    /// The shape model never published the model that includes the last attempt: the trial
+    /// cannot go on (scoring with an older model would make the result depend on timing).
     pub fn on_model_timeout(&mut self) -> Outbox {
-        if self.waiting_for_model() {
-            warn!("no gpis/model for the last attempt: scoring it with the model at hand");
-            return self.finish_attempt(false);
+        let Some(p) = self.trial.as_ref().and_then(|t| t.pending.as_ref()) else {
+            return Outbox::default();
+        };
+        if !p.done {
+            return Outbox::default();
         }
-        Outbox::default()
+        Outbox::fault(format!(
+            "the shape model never published a model that includes attempt {}",
+            p.attempt
+        ))
     }
 
-    /// The hand never answered the last command (the driver died or hung): the attempt scores
-    /// as refused, a hold test fails, and the trial goes on.
+    /// The hand never answered the last command, sent again meanwhile (the driver died for
+    /// good or hangs): the attempt is recorded as unanswered, which teaches the search
+    /// nothing, a hold test fails, and the trial goes on.
     pub fn on_hand_timeout(&mut self) -> Outbox {
         let Some(t) = self.trial.as_mut() else {
             return Outbox::default();
@@ -304,27 +348,28 @@ impl Session {
             let mut state: HandState = bytemuck::Zeroable::zeroed();
             state.header.trial = t.control.header.trial;
             state.header.attempt = h.attempt;
+            state.step = h.number;
             state.status = HandStatus::Fault.as_u32();
             return self.hold_step(&state);
         }
         if t.pending.as_ref().is_some_and(|p| !p.done) {
-            warn!("no hand/state for the last attempt: scored as refused");
-            return self.finish_attempt(true);
+            warn!("no hand/state for the last attempt: recorded as unanswered");
+            return self.finish_attempt(Scoring::NoAnswer);
         }
         Outbox::default()
     }
 
-    /// The attempt (and hold step) a command waits on the hand for, if any: the same value
+    /// The command (attempt, step) whose reply the session waits for, if any: the same value
     /// on consecutive ticks means no progress.
-    pub fn command_marker(&self) -> Option<u32> {
+    pub fn awaited(&self) -> Option<(u32, u32)> {
         let t = self.trial.as_ref()?;
         if let Some(h) = &t.hold {
-            return Some(h.attempt * 8 + h.step as u32);
+            return Some((h.attempt, h.number));
         }
         t.pending
             .as_ref()
             .filter(|p| !p.done)
-            .map(|p| p.attempt * 8 + 7)
+            .map(|p| (p.attempt, EXPLORING_STEP))
     }
 
     /// Whether the last attempt waits for its shape model.
@@ -335,7 +380,7 @@ impl Session {
             .is_some_and(|p| p.done)
     }
 
-    fn finish_attempt(&mut self, refused: bool) -> Outbox {
+    fn finish_attempt(&mut self, scoring: Scoring) -> Outbox {
         let config = self.config;
         let Some(t) = self.trial.as_mut() else {
             return Outbox::default();
@@ -345,24 +390,30 @@ impl Session {
         else {
             return Outbox::default();
         };
-        let evaluation = if refused {
-            score_refused(&p.tips, model, &config)
-        } else {
-            let seed = t.control.seed ^ (u64::from(p.attempt) << 20) ^ 0x5F0C;
-            score(
-                &p.contacts,
-                model,
-                &config,
-                &mut ChaCha8Rng::seed_from_u64(seed),
-            )
+        let evaluation = match scoring {
+            Scoring::Refused => score_refused(&p.tips, model, &config),
+            Scoring::Contacts => {
+                let seed = t.control.seed ^ (u64::from(p.attempt) << 20) ^ 0x5F0C;
+                score(
+                    &p.contacts,
+                    model,
+                    &config,
+                    &mut ChaCha8Rng::seed_from_u64(seed),
+                )
+            }
+            Scoring::NoAnswer => Evaluation { pfc: 0.0, y: 0.0 },
         };
-        planner.tell(&p.query, evaluation);
+        let answered = scoring != Scoring::NoAnswer;
+        if answered {
+            planner.tell(&p.query, evaluation);
+        }
         if evaluation.pfc > shared_types::STABLE_PFC {
             t.stable.push((evaluation.pfc, p.query));
         }
         let record = AttemptRecord {
             trial: t.control.header.trial,
             attempt: p.attempt,
+            answered,
             method: t.method,
             query: p.query,
             contacts: p.contacts,
@@ -397,8 +448,8 @@ impl Session {
                 return Outbox::default();
             };
             let Some(domain) = grasp_domain(camera) else {
-                warn!("the camera cloud is empty: nothing to grasp");
-                return Outbox::default();
+                let reason = "the planner has nothing to grasp: the camera cloud is empty";
+                return Outbox::fault(reason.to_owned());
             };
             match TrialPlanner::new(
                 t.method,
@@ -410,10 +461,7 @@ impl Session {
                 t.control.n_stop,
             ) {
                 Ok(p) => t.planner = Some(p),
-                Err(e) => {
-                    warn!("cannot plan this trial: {e}");
-                    return Outbox::default();
-                }
+                Err(e) => return Outbox::fault(format!("the planner cannot plan the trial: {e}")),
             }
             let replayed = replay(t);
             if !replayed.attempts.is_empty() || !replayed.holds.is_empty() {
@@ -446,7 +494,12 @@ impl Session {
             done: false,
         });
         Outbox {
-            command: Some(close_command(t.control.header.trial, attempt, &target)),
+            command: Some(close_command(
+                t.control.header.trial,
+                attempt,
+                EXPLORING_STEP,
+                &target,
+            )),
             ..Outbox::default()
         }
     }
@@ -488,12 +541,13 @@ impl Session {
             query,
             pfc,
             step: HoldStep::Close,
+            number: 1,
             lift: None,
         });
         let target = self.hand.target_for(&query);
         info!(attempt, pfc, "lift and shake test of a stable grasp");
         Outbox {
-            command: Some(close_command(t.control.header.trial, attempt, &target)),
+            command: Some(close_command(t.control.header.trial, attempt, 1, &target)),
             ..Outbox::default()
         }
     }
@@ -507,11 +561,26 @@ impl Session {
             return Outbox::default();
         };
         let status = HandStatus::try_from(state.status).unwrap_or(HandStatus::Fault);
-        if matches!(status, HandStatus::Moving | HandStatus::Idle) {
+        if matches!(status, HandStatus::Moving | HandStatus::Idle) || state.step != h.number {
             return Outbox::default();
         }
-        let done = status == HandStatus::Done;
         let trial = t.control.header.trial;
+        if status == HandStatus::Lost {
+            // The driver restarted since the grasp was made: make it again, from the close.
+            info!(
+                attempt = h.attempt,
+                "the driver lost the grasp: the hold test starts again"
+            );
+            h.step = HoldStep::Close;
+            h.number += 1;
+            h.lift = None;
+            let target = self.hand.target_for(&h.query);
+            return Outbox {
+                command: Some(close_command(trial, h.attempt, h.number, &target)),
+                ..Outbox::default()
+            };
+        }
+        let done = status == HandStatus::Done;
         let next = match (h.step, done) {
             (HoldStep::Close, true) => Some((HoldStep::Squeeze, HandMode::Squeeze)),
             (HoldStep::Squeeze, true) => Some((HoldStep::Lift, HandMode::Lift)),
@@ -529,8 +598,9 @@ impl Session {
         };
         if let Some((step, mode)) = next {
             h.step = step;
+            h.number += 1;
             return Outbox {
-                command: Some(hand_command(trial, h.attempt, mode)),
+                command: Some(hand_command(trial, h.attempt, h.number, mode)),
                 ..Outbox::default()
             };
         }
@@ -580,7 +650,9 @@ fn replay(t: &mut Trial) -> Outbox {
     };
     for entry in std::mem::take(&mut t.replay) {
         if let Some(mut r) = entry.to_attempt(trial, method) {
-            planner.tell(&r.query, r.evaluation);
+            if r.answered {
+                planner.tell(&r.query, r.evaluation);
+            }
             if r.evaluation.pfc > shared_types::STABLE_PFC {
                 t.stable.push((r.evaluation.pfc, r.query));
             }
@@ -596,9 +668,9 @@ fn replay(t: &mut Trial) -> Outbox {
     out
 }
 
-/// The guarded close of a grasp target.
-fn close_command(trial: u32, attempt: u32, target: &HandTarget) -> HandCommand {
-    let mut command = hand_command(trial, attempt, HandMode::CloseGuarded);
+/// The guarded close of a grasp target, as command `step` of its attempt.
+fn close_command(trial: u32, attempt: u32, step: u32, target: &HandTarget) -> HandCommand {
+    let mut command = hand_command(trial, attempt, step, HandMode::CloseGuarded);
     command.wrist = from_isometry(&target.wrist);
     command.joint_targets = target.solution.joints;
     command
@@ -606,10 +678,11 @@ fn close_command(trial: u32, attempt: u32, target: &HandTarget) -> HandCommand {
 
 /// A command of `mode` for an attempt; the wrist and joints are the caller's to set (the
 /// squeeze, lift and shake act on the grasp in place).
-fn hand_command(trial: u32, attempt: u32, mode: HandMode) -> HandCommand {
+fn hand_command(trial: u32, attempt: u32, step: u32, mode: HandMode) -> HandCommand {
     let mut command: HandCommand = bytemuck::Zeroable::zeroed();
     command.header.trial = trial;
     command.header.attempt = attempt;
+    command.step = step;
     command.wrist = shared_types::Pose::IDENTITY;
     command.mode = mode.as_u32();
     command
@@ -664,6 +737,7 @@ mod tests {
         let mut state = HandState::zeroed();
         state.header.trial = 2;
         state.header.attempt = 1;
+        state.step = EXPLORING_STEP;
         state.status = HandStatus::Infeasible.as_u32();
         let scored = first.on_state(&state);
         assert_eq!(scored.attempts.len(), 1);

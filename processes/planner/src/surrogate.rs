@@ -5,12 +5,18 @@ use glance_gpis::cholesky::IncrementalCholesky;
 
 /// Kernel settings in target units: k = signal_sd^2 exp(-r^2 / (2 length^2)) + noise_sd^2.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Hyper {
     pub signal_sd: f64,
     /// Length scale on the unit cube.
     pub length: f64,
     pub noise_sd: f64,
+}
+
+impl Default for Hyper {
+    fn default() -> Self {
+        Self::PAPER
+    }
 }
 
 impl Hyper {

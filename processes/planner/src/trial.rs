@@ -159,6 +159,8 @@ impl TrialPlanner {
     pub fn tell(&mut self, x: &[f64], e: Evaluation) {
         match self.stage() {
             Stage::Prior => {
+                // The prior sampler's next draws follow from how many it has made.
+                self.prior.tell(x, e.y);
                 self.prior_attempts += 1;
                 self.prior_good += usize::from(e.pfc > self.config.prior.good_pfc);
             }
@@ -208,6 +210,29 @@ mod tests {
         assert_eq!(p.best_pfc, 0.9);
         assert_eq!(p.stable, 5);
         assert_eq!(t.stage(), Stage::Finished);
+    }
+
+    #[test]
+    fn a_planner_told_the_same_attempts_asks_the_same_next_query() {
+        // A restarted planner replays its journal with tells only: its next ask must be the
+        // one the first planner made, or a restart changes the trial's results.
+        for method in [Method::Bo, Method::Baseline] {
+            let mut first = planner(method);
+            let mut told = Vec::new();
+            // BO: past its prior into the search; the baseline: short of its 4 attempts.
+            let n = if method == Method::Bo { 8 } else { 3 };
+            for k in 0..n {
+                let x = first.ask().unwrap();
+                let pfc = if k % 2 == 1 { 0.9 } else { 0.1 };
+                first.tell(&x, Evaluation { pfc, y: pfc });
+                told.push((x, pfc));
+            }
+            let mut replayed = planner(method);
+            for (x, pfc) in &told {
+                replayed.tell(x, Evaluation { pfc: *pfc, y: *pfc });
+            }
+            assert_eq!(replayed.ask(), first.ask(), "{method:?}");
+        }
     }
 
     #[test]

@@ -58,6 +58,7 @@ fn the_baseline_keeps_the_thumb_near_camera_points() {
     let mut distances: Vec<f64> = (0..400)
         .map(|_| {
             let x = baseline.ask();
+            baseline.tell(&x, 0.0);
             assert_eq!(x.len(), DIM);
             let thumb = &x[THUMB];
             camera

@@ -101,7 +101,7 @@ impl<T: Payload> Services<T> {
 /// Sends payloads of type `T` on one topic and wakes its subscribers.
 pub struct Publisher<T: Payload> {
     topic: &'static str,
-    stage: Stage,
+    pub(crate) stage: Stage,
     publisher: IpcPublisher<T>,
     notifier: Notifier<ipc::Service>,
 }

@@ -8,14 +8,27 @@ use crate::error::RuntimeError;
 use crate::instance::Instance;
 
 /// What a cleanup pass found.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct StaleCleanup {
-    /// Nodes of the instance that are alive.
-    pub alive: usize,
+    /// Nodes of the instance that are alive, as "name (pid N)".
+    pub alive: Vec<String>,
     /// Dead nodes whose resources were removed.
     pub removed: usize,
     /// Dead nodes that could not be removed (in use by another cleaner, or no permission).
     pub failed: usize,
+}
+
+/// "name (pid N)" of a node, for messages that must say who holds an instance.
+fn describe(view: &impl NodeView) -> String {
+    let name = view
+        .details()
+        .as_ref()
+        .map(|d| d.name().to_string())
+        .unwrap_or_else(|| "unnamed node".to_owned());
+    match view.id().pid::<ipc::Service>() {
+        Ok(pid) => format!("{name} (pid {})", pid.value()),
+        Err(_) => name,
+    }
 }
 
 /// Removes the resources of every dead node of `instance`.
@@ -25,7 +38,7 @@ pub fn remove_stale_resources(instance: &Instance) -> Result<StaleCleanup, Runti
     let mut summary = StaleCleanup::default();
     Node::<ipc::Service>::list(&config, |state| {
         match state {
-            NodeState::Alive(_) => summary.alive += 1,
+            NodeState::Alive(view) => summary.alive.push(describe(&view)),
             NodeState::Dead(view) => dead.push(view),
             NodeState::Inaccessible(_) | NodeState::Undefined(_) => summary.failed += 1,
         }

@@ -128,8 +128,22 @@ impl ProcessContext {
 
     /// Whether SIGINT or SIGTERM has arrived.
     pub fn termination_requested(&self) -> bool {
-        SignalHandler::termination_requested()
+        termination_requested()
     }
+}
+
+/// Set once SIGINT or SIGTERM has been seen: iceoryx2's own check consumes the signal, so
+/// every part of a process asks this latch instead.
+static STOPPING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether SIGINT or SIGTERM has arrived, now or before (for long loops in libraries, which
+/// take it as their stop check, and for the event loop).
+pub fn termination_requested() -> bool {
+    use std::sync::atomic::Ordering;
+    if SignalHandler::termination_requested() {
+        STOPPING.store(true, Ordering::Relaxed);
+    }
+    STOPPING.load(Ordering::Relaxed)
 }
 
 impl Drop for ProcessContext {

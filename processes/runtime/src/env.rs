@@ -10,3 +10,12 @@ pub const READY_FILE: &str = "GLANCE_READY_FILE";
 pub const METRICS_DIR: &str = "GLANCE_METRICS_DIR";
 /// The run's output folder.
 pub const RUN_DIR: &str = "GLANCE_RUN_DIR";
+/// With `--check-config`: the objects a driver must resolve, comma-separated.
+pub const CHECK_OBJECTS: &str = "GLANCE_CHECK_OBJECTS";
+/// The hand's URDF file, for every process that models the hand (unset: the shipped SDH2).
+pub const HAND_URDF: &str = "GLANCE_HAND_URDF";
+
+/// The hand model file the pipeline names, if any.
+pub fn hand_urdf() -> Option<std::path::PathBuf> {
+    std::env::var_os(HAND_URDF).map(std::path::PathBuf::from)
+}

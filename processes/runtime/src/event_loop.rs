@@ -5,10 +5,10 @@
 use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
+use crate::context::termination_requested;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
-use iceoryx2_bb_posix::signal::SignalHandler;
 use shared_types::Payload;
 
 use crate::channel::Subscriber;
@@ -189,10 +189,9 @@ impl EventLoop {
             match result {
                 WaitSetRunResult::StopRequest => return Ok(LoopExit::Stopped),
                 WaitSetRunResult::TerminationRequest => return Ok(LoopExit::Signal),
-                // Any signal interrupts the wait; only SIGINT/SIGTERM end the loop.
-                WaitSetRunResult::Interrupt if SignalHandler::termination_requested() => {
-                    return Ok(LoopExit::Signal);
-                }
+                // Any signal interrupts the wait; only SIGINT/SIGTERM end the loop (seen here or
+                // by a callback's long loop, which took it from iceoryx2's handler).
+                _ if termination_requested() => return Ok(LoopExit::Signal),
                 WaitSetRunResult::Interrupt => {}
                 WaitSetRunResult::AllEventsHandled => {
                     if flow == Flow::Stop {
@@ -220,7 +219,7 @@ impl EventLoop {
                     return None;
                 }
             }
-            if SignalHandler::termination_requested() {
+            if termination_requested() {
                 return Some(LoopExit::Signal);
             }
             std::hint::spin_loop();

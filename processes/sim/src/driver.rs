@@ -4,7 +4,9 @@
 use glance_kinematics::pose::{from_isometry, to_isometry};
 use glance_kinematics::{HandModel, JointAngles};
 use nalgebra::Isometry3;
-use shared_types::{FINGERS, HandCommand, HandMode, HandState, HandStatus};
+use std::collections::HashMap;
+
+use shared_types::{FINGERS, FingerContact, HandCommand, HandMode, HandState, HandStatus};
 use tracing::{info, warn};
 
 use crate::config::SimConfig;
@@ -23,6 +25,9 @@ pub struct Report {
     pub wrist: Isometry3<f64>,
     pub fingertips: [Isometry3<f64>; FINGERS],
     pub object_displacement: f64,
+    /// The contact set the command ended on and its sequence number (0: none).
+    pub contacts: [FingerContact; FINGERS],
+    pub contacts_seq: u64,
 }
 
 impl Report {
@@ -31,12 +36,36 @@ impl Report {
         out.header.seq = cmd.header.seq;
         out.header.trial = cmd.header.trial;
         out.header.attempt = cmd.header.attempt;
+        out.step = cmd.step;
         out.joints = self.joints;
         out.wrist = from_isometry(&self.wrist);
         out.fingertips = self.fingertips.map(|t| from_isometry(&t));
         out.status = self.status.as_u32();
         out.object_displacement = self.object_displacement;
+        out.contacts = self.contacts;
+        out.contacts_seq = self.contacts_seq;
     }
+}
+
+/// Which command (trial, attempt, step) a reply answers.
+type CommandId = (u32, u32, u32);
+
+fn command_id(cmd: &HandCommand) -> CommandId {
+    (cmd.header.trial, cmd.header.attempt, cmd.step)
+}
+
+/// What the driver does with a command it is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Answer {
+    /// Executed now.
+    Executed(Report),
+    /// Executed before: the recorded reply, sent again (the sender repeated the command).
+    Repeated(Report),
+    /// For a trial this driver has not started (it restarted and has not seen the start
+    /// yet): no reply, the sender repeats it.
+    NotStarted,
+    /// Not finished because the process is stopping: no reply.
+    Stopped,
 }
 
 /// The simulated hand between trials: no world until a trial names its object.
@@ -44,6 +73,14 @@ pub struct Driver {
     config: SimConfig,
     hand: HandModel,
     world: Option<SimWorld>,
+    /// The trial the world is built for.
+    trial: Option<u32>,
+    /// The replies of the trial's executed commands, so a repeated command is answered, not
+    /// executed twice.
+    replies: HashMap<CommandId, Report>,
+    /// The last command executed: a squeeze, lift or shake acts on the grasp it made.
+    last: Option<CommandId>,
+    stop: fn() -> bool,
 }
 
 impl Driver {
@@ -52,7 +89,17 @@ impl Driver {
             config,
             hand,
             world: None,
+            trial: None,
+            replies: HashMap::new(),
+            last: None,
+            stop: || false,
         }
+    }
+
+    /// Long commands end early, unanswered, once `stop` returns true (a stopping process).
+    pub fn with_stop(mut self, stop: fn() -> bool) -> Self {
+        self.stop = stop;
+        self
     }
 
     /// The object of that name: an OBJ mesh from the config, else a built-in one.
@@ -72,12 +119,14 @@ impl Driver {
     ) -> Result<(Vec<[f32; 3]>, Isometry3<f64>), SimError> {
         let model = self.object(object)?;
         let seed = seed ^ u64::from(trial).rotate_left(32);
-        let world = self.world.insert(SimWorld::new(
-            self.config.clone(),
-            self.hand.clone(),
-            model,
-            seed,
-        )?);
+        self.replies.clear();
+        self.last = None;
+        self.trial = None;
+        let world = self.world.insert(
+            SimWorld::new(self.config.clone(), self.hand.clone(), model, seed)?
+                .with_stop(self.stop),
+        );
+        self.trial = Some(trial);
         Ok(world.capture())
     }
 
@@ -91,20 +140,64 @@ impl Driver {
         Ok(true)
     }
 
-    /// Executes one command; a command before any trial is a fault.
-    pub fn execute(&mut self, cmd: &HandCommand, reflex: &mut impl Reflex) -> Report {
+    /// Answers one command: with the recorded reply when it was executed before, else by
+    /// executing it; a command of a trial not started here gets no answer.
+    pub fn answer(&mut self, cmd: &HandCommand, reflex: &mut impl Reflex) -> Answer {
+        if self.trial != Some(cmd.header.trial) {
+            warn!(
+                trial = cmd.header.trial,
+                "hand/command of a trial not started here: no answer (the sender repeats it)"
+            );
+            return Answer::NotStarted;
+        }
+        let id = command_id(cmd);
+        if let Some(report) = self.replies.get(&id) {
+            return Answer::Repeated(*report);
+        }
+        let report = self.execute(cmd, reflex);
+        if (self.stop)() {
+            return Answer::Stopped;
+        }
+        self.replies.insert(id, report);
+        self.last = Some(id);
+        Answer::Executed(report)
+    }
+
+    fn execute(&mut self, cmd: &HandCommand, reflex: &mut impl Reflex) -> Report {
         let mode = HandMode::try_from(cmd.mode).unwrap_or(HandMode::Open);
-        let Some(world) = self.world.as_mut() else {
-            warn!("hand/command before any trial: no world to act in");
-            return Report {
-                mode: mode.label(),
-                status: HandStatus::Fault,
-                joints: [0.0; 7],
-                wrist: Isometry3::identity(),
-                fingertips: [Isometry3::identity(); FINGERS],
-                object_displacement: 0.0,
-            };
+        let no_grasp = |status| Report {
+            mode: mode.label(),
+            status,
+            joints: [0.0; 7],
+            wrist: Isometry3::identity(),
+            fingertips: [Isometry3::identity(); FINGERS],
+            object_displacement: 0.0,
+            contacts: [FingerContact::default(); FINGERS],
+            contacts_seq: 0,
         };
+        let Some(world) = self.world.as_mut() else {
+            return no_grasp(HandStatus::Fault);
+        };
+        let (trial, attempt, step) = command_id(cmd);
+        // The noise of a command depends on what it is, not on when it runs.
+        let stream = (u64::from(attempt) << 8) | u64::from(cmd.mode);
+        let in_place = matches!(mode, HandMode::Squeeze | HandMode::Lift | HandMode::Shake);
+        if in_place {
+            if self.last != Some((trial, attempt, step.wrapping_sub(1))) {
+                warn!(
+                    trial,
+                    attempt,
+                    step,
+                    "{} of a grasp this driver did not make (restarted since): lost",
+                    mode.label()
+                );
+                return no_grasp(HandStatus::Lost);
+            }
+            world.reseed(stream);
+        } else {
+            world.reset(stream);
+        }
+        let mut contacts = ([FingerContact::default(); FINGERS], 0);
         let wrist = to_isometry(&cmd.wrist);
         let force = if cmd.holding_force > 0.0 {
             cmd.holding_force
@@ -121,6 +214,7 @@ impl Driver {
                 let mut frame: Box<shared_types::TactileFrame> = bytemuck::zeroed_box();
                 match world.close_guarded(&wrist, &cmd.joint_targets, &mut frame, reflex) {
                     Ok(out) => {
+                        contacts = (out.contacts, out.contacts_seq);
                         info!(
                             trial = cmd.header.trial,
                             attempt = cmd.header.attempt,
@@ -170,6 +264,8 @@ impl Driver {
             wrist: world.hand.palm_pose(&world.physics),
             fingertips: world.hand.fingertips(&world.physics),
             object_displacement: displacement,
+            contacts: contacts.0,
+            contacts_seq: contacts.1,
         }
     }
 }

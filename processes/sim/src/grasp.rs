@@ -16,10 +16,13 @@ pub struct CloseOutcome {
     pub steps: u32,
     /// Per finger, the step at which the tactile process first reported its contact.
     pub first_contact: [Option<u32>; FINGERS],
-    /// Frames whose contacts did not arrive within the deadline.
+    /// Deadlines the reflex missed before its answers came (the frame was sent again).
     pub missed: u32,
-    /// The contacts of the last frame.
+    /// The contact set of the last frame and its sequence number (0: no frame).
     pub contacts: [FingerContact; FINGERS],
+    pub contacts_seq: u64,
+    /// The reflex gave up because the process is stopping: the close did not finish.
+    pub stopped: bool,
 }
 
 /// Result of a lift or shake test.
@@ -30,13 +33,24 @@ pub struct HoldOutcome {
     pub held: bool,
 }
 
-/// The reflex: contacts for a frame, or `None` when they did not come within the deadline.
-pub trait Reflex {
-    fn contacts(&mut self, frame: &TactileFrame) -> Option<[FingerContact; FINGERS]>;
+/// The reflex's answer to one frame: its contact set, the set's sequence number, and the
+/// deadlines missed while waiting for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReflexAnswer {
+    pub seq: u64,
+    pub contacts: [FingerContact; FINGERS],
+    pub missed: u32,
 }
 
-impl<F: FnMut(&TactileFrame) -> Option<[FingerContact; FINGERS]>> Reflex for F {
-    fn contacts(&mut self, frame: &TactileFrame) -> Option<[FingerContact; FINGERS]> {
+/// The reflex: the contacts of a frame, or `None` when the process is stopping. It waits as
+/// long as the contacts take (a late answer is counted, never replaced by "no contact"), so a
+/// close never depends on how fast the tactile process was.
+pub trait Reflex {
+    fn contacts(&mut self, frame: &TactileFrame) -> Option<ReflexAnswer>;
+}
+
+impl<F: FnMut(&TactileFrame) -> Option<ReflexAnswer>> Reflex for F {
+    fn contacts(&mut self, frame: &TactileFrame) -> Option<ReflexAnswer> {
         self(frame)
     }
 }
@@ -153,6 +167,8 @@ impl SimWorld {
             first_contact: [None; FINGERS],
             missed: 0,
             contacts: [FingerContact::default(); FINGERS],
+            contacts_seq: 0,
+            stopped: false,
         };
         let limit = (s_max / rate.iter().cloned().fold(f64::INFINITY, f64::min)).ceil() as u32
             + SETTLE_STEPS
@@ -174,14 +190,14 @@ impl SimWorld {
             self.step();
             outcome.steps += 1;
             self.fill_tactile_frame(frame);
-            let contacts = match reflex.contacts(frame) {
-                Some(contacts) => contacts,
-                None => {
-                    outcome.missed += 1;
-                    [FingerContact::default(); FINGERS]
-                }
+            let Some(answer) = reflex.contacts(frame) else {
+                outcome.stopped = true;
+                return Ok(outcome);
             };
+            let contacts = answer.contacts;
+            outcome.missed += answer.missed;
             outcome.contacts = contacts;
+            outcome.contacts_seq = answer.seq;
             for f in Finger::ALL {
                 let i = f as usize;
                 if !active[i] {
@@ -216,6 +232,9 @@ impl SimWorld {
         let scale = ((holding_force * 0.12) / 2.1).min(1.0) as f32;
         self.hand.set_targets(&mut self.physics, &q, scale);
         for _ in 0..self.steps_for(self.config.hold.squeeze_s) {
+            if self.stopping() {
+                return;
+            }
             self.step();
         }
     }
@@ -227,6 +246,9 @@ impl SimWorld {
     fn drive_wrist(&mut self, seconds: f32, motion: impl Fn(f32) -> (Vector, Vector)) {
         let dt = self.config.physics.dt;
         for k in 0..self.steps_for(seconds) {
+            if self.stopping() {
+                break;
+            }
             let (linvel, angvel) = motion(k as f32 * dt);
             let wrist = &mut self.physics.bodies[self.hand.wrist];
             wrist.set_linvel(linvel, true);

@@ -16,7 +16,7 @@ pub mod world;
 
 pub use config::SimConfig;
 pub use error::SimError;
-pub use grasp::{CloseOutcome, HoldOutcome, Reflex};
+pub use grasp::{CloseOutcome, HoldOutcome, Reflex, ReflexAnswer};
 pub use mesh::Mesh;
 pub use objects::ObjectModel;
 pub use world::{Infeasible, SimWorld};

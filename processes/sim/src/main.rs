@@ -4,19 +4,24 @@
 //! squeezes, lifts, shakes or opens, and reports on `hand/state`.
 
 use std::cell::RefCell;
-use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use clap::Parser;
 use glance_kinematics::HandModel;
 use glance_kinematics::pose::from_isometry;
 use glance_runtime::clock::monotonic_ns;
-use glance_runtime::{EventLoop, FirstError, Flow, ProcessContext, Source, Wake, run_files};
+use glance_runtime::{
+    EventLoop, FirstError, Flow, ProcessContext, SettingsArgs, Source, Wake, run_files,
+};
+use glance_sim::ReflexAnswer;
 use glance_sim::SimConfig;
-use glance_sim::driver::Driver;
+use glance_sim::driver::{Answer, Driver};
 use shared_types::{HandCommand, Phase, Stage, TactileFrame, TrialControl, topics};
 use tracing::{info, warn};
+
+/// How often a wait for the reflex's contacts looks for a stop request.
+const STOP_CHECK: Duration = Duration::from_millis(20);
 
 #[derive(Parser)]
 #[command(
@@ -30,15 +35,29 @@ use tracing::{info, warn};
         the step waits for that frame's tactile/contacts (with a deadline that counts misses)."
 )]
 struct Cli {
-    /// Simulator settings (TOML with the fields of SimConfig); default: built-in values.
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
+    /// Simulator settings: TOML with the fields of SimConfig (configs/sim.toml).
+    #[command(flatten)]
+    settings: SettingsArgs,
 }
 
 fn main() -> Result<()> {
     glance_runtime::logging::init();
-    let config: SimConfig = glance_runtime::load_settings(Cli::parse().config.as_deref())?;
+    let cli = Cli::parse();
+    let config: SimConfig = cli.settings.load()?;
     let deadline = Duration::from_millis(config.closing.deadline_ms);
+    let hand = HandModel::load(glance_runtime::env::hand_urdf().as_deref())?;
+    if cli.settings.check_config {
+        let driver = Driver::new(config, hand);
+        for name in glance_runtime::objects_to_check() {
+            let object = driver.object(&name)?;
+            println!(
+                "sim: object '{name}': {} triangles",
+                object.mesh.triangles.len()
+            );
+        }
+        cli.settings.checked_only("sim");
+        return Ok(());
+    }
     let ctx = ProcessContext::from_env("sim", Stage::Driver)?;
     let control = ctx.subscriber(&topics::TRIAL_CONTROL)?;
     let commands = ctx.subscriber(&topics::HAND_COMMAND)?;
@@ -46,9 +65,11 @@ fn main() -> Result<()> {
     let clouds = ctx.publisher(&topics::CAMERA_CLOUD)?;
     let states = ctx.publisher(&topics::HAND_STATE)?;
     let frames = ctx.publisher(&topics::TACTILE_FRAME)?;
+    let faults = ctx.publisher(&topics::TRIAL_FAULT)?;
     ctx.notify_ready()?;
 
-    let driver = RefCell::new(Driver::new(config, HandModel::sdh2()?));
+    let driver =
+        RefCell::new(Driver::new(config, hand).with_stop(glance_runtime::termination_requested));
     let failure = FirstError::default();
     let on_control = |c: &TrialControl| -> Flow {
         match Phase::try_from(c.phase) {
@@ -81,7 +102,10 @@ fn main() -> Result<()> {
                             "trial started"
                         );
                     }
-                    Err(e) => warn!(trial = c.header.trial, "cannot start the trial: {e}"),
+                    Err(e) => failure.keep(faults.report(
+                        c.header.trial,
+                        &format!("the simulator cannot start the trial: {e}"),
+                    )),
                 }
                 Flow::Continue
             }
@@ -94,34 +118,68 @@ fn main() -> Result<()> {
         let mut reflex = |frame: &TactileFrame| {
             frame_seq += 1;
             let seq_tag = (u64::from(cmd.header.attempt) << 32) | frame_seq;
+            let send = || {
+                frames.publish(|out| {
+                    *out = *frame;
+                    out.header = shared_types::Header {
+                        seq: seq_tag,
+                        trial: cmd.header.trial,
+                        attempt: cmd.header.attempt,
+                        ..Default::default()
+                    };
+                })
+            };
             let sent = monotonic_ns();
-            failure.keep(frames.publish(|out| {
-                *out = *frame;
-                out.header = shared_types::Header {
-                    seq: seq_tag,
-                    trial: cmd.header.trial,
-                    attempt: cmd.header.attempt,
-                    ..Default::default()
-                };
-            }));
-            let mut answer = None;
-            let got = contacts.wait_for(deadline, |m| {
-                let h = m.payload.header;
-                if h.seq != seq_tag || h.trial != cmd.header.trial {
-                    return false;
+            failure.keep(send());
+            let mut missed = 0;
+            let mut due = Instant::now() + deadline;
+            loop {
+                let mut answer = None;
+                let got = contacts.wait_for(STOP_CHECK.min(deadline), |m| {
+                    let h = m.payload.header;
+                    if h.seq != seq_tag || h.trial != cmd.header.trial {
+                        return false;
+                    }
+                    answer = Some(m.payload.fingers);
+                    true
+                });
+                failure.keep(got);
+                if let Some(fingers) = answer {
+                    ctx.metrics()
+                        .record("reflex/round-trip", monotonic_ns().saturating_sub(sent));
+                    return Some(ReflexAnswer {
+                        seq: seq_tag,
+                        contacts: fingers,
+                        missed,
+                    });
                 }
-                answer = Some(m.payload.fingers);
-                true
-            });
-            failure.keep(got);
-            let metrics = &mut ctx.metrics();
-            match answer {
-                Some(_) => metrics.record("reflex/round-trip", monotonic_ns().saturating_sub(sent)),
-                None => metrics.record("reflex/missed-deadline", deadline.as_nanos() as u64),
+                if ctx.termination_requested() || failure.flow() == Flow::Stop {
+                    return None;
+                }
+                if Instant::now() >= due {
+                    // A late answer is waited for, never taken as "no contact": the frame goes
+                    // again (a restarted tactile process never saw it).
+                    missed += 1;
+                    ctx.metrics()
+                        .record("reflex/missed-deadline", deadline.as_nanos() as u64);
+                    failure.keep(send());
+                    due = Instant::now() + deadline;
+                }
             }
-            answer
         };
-        let report = driver.borrow_mut().execute(cmd, &mut reflex);
+        let report = match driver.borrow_mut().answer(cmd, &mut reflex) {
+            Answer::Executed(report) => report,
+            Answer::Repeated(report) => {
+                info!(
+                    trial = cmd.header.trial,
+                    attempt = cmd.header.attempt,
+                    step = cmd.step,
+                    "repeated command: sending the recorded reply"
+                );
+                report
+            }
+            Answer::Stopped | Answer::NotStarted => return,
+        };
         failure.keep(states.publish(|out| report.fill(cmd, out)));
         ctx.metrics().record(
             &format!("stage/sim/{}", report.mode),
@@ -140,9 +198,11 @@ fn main() -> Result<()> {
                 }),
                 Wake::Data(_) => commands.drain(|m| on_command(m.payload, m.received_ns)),
                 Wake::Missed(_) => Ok(0),
-                // A restarted consumer gets the trial's cloud from the history.
+                // A restarted consumer gets the trial's cloud and the last reply from the
+                // histories.
                 Wake::Tick => clouds
                     .offer_history()
+                    .and_then(|()| states.offer_history())
                     .and_then(|()| ctx.dump_metrics())
                     .map(|_| 0),
             };

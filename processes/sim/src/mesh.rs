@@ -178,8 +178,17 @@ impl Mesh {
         if mesh.triangles.is_empty() {
             return Err(bad("no triangles".into()));
         }
-        if let Some(i) = mesh.vertices.iter().position(|v| !v.is_finite()) {
-            return Err(bad(format!("vertex {i} is not finite")));
+        if mesh.vertices.iter().any(|v| !v.is_finite()) {
+            // The loader renumbers vertices: name the line of the file instead.
+            let at = std::fs::read_to_string(path)
+                .ok()
+                .and_then(|text| first_non_finite_vertex(&text));
+            return Err(bad(match at {
+                Some((line, k, text)) => {
+                    format!("line {line}: vertex {k} is not finite: '{text}'")
+                }
+                None => "a vertex is not finite".into(),
+            }));
         }
         let n = mesh.vertices.len() as u32;
         if let Some(t) = mesh
@@ -191,6 +200,22 @@ impl Mesh {
         }
         Ok(mesh)
     }
+}
+
+/// The first `v` line of OBJ text with a coordinate that is not a finite number: its line
+/// number and vertex number (both from 1, as in the file) and the line.
+fn first_non_finite_vertex(text: &str) -> Option<(usize, usize, String)> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| l.trim_start().starts_with("v "))
+        .enumerate()
+        .find(|(_, (_, l))| {
+            l.split_whitespace()
+                .skip(1)
+                .take(3)
+                .any(|c| !c.parse::<f32>().is_ok_and(f32::is_finite))
+        })
+        .map(|(k, (line, l))| (line + 1, k + 1, l.trim().to_owned()))
 }
 
 #[cfg(test)]
@@ -233,5 +258,12 @@ mod tests {
         assert!(err.contains("broken.obj"), "{err}");
         std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
         assert_eq!(Mesh::load_obj(&path).unwrap().triangles.len(), 1);
+        std::fs::write(
+            &path,
+            "# two triangles\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 nan\nf 1 2 3\nf 1 2 4\n",
+        )
+        .unwrap();
+        let err = Mesh::load_obj(&path).unwrap_err().to_string();
+        assert!(err.contains("line 5: vertex 4"), "{err}");
     }
 }

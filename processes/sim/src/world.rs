@@ -44,6 +44,52 @@ pub struct SimWorld {
     table_collider: ColliderHandle,
     object_home: Pose,
     pub rng: ChaCha8Rng,
+    /// The trial's noise seed; each command draws from its own stream of it.
+    seed: u64,
+    /// The scene as built, before any command.
+    start: SceneState,
+    /// Whether the process is stopping: long loops look at it every physics step.
+    stop: fn() -> bool,
+}
+
+/// Everything of a [`PhysicsWorld`] that a step changes (the pipelines are workspaces).
+#[derive(Clone)]
+struct SceneState {
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+}
+
+impl SceneState {
+    fn of(w: &PhysicsWorld) -> Self {
+        Self {
+            islands: w.islands.clone(),
+            broad_phase: w.broad_phase.clone(),
+            narrow_phase: w.narrow_phase.clone(),
+            bodies: w.bodies.clone(),
+            colliders: w.colliders.clone(),
+            impulse_joints: w.impulse_joints.clone(),
+            multibody_joints: w.multibody_joints.clone(),
+        }
+    }
+
+    fn restore(&self, w: &mut PhysicsWorld) {
+        let s = self.clone();
+        w.islands = s.islands;
+        w.broad_phase = s.broad_phase;
+        w.narrow_phase = s.narrow_phase;
+        w.bodies = s.bodies;
+        w.colliders = s.colliders;
+        w.impulse_joints = s.impulse_joints;
+        w.multibody_joints = s.multibody_joints;
+        w.physics_pipeline = PhysicsPipeline::new();
+        w.collision_pipeline = CollisionPipeline::new();
+        w.ccd_solver = CCDSolver::new();
+    }
 }
 
 impl SimWorld {
@@ -102,9 +148,11 @@ impl SimWorld {
         let q = [0.0; 7];
         let gains = (config.closing.stiffness, config.closing.damping);
         let hand = SimHand::build(&mut physics, hand_model, &park_pose(), &q, friction, gains);
-        let rng = ChaCha8Rng::seed_from_u64(config.seed ^ seed.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let seed = config.seed ^ seed.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        let rng = ChaCha8Rng::seed_from_u64(seed);
         // Fill the broad phase, so rays and shape queries see the scene before the first step.
         physics.detect_collisions(&(), &());
+        let start = SceneState::of(&physics);
         Ok(Self {
             config,
             physics,
@@ -116,7 +164,36 @@ impl SimWorld {
             table_collider,
             object_home,
             rng,
+            seed,
+            start,
+            stop: || false,
         })
+    }
+
+    /// Long loops (squeeze, lift, shake) end early once `stop` returns true.
+    pub fn with_stop(mut self, stop: fn() -> bool) -> Self {
+        self.stop = stop;
+        self
+    }
+
+    /// Whether the process is stopping.
+    pub fn stopping(&self) -> bool {
+        (self.stop)()
+    }
+
+    /// Puts the scene back as it was built and draws the noise of `stream` (one per command):
+    /// a close then depends on its command alone, not on the closes before it, nor on
+    /// whether this process made them (a restarted driver answers the same).
+    pub fn reset(&mut self, stream: u64) {
+        self.start.restore(&mut self.physics);
+        self.reseed(stream);
+    }
+
+    /// Draws the noise of `stream` from here on, leaving the scene as it is (steps that act
+    /// on the grasp in place).
+    pub fn reseed(&mut self, stream: u64) {
+        self.rng = ChaCha8Rng::seed_from_u64(self.seed);
+        self.rng.set_stream(stream);
     }
 
     /// One physics step.

@@ -51,9 +51,10 @@ fn run(seed: u64) -> (Vec<[f32; 3]>, Vec<TactileFrame>, glance_sim::CloseOutcome
     let (cloud, _) = world.capture();
     let ex = extractor();
     let mut frames = Vec::new();
+    let mut answer = common::answer_with(&ex);
     let mut reflex = |f: &TactileFrame| {
         frames.push(*f);
-        Some(ex.extract(f))
+        answer(f)
     };
     let (wrist, q) = block_grasp();
     let mut frame: Box<TactileFrame> = bytemuck::zeroed_box();

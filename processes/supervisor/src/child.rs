@@ -24,12 +24,19 @@ pub struct RunPaths {
 }
 
 impl RunPaths {
-    /// Creates the run's sub-folders.
+    /// Creates the run's sub-folders; the metrics of this session go to a folder of their
+    /// own (`metrics/session-<k>`), so a run resumed in the same folder never mixes in the
+    /// histograms of the processes before.
     pub fn create(run_dir: &Path, instance: &str) -> std::io::Result<Self> {
+        // Children run in the config's folder: every path they are given is absolute.
+        let run_dir = &std::path::absolute(run_dir)?;
+        let sessions = session_dirs(run_dir).len();
         let paths = Self {
             instance: instance.to_owned(),
             run_dir: run_dir.to_owned(),
-            metrics_dir: run_dir.join("metrics"),
+            metrics_dir: run_dir
+                .join("metrics")
+                .join(format!("session-{}", sessions + 1)),
             ready_dir: run_dir.join(".ready"),
             log_dir: run_dir.join("logs"),
         };
@@ -49,6 +56,29 @@ impl RunPaths {
     }
 }
 
+/// The metrics folders of a run folder's sessions, in order.
+fn session_dirs(run_dir: &Path) -> Vec<PathBuf> {
+    let mut dirs: Vec<(u32, PathBuf)> = std::fs::read_dir(run_dir.join("metrics"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().into_string().ok()?;
+            let k = name.strip_prefix("session-")?.parse().ok()?;
+            Some((k, e.path()))
+        })
+        .collect();
+    dirs.sort();
+    dirs.into_iter().map(|(_, d)| d).collect()
+}
+
+/// The metrics of a run folder's last session.
+pub fn latest_metrics_dir(run_dir: &Path) -> PathBuf {
+    session_dirs(run_dir)
+        .pop()
+        .unwrap_or_else(|| run_dir.join("metrics"))
+}
+
 /// A running child and the readiness file it will create.
 #[derive(Debug)]
 pub struct RunningChild {
@@ -57,8 +87,14 @@ pub struct RunningChild {
 }
 
 impl RunningChild {
-    /// Spawns start number `start` of `spec`, appending its output to its log file.
-    pub fn spawn(spec: &ProcessSpec, paths: &RunPaths, start: u32) -> std::io::Result<Self> {
+    /// Spawns start number `start` of `spec` in the folder `cwd` (the pipeline config's),
+    /// appending its output to its log file.
+    pub fn spawn(
+        spec: &ProcessSpec,
+        paths: &RunPaths,
+        start: u32,
+        cwd: &Path,
+    ) -> std::io::Result<Self> {
         let ready_file = paths.ready_file(&spec.name, start);
         let _ = std::fs::remove_file(&ready_file);
         let log = OpenOptions::new()
@@ -73,6 +109,7 @@ impl RunningChild {
             .env(env::READY_FILE, &ready_file)
             .env(env::METRICS_DIR, &paths.metrics_dir)
             .env(env::RUN_DIR, &paths.run_dir)
+            .current_dir(cwd)
             .stdin(Stdio::null())
             .stdout(log.try_clone()?)
             .stderr(log)

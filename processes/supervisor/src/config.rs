@@ -40,6 +40,10 @@ pub struct PipelineSection {
     /// Grace between the stop signal and SIGKILL, milliseconds.
     #[serde(default = "default_stop_timeout_ms")]
     pub stop_timeout_ms: u64,
+    /// The hand's URDF (relative: to the config's folder) for every process that models the
+    /// hand; default the shipped `configs/sdh2.urdf`.
+    #[serde(default)]
+    pub hand_urdf: Option<PathBuf>,
 }
 
 fn default_stop_timeout_ms() -> u64 {
@@ -83,9 +87,14 @@ pub enum RestartPolicy {
 pub struct Restart {
     #[serde(default = "default_policy")]
     pub policy: RestartPolicy,
-    /// Restarts allowed over the run; one more failure is final.
+    /// Restarts allowed within `window_ms`; one more failure within it is final (systemd's
+    /// StartLimitBurst). Older restarts are forgotten, so a long run does not die of faults
+    /// long past.
     #[serde(default = "default_max_restarts")]
     pub max_restarts: u32,
+    /// The window of `max_restarts`, milliseconds (systemd's StartLimitIntervalSec).
+    #[serde(default = "default_window_ms")]
+    pub window_ms: u64,
     /// Wait before the first restart, milliseconds; doubled after each restart.
     #[serde(default = "default_backoff_ms")]
     pub backoff_ms: u64,
@@ -100,6 +109,9 @@ fn default_policy() -> RestartPolicy {
 fn default_max_restarts() -> u32 {
     3
 }
+fn default_window_ms() -> u64 {
+    60_000
+}
 fn default_backoff_ms() -> u64 {
     100
 }
@@ -112,6 +124,7 @@ impl Default for Restart {
         Self {
             policy: default_policy(),
             max_restarts: default_max_restarts(),
+            window_ms: default_window_ms(),
             backoff_ms: default_backoff_ms(),
             backoff_max_ms: default_backoff_max_ms(),
         }
@@ -314,6 +327,10 @@ pub struct ProcessSpec {
 #[derive(Debug, Clone)]
 pub struct Pipeline {
     pub source: PathBuf,
+    /// The config's folder (absolute): relative executables resolve against it, and every
+    /// process runs in it, so a relative path in its `args` means what it means beside the
+    /// config.
+    pub base: PathBuf,
     pub section: PipelineSection,
     pub processes: Vec<ProcessSpec>,
     /// Indices in an order where every process comes after its dependencies.
@@ -338,6 +355,10 @@ impl Pipeline {
     /// Parses and checks config text; `source` names it in errors, relative executables with
     /// a `/` resolve against `base`.
     pub fn parse(text: &str, source: &Path, base: &Path) -> Result<Self, ConfigError> {
+        let base = &std::path::absolute(base).map_err(|source| ConfigError::Read {
+            path: base.to_owned(),
+            source,
+        })?;
         let file: ConfigFile = toml::from_str(text).map_err(|e| ConfigError::Parse {
             path: source.to_owned(),
             message: e.to_string().trim_end().to_owned(),
@@ -402,6 +423,12 @@ impl Pipeline {
                 ));
             }
             let r = p.restart;
+            if r.window_ms == 0 {
+                return Err(invalid(
+                    key("restart.window_ms"),
+                    "must be at least 1".into(),
+                ));
+            }
             if r.backoff_ms == 0 {
                 return Err(invalid(
                     key("restart.backoff_ms"),
@@ -473,6 +500,22 @@ impl Pipeline {
             }
             e.check().map_err(|(key, problem)| invalid(key, problem))?;
         }
+        let mut file = file;
+        if let Some(urdf) = &mut file.pipeline.hand_urdf {
+            *urdf = base.join(&*urdf);
+            if !urdf.is_file() {
+                return Err(invalid(
+                    "pipeline.hand_urdf".into(),
+                    format!("'{}' is not a file", urdf.display()),
+                ));
+            }
+            // Every process that models the hand reads it from the environment.
+            for p in &mut processes {
+                p.env
+                    .entry(glance_runtime::env::HAND_URDF.to_owned())
+                    .or_insert_with(|| urdf.display().to_string());
+            }
+        }
         let start_order = topological_order(&processes).map_err(|cycle| {
             invalid(
                 "process.after".into(),
@@ -481,6 +524,7 @@ impl Pipeline {
         })?;
         Ok(Self {
             source: source.to_owned(),
+            base: base.to_owned(),
             section: file.pipeline,
             processes,
             start_order,
@@ -653,6 +697,7 @@ mod tests {
         let r = Restart {
             policy: RestartPolicy::OnFailure,
             max_restarts: 5,
+            window_ms: 60_000,
             backoff_ms: 100,
             backoff_max_ms: 350,
         };

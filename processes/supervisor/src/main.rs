@@ -6,10 +6,12 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use glance_supervisor::bench;
+use glance_supervisor::check::{Verdict, check_processes};
 use glance_supervisor::config::Pipeline;
 use glance_supervisor::experiment::{ExperimentPlan, Shrink, run_experiment};
 use glance_supervisor::report::markdown::trials_table;
 use glance_supervisor::run::{RunOptions, print_latency, rewrite_report, run_pipeline};
+use glance_supervisor::soak::{SoakOptions, soak};
 use glance_supervisor::supervise::Ending;
 
 /// The latency pipeline used by `glance bench` when no config is given.
@@ -88,9 +90,35 @@ enum Command {
         /// A run folder written by `glance run`.
         run_dir: PathBuf,
     },
-    /// Check a pipeline config (keys, names, dependencies, executables, numbers) and print the
-    /// start order, without starting anything.
+    /// Check a pipeline config (keys, names, dependencies, executables, numbers), print the
+    /// start order, and have every process check its own settings (--check-config; the
+    /// driver also resolves and loads the trials' objects), without starting the pipeline.
     Check { config: PathBuf },
+    /// Soak test: run an exploring config again and again while random processes (the
+    /// supervisor included) are SIGKILLed at random moments, and count the runs whose
+    /// results.jsonl is byte-identical to an unfaulted reference run.
+    Soak {
+        /// An exploring pipeline config (with [trials]); keep it short (e.g. 15 attempts).
+        config: PathBuf,
+        /// Faulted runs after the reference run.
+        #[arg(long, default_value_t = 20)]
+        runs: u32,
+        /// Seed of the victims and moments.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Kills per run at most (at least one).
+        #[arg(long, default_value_t = 3)]
+        kills: u32,
+        /// Folder of the runs (default soaks/<date-time>/).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Instance of the runs.
+        #[arg(long, value_name = "NAME", default_value = "soak")]
+        instance: String,
+        /// Longest one run may take, seconds.
+        #[arg(long, default_value_t = 600)]
+        timeout_s: u64,
+    },
     /// Remove the shared memory and node records that dead processes left under an instance.
     Clean {
         /// Instance to clean; default GLANCE_INSTANCE, then `glance`.
@@ -188,7 +216,57 @@ fn dispatch(command: Command) -> Result<ExitCode> {
                     }
                 );
             }
-            Ok(ExitCode::SUCCESS)
+            let mut refused = 0;
+            println!("Settings, checked by each process (--check-config):");
+            for c in check_processes(&pipeline) {
+                match c.verdict {
+                    Verdict::Ok(said) => {
+                        println!("  {:<16} ok  {}", c.name, said.replace('\n', "; "))
+                    }
+                    Verdict::Unchecked => {
+                        println!("  {:<16} not checked (it takes no --check-config)", c.name)
+                    }
+                    Verdict::Refused(why) => {
+                        refused += 1;
+                        println!("  {:<16} REFUSED: {why}", c.name);
+                    }
+                }
+            }
+            Ok(if refused == 0 {
+                ExitCode::SUCCESS
+            } else {
+                eprintln!("error: {refused} process(es) refuse their settings or objects");
+                ExitCode::FAILURE
+            })
+        }
+        Command::Soak {
+            config,
+            runs,
+            seed,
+            kills,
+            out,
+            instance,
+            timeout_s,
+        } => {
+            let out = out.unwrap_or_else(|| {
+                let stamp = jiff::Zoned::now().strftime("%Y%m%d-%H%M%S").to_string();
+                PathBuf::from("soaks").join(stamp)
+            });
+            let options = SoakOptions {
+                runs,
+                seed,
+                kills,
+                out,
+                instance,
+                timeout: std::time::Duration::from_secs(timeout_s),
+            };
+            let report = soak(&config, &options)?;
+            println!("{report}");
+            Ok(if report.different.is_empty() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
         }
         Command::Clean { instance } => {
             let instance = match instance {
@@ -197,11 +275,15 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             };
             let done = glance_runtime::remove_stale_resources(&instance)?;
             println!(
-                "instance '{}': removed {} dead node(s), {} alive, {} could not be removed",
+                "instance '{}': removed {} dead node(s), {} could not be removed; alive: {}",
                 instance.name(),
                 done.removed,
-                done.alive,
-                done.failed
+                done.failed,
+                if done.alive.is_empty() {
+                    "none".to_owned()
+                } else {
+                    done.alive.join(", ")
+                }
             );
             Ok(if done.failed == 0 {
                 ExitCode::SUCCESS
@@ -278,8 +360,12 @@ fn supervise(pipeline: &Pipeline, options: RunOptions, with_bench: bool) -> Resu
         std::fs::write(outcome.run_dir.join("bench.json"), json)?;
     }
     println!("\nrun folder: {}", outcome.run_dir.display());
+    for failure in &outcome.failures {
+        eprintln!("error: {failure}");
+    }
     Ok(match outcome.ending {
-        Ending::Completed => ExitCode::SUCCESS,
+        Ending::Completed if outcome.failures.is_empty() => ExitCode::SUCCESS,
+        Ending::Completed => ExitCode::FAILURE,
         Ending::Interrupted(sig) => {
             println!("interrupted by signal {sig}");
             ExitCode::from(128u8.saturating_add(sig as u8))

@@ -36,32 +36,59 @@ pub struct ResultLine {
     /// Per finger: whether it touched, and the contact point.
     pub touched: [bool; 3],
     pub contacts: [[f64; 3]; 3],
+    /// A failed trial: why (the message of the process that could not go on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
 }
 
 impl ResultLine {
-    /// An attempt line of the softball with BO, for tests.
-    #[cfg(test)]
-    pub fn sample(trial: u32, attempt: u32, pfc: f64) -> Self {
+    /// A line of `kind` for `attempt` of the trial `spec`, every value zero.
+    pub fn empty(
+        spec: &crate::trials::TrialSpec,
+        kind: shared_types::ResultKind,
+        attempt: u32,
+    ) -> Self {
         Self {
-            trial,
-            object: "softball".into(),
-            method: "bo".into(),
-            seed: 2,
-            n_stop: 60,
-            kind: "attempt".into(),
+            trial: spec.trial,
+            object: spec.object.clone(),
+            method: spec.method.clone(),
+            seed: spec.seed,
+            n_stop: spec.attempts,
+            kind: kind.label().to_owned(),
             attempt,
-            pfc,
-            y: pfc,
+            pfc: 0.0,
+            y: 0.0,
             stable_grasps: 0,
-            attempts: attempt,
+            attempts: 0,
             query: [0.0; 12],
             hold_tests: 0,
             lift_passed: 0,
             shake_passed: 0,
             lift_displacement: 0.0,
             shake_displacement: 0.0,
+            touched: [false; 3],
+            contacts: [[0.0; 3]; 3],
+            reason: None,
+        }
+    }
+
+    /// An attempt line of the softball with BO, for tests.
+    #[cfg(test)]
+    pub fn sample(trial: u32, attempt: u32, pfc: f64) -> Self {
+        let spec = crate::trials::TrialSpec {
+            trial,
+            object: "softball".into(),
+            method: "bo".into(),
+            seed: 2,
+            attempts: 60,
+        };
+        Self {
+            pfc,
+            y: pfc,
+            attempts: attempt,
             touched: [true, false, true],
             contacts: [[0.0, 0.0, 0.05]; 3],
+            ..Self::empty(&spec, shared_types::ResultKind::Attempt, attempt)
         }
     }
 
@@ -70,6 +97,9 @@ impl ResultLine {
     }
     pub fn is_summary(&self) -> bool {
         self.kind == "summary"
+    }
+    pub fn is_failure(&self) -> bool {
+        self.kind == "failed"
     }
 }
 

@@ -11,19 +11,41 @@ use crate::child::RunPaths;
 use crate::config::Pipeline;
 use crate::latency::{Latency, table};
 use crate::report;
+use crate::results::ResultLine;
 use crate::supervise::{Ending, Supervisor};
-use crate::trials::{TrialQueue, TrialRunner, TrialSummary, plan, progress_bar};
+use crate::trials::{
+    TrialFailure, TrialQueue, TrialRunner, TrialSpec, TrialSummary, plan, progress_bar,
+};
 
 /// Errors that prevent a run from starting or reporting.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     #[error(transparent)]
     Runtime(#[from] glance_runtime::RuntimeError),
+    #[error(transparent)]
+    Lock(#[from] glance_runtime::LockError),
     #[error(
-        "instance '{instance}' already has {alive} live node(s): another pipeline is running under it. \
-         Stop it, or pass --instance NAME to run beside it"
+        "instance '{instance}' has live node(s) of a process outside any pipeline: {nodes}. \
+         Stop them, or pass --instance NAME to run beside them"
     )]
-    InstanceBusy { instance: String, alive: usize },
+    InstanceBusy { instance: String, nodes: String },
+    #[error(
+        "{}: it holds the results of another config (its trial {trial} is {found}, this \
+         config plans {planned}); give another --out folder",
+        dir.display()
+    )]
+    OtherRun {
+        dir: PathBuf,
+        trial: u32,
+        found: String,
+        planned: String,
+    },
+    #[error("{}: {source}", dir.display())]
+    Results {
+        dir: PathBuf,
+        #[source]
+        source: glance_runtime::json_lines::JsonLinesError,
+    },
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,
@@ -65,6 +87,8 @@ pub struct RunOutcome {
     pub run_dir: PathBuf,
     pub latency: Latency,
     pub trials: Vec<TrialSummary>,
+    /// Trials that could not go on, with the reason.
+    pub failures: Vec<TrialFailure>,
 }
 
 /// The instance a run uses: flag, then config, then environment, then the default.
@@ -122,33 +146,97 @@ pub fn rewrite_report(run_dir: &Path) -> Result<(PathBuf, Vec<TrialSummary>), Ru
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .and_then(|v| v["pipeline"].as_str().map(str::to_owned))
         .unwrap_or_else(|| run_dir.display().to_string());
-    let latency = Latency::collect(&run_dir.join("metrics")).map_err(RunError::Metrics)?;
+    let metrics = crate::child::latest_metrics_dir(run_dir);
+    let latency = Latency::collect(&metrics).map_err(RunError::Metrics)?;
     let path = report::write_run_report(run_dir, &pipeline, &mut trials, &latency.rows())
         .map_err(|e| RunError::Report(e.to_string()))?;
     write_summary(run_dir, &trials)?;
     Ok((path, trials))
 }
 
-/// Cleans stale resources, runs the pipeline to its end and writes the latency reports.
+/// What a run folder's `results.jsonl` already holds (a run resumed into the same folder),
+/// refused when it comes from another plan of trials.
+fn written_results(run_dir: &Path, planned: &[TrialSpec]) -> Result<Vec<ResultLine>, RunError> {
+    let lines = crate::results::read(run_dir).map_err(|source| RunError::Results {
+        dir: run_dir.to_owned(),
+        source,
+    })?;
+    let describe = |object: &str, method: &str, seed: u64, n_stop: u32| {
+        format!("{object} with {method}, seed {seed}, N_STOP {n_stop}")
+    };
+    for line in &lines {
+        let spec = planned.iter().find(|s| s.trial == line.trial);
+        let same = spec.is_some_and(|s| {
+            (s.object.as_str(), s.method.as_str(), s.seed, s.attempts)
+                == (
+                    line.object.as_str(),
+                    line.method.as_str(),
+                    line.seed,
+                    line.n_stop,
+                )
+        });
+        if !same {
+            return Err(RunError::OtherRun {
+                dir: run_dir.to_owned(),
+                trial: line.trial,
+                found: describe(&line.object, &line.method, line.seed, line.n_stop),
+                planned: spec.map_or("no such trial".to_owned(), |s| {
+                    describe(&s.object, &s.method, s.seed, s.attempts)
+                }),
+            });
+        }
+    }
+    Ok(lines)
+}
+
+/// Removes the resources of dead nodes, waiting a few seconds for live ones to end: the
+/// children of a supervisor that was killed end on their parent-death signal, just after it.
+fn orphans_gone(instance: &Instance) -> Result<glance_runtime::StaleCleanup, RunError> {
+    let patience = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    loop {
+        let cleanup = glance_runtime::remove_stale_resources(instance)?;
+        if cleanup.alive.is_empty() || std::time::Instant::now() > patience {
+            return Ok(cleanup);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
+
+/// Locks the instance, cleans stale resources, runs the pipeline to its end and writes the
+/// latency reports. A run folder that holds results of the same trials is resumed.
 pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutcome, RunError> {
     let instance = choose_instance(pipeline, options.instance.as_deref())?;
-    let cleanup = glance_runtime::remove_stale_resources(&instance)?;
+    let _lock = glance_runtime::InstanceLock::acquire(
+        &instance,
+        &format!("glance run {}", pipeline.source.display()),
+    )?;
+    let cleanup = orphans_gone(&instance)?;
     if cleanup.removed > 0 {
         info!(
             instance = instance.name(),
             "removed the resources of {} dead node(s)", cleanup.removed
         );
     }
-    if cleanup.alive > 0 {
+    if !cleanup.alive.is_empty() {
         return Err(RunError::InstanceBusy {
             instance: instance.name().to_owned(),
-            alive: cleanup.alive,
+            nodes: cleanup.alive.join(", "),
         });
     }
     let run_dir = options
         .out
         .clone()
         .unwrap_or_else(|| default_run_dir(&run_name(pipeline)));
+    let queue = pipeline.trials.as_ref().map(|section| {
+        options
+            .trials
+            .clone()
+            .unwrap_or_else(|| TrialQueue::new(plan(section)))
+    });
+    let written = match &pipeline.trials {
+        Some(section) => written_results(&run_dir, &plan(section))?,
+        None => Vec::new(),
+    };
     let paths = RunPaths::create(&run_dir, instance.name()).map_err(io(&run_dir))?;
     info!(
         pipeline = %pipeline.section.name,
@@ -162,28 +250,28 @@ pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutc
         let n = pipeline.trials.as_ref().map_or(0, |t| plan(t).len());
         progress_bar(n as u64)
     });
-    let mut trials = match &pipeline.trials {
-        Some(section) => {
-            let queue = options
-                .trials
-                .clone()
-                .unwrap_or_else(|| TrialQueue::new(plan(section)));
-            Some(TrialRunner::new(
-                queue,
-                progress.clone(),
-                &instance,
-                &run_dir,
-            )?)
-        }
+    let mut trials = match queue {
+        Some(queue) => Some(TrialRunner::new(
+            queue,
+            progress.clone(),
+            &instance,
+            &run_dir,
+            &written,
+        )?),
         None => None,
     };
     let ending = supervisor.run_with(trials.as_mut());
     if options.progress.is_none() {
         progress.finish_and_clear();
     }
-    let mut trial_summaries: Vec<TrialSummary> = trials
+    let (mut trial_summaries, failures) = trials
         .as_mut()
-        .map(|t| std::mem::take(&mut t.summaries))
+        .map(|t| {
+            (
+                std::mem::take(&mut t.summaries),
+                std::mem::take(&mut t.failures),
+            )
+        })
         .unwrap_or_default();
     let explored = trials.is_some();
     drop(trials);
@@ -220,6 +308,7 @@ pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutc
         run_dir,
         latency,
         trials: trial_summaries,
+        failures,
     })
 }
 

@@ -53,6 +53,8 @@ struct Slot {
     state: State,
     starts: u32,
     restarts: u32,
+    /// When the restarts within the restart window happened.
+    recent: std::collections::VecDeque<Instant>,
     last_exit: Option<String>,
 }
 
@@ -86,6 +88,7 @@ impl<'a> Supervisor<'a> {
                 state: State::Waiting,
                 starts: 0,
                 restarts: 0,
+                recent: std::collections::VecDeque::new(),
                 last_exit: None,
             })
             .collect();
@@ -231,7 +234,7 @@ impl<'a> Supervisor<'a> {
         let slot = &mut self.slots[i];
         slot.starts += 1;
         let start = slot.starts;
-        match RunningChild::spawn(spec, paths, start) {
+        match RunningChild::spawn(spec, paths, start, &self.pipeline.base) {
             Ok(child) => {
                 info!(process = %spec.name, pid = child.pid(), start, "started");
                 State::Starting {
@@ -255,13 +258,23 @@ impl<'a> Supervisor<'a> {
                 RestartPolicy::OnFailure => !success,
                 RestartPolicy::Always => true,
             };
-        if wants_restart && slot.restarts < spec.restart.max_restarts {
+        let now = Instant::now();
+        let window = Duration::from_millis(spec.restart.window_ms);
+        while slot
+            .recent
+            .front()
+            .is_some_and(|&t| now.duration_since(t) > window)
+        {
+            slot.recent.pop_front();
+        }
+        if wants_restart && (slot.recent.len() as u32) < spec.restart.max_restarts {
             slot.restarts += 1;
-            let wait = spec.restart.backoff(slot.restarts);
+            slot.recent.push_back(now);
+            let wait = spec.restart.backoff(slot.recent.len() as u32);
             warn!(
                 process = %spec.name,
-                "{how}; restarting in {wait:?} (restart {} of {})",
-                slot.restarts, spec.restart.max_restarts
+                "{how}; restarting in {wait:?} (restart {} of {} within {window:?})",
+                slot.recent.len(), spec.restart.max_restarts
             );
             return State::Backoff {
                 until: Instant::now() + wait,
@@ -273,7 +286,10 @@ impl<'a> Supervisor<'a> {
             let log = self.paths.log_file(&spec.name);
             let tail = log_tail(&log, TAIL_LINES);
             let reason = if wants_restart {
-                format!("{how}, after {} restarts", slot.restarts)
+                format!(
+                    "{how}, after {} restarts within {window:?}",
+                    slot.recent.len()
+                )
             } else {
                 how
             };

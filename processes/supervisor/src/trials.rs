@@ -11,8 +11,10 @@ use glance_runtime::{Instance, ProcessContext, Publisher, RuntimeError, Subscrib
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use shared_types::text::encode_name;
-use shared_types::{Method, Phase, ResultKind, Stage, TrialControl, TrialResult, topics};
-use tracing::info;
+use shared_types::{
+    Method, Phase, ResultKind, Stage, TrialControl, TrialFault, TrialResult, topics,
+};
+use tracing::{error, info};
 
 use crate::config::TrialsSection;
 use crate::results::{ResultLine, ResultsFile};
@@ -89,6 +91,25 @@ impl From<&ResultLine> for TrialSummary {
     }
 }
 
+/// A trial that could not go on, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialFailure {
+    pub trial: u32,
+    pub object: String,
+    pub method: String,
+    pub reason: String,
+}
+
+impl std::fmt::Display for TrialFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "trial {} ({}, {}) failed: {}",
+            self.trial, self.object, self.method, self.reason
+        )
+    }
+}
+
 /// Trials waiting to run, shared by the pipelines of an experiment (each takes the next when
 /// it is free) or owned by one run.
 #[derive(Debug, Clone, Default)]
@@ -101,6 +122,11 @@ impl TrialQueue {
 
     fn take(&self) -> Option<TrialSpec> {
         self.0.lock().expect("no holder panics").pop_front()
+    }
+
+    /// Keeps only the trials `keep` accepts.
+    pub fn retain(&self, keep: impl FnMut(&TrialSpec) -> bool) {
+        self.0.lock().expect("no holder panics").retain(keep)
     }
 
     /// Trials not taken yet.
@@ -131,42 +157,61 @@ pub struct TrialRunner {
     queue: TrialQueue,
     running: Option<TrialSpec>,
     best_pfc: f64,
-    /// Records already written, so a restarted planner's replays are not counted twice.
-    seen: std::collections::HashSet<(u32, u32, u32)>,
+    /// Records already written (this session or one before, in the same run folder), so a
+    /// restarted planner's replays are not written twice.
+    seen: std::collections::HashSet<(u32, u32, String)>,
     last_offer: std::time::Instant,
     /// Summaries of the finished trials.
     pub summaries: Vec<TrialSummary>,
+    /// Trials that could not go on.
+    pub failures: Vec<TrialFailure>,
     results: ResultsFile,
     progress: ProgressBar,
     // The node goes last: the ports above must close before it.
     control: Publisher<TrialControl>,
     results_in: Subscriber<TrialResult>,
+    faults_in: Subscriber<TrialFault>,
     _ctx: ProcessContext,
 }
 
 impl TrialRunner {
     /// Runs the trials of `queue`, appending results in `run_dir` and advancing `progress`.
+    /// `written` is what the run folder's `results.jsonl` already holds (a resumed run): those
+    /// records are not written again, and trials with a summary there are not run again.
     pub fn new(
         queue: TrialQueue,
         progress: ProgressBar,
         instance: &Instance,
         run_dir: &Path,
+        written: &[ResultLine],
     ) -> Result<Self, RuntimeError> {
         let ctx = ProcessContext::new("supervisor", Stage::Supervisor, instance.clone())?;
         let control = ctx.publisher(&topics::TRIAL_CONTROL)?;
         let results_in = ctx.subscriber(&topics::TRIAL_RESULT)?;
+        let faults_in = ctx.subscriber(&topics::TRIAL_FAULT)?;
         let results = ResultsFile::open(run_dir)?;
+        let mut summaries = Vec::new();
+        let mut seen = std::collections::HashSet::new();
+        for line in written {
+            seen.insert((line.trial, line.attempt, line.kind.clone()));
+            if line.is_summary() {
+                summaries.push(TrialSummary::from(line));
+            }
+        }
+        queue.retain(|spec| !summaries.iter().any(|s| s.trial == spec.trial));
         Ok(Self {
             queue,
             running: None,
             best_pfc: 0.0,
-            seen: std::collections::HashSet::new(),
+            seen,
             last_offer: std::time::Instant::now(),
-            summaries: Vec::new(),
+            summaries,
+            failures: Vec::new(),
             results,
             progress,
             control,
             results_in,
+            faults_in,
             _ctx: ctx,
         })
     }
@@ -195,7 +240,48 @@ impl TrialRunner {
         for r in records {
             self.record(&r)?;
         }
+        let mut faults = Vec::new();
+        self.faults_in
+            .drain(|m| faults.push((m.payload.header.trial, m.payload.message().to_owned())))?;
+        for (trial, reason) in faults {
+            self.fail(trial, reason)?;
+        }
         Ok(self.running.is_none() && self.queue.is_empty())
+    }
+
+    /// A process says the running trial cannot go on: it is recorded as failed with the
+    /// reason (terminal, log, `results.jsonl`) and the next trial starts.
+    fn fail(&mut self, trial: u32, reason: String) -> Result<(), RuntimeError> {
+        let Some(spec) = self.running.clone().filter(|s| s.trial == trial) else {
+            return Ok(());
+        };
+        let failure = TrialFailure {
+            trial,
+            object: spec.object.clone(),
+            method: spec.method.clone(),
+            reason,
+        };
+        error!("{failure}");
+        self.progress.println(format!("error: {failure}"));
+        let line = ResultLine {
+            reason: Some(failure.reason.clone()),
+            ..ResultLine::empty(&spec, ResultKind::Failed, 0)
+        };
+        if self.seen.insert((trial, 0, line.kind.clone())) {
+            self.results.append(&line)?;
+        }
+        self.failures.push(failure);
+        self.progress.inc(1);
+        self.end(trial)
+    }
+
+    fn end(&mut self, trial: u32) -> Result<(), RuntimeError> {
+        self.running = None;
+        self.control.publish(|c| {
+            c.header.trial = trial;
+            c.phase = Phase::End.as_u32();
+            c.method = Method::Bo.as_u32();
+        })
     }
 
     fn start(&mut self, spec: &TrialSpec) -> Result<(), RuntimeError> {
@@ -216,19 +302,15 @@ impl TrialRunner {
         let Some(spec) = self.running.clone().filter(|s| s.trial == r.header.trial) else {
             return Ok(());
         };
-        if !self.seen.insert((r.header.trial, r.header.attempt, r.kind)) {
+        let kind = ResultKind::try_from(r.kind).unwrap_or(ResultKind::Attempt);
+        if !self
+            .seen
+            .insert((r.header.trial, r.header.attempt, kind.label().to_owned()))
+        {
             return Ok(());
         }
-        let kind = ResultKind::try_from(r.kind).unwrap_or(ResultKind::Attempt);
         let summary = kind == ResultKind::Summary;
         let line = ResultLine {
-            trial: spec.trial,
-            object: spec.object.clone(),
-            method: spec.method.clone(),
-            seed: spec.seed,
-            n_stop: spec.attempts,
-            kind: kind.label().to_owned(),
-            attempt: r.header.attempt,
             pfc: r.pfc,
             y: r.y,
             stable_grasps: r.stable_grasps,
@@ -241,6 +323,7 @@ impl TrialRunner {
             shake_displacement: r.shake_displacement,
             touched: r.contacts.map(|c| c.valid == 1),
             contacts: r.contacts.map(|c| c.point),
+            ..ResultLine::empty(&spec, kind, r.header.attempt)
         };
         self.results.append(&line)?;
         if kind == ResultKind::Hold {
@@ -258,12 +341,7 @@ impl TrialRunner {
         if summary {
             self.progress.inc(1);
             self.summaries.push(TrialSummary::from(&line));
-            self.running = None;
-            self.control.publish(|c| {
-                c.header.trial = r.header.trial;
-                c.phase = Phase::End.as_u32();
-                c.method = Method::Bo.as_u32();
-            })?;
+            self.end(r.header.trial)?;
         }
         Ok(())
     }

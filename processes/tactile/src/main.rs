@@ -1,14 +1,13 @@
 //! `glance-tactile`: turns every `tactile/frame` into a `tactile/contacts` set (the middle of
 //! the reflex loop), keeping the frame's header so the driver can match its reply.
 
-use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::Result;
 use clap::Parser;
 use glance_kinematics::HandModel;
 use glance_runtime::clock::monotonic_ns;
-use glance_runtime::{EventLoop, FirstError, ProcessContext, Source, Wake};
+use glance_runtime::{EventLoop, FirstError, ProcessContext, SettingsArgs, Source, Wake};
 use glance_tactile::{Extractor, TactileConfig};
 use shared_types::{Stage, StageEvent, topics};
 
@@ -22,15 +21,20 @@ use shared_types::{Stage, StageEvent, topics};
         sequence number, trial and attempt."
 )]
 struct Cli {
-    /// Thresholds (TOML with the fields of TactileConfig); default: built-in values.
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
+    /// Thresholds: TOML with the fields of TactileConfig (configs/tactile.toml).
+    #[command(flatten)]
+    settings: SettingsArgs,
 }
 
 fn main() -> Result<()> {
     glance_runtime::logging::init();
-    let config: TactileConfig = glance_runtime::load_settings(Cli::parse().config.as_deref())?;
-    let extractor = Extractor::new(config, &HandModel::sdh2()?);
+    let cli = Cli::parse();
+    let config: TactileConfig = cli.settings.load()?;
+    let hand = HandModel::load(glance_runtime::env::hand_urdf().as_deref())?;
+    let extractor = Extractor::new(config, &hand);
+    if cli.settings.checked_only("tactile") {
+        return Ok(());
+    }
     let ctx = ProcessContext::from_env("tactile", Stage::Tactile)?;
     let frames = ctx.subscriber(&topics::TACTILE_FRAME)?;
     let contacts = ctx.publisher(&topics::TACTILE_CONTACTS)?;

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use glance_kinematics::{HandModel, JointAngles};
-use glance_sim::{ObjectModel, SimConfig, SimWorld};
+use glance_sim::{ObjectModel, ReflexAnswer, SimConfig, SimWorld};
 use glance_tactile::{Extractor, TactileConfig};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use shared_types::{FINGERS, TactileFrame};
@@ -62,8 +62,21 @@ pub fn close(
 ) -> glance_sim::CloseOutcome {
     let ex = extractor();
     let mut frame: Box<TactileFrame> = bytemuck::zeroed_box();
-    let mut reflex = |f: &TactileFrame| Some(ex.extract(f));
+    let mut reflex = answer_with(&ex);
     world
         .close_guarded(&grasp.0, &grasp.1, &mut frame, &mut reflex)
         .expect("the grasp is feasible")
+}
+
+/// A reflex that answers every frame at once with the extractor's contacts.
+pub fn answer_with(ex: &Extractor) -> impl FnMut(&TactileFrame) -> Option<ReflexAnswer> + '_ {
+    let mut seq = 0;
+    move |f: &TactileFrame| {
+        seq += 1;
+        Some(ReflexAnswer {
+            seq,
+            contacts: ex.extract(f),
+            missed: 0,
+        })
+    }
 }
