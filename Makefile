@@ -44,9 +44,20 @@ lint: setup
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 
+# The tests' instances are named t<pid>-... and rt<pid>-...: whatever they leave in shared
+# memory or iceoryx2's folder after the suite is a leak, and fails it.
+TEST_FILES := ls /dev/shm /tmp/iceoryx2 /tmp/iceoryx2/nodes /tmp/iceoryx2/services 2>/dev/null | grep -E '^glance_r?t[0-9]+-'
+
 test: lint
 	$(CARGO) build --workspace --bins
+	@$(TEST_FILES) | sort > target/.ipc-files-before || true
 	$(CARGO) test --workspace
+	@$(TEST_FILES) | sort > target/.ipc-files-after || true; \
+	left=$$(comm -13 target/.ipc-files-before target/.ipc-files-after | wc -l); \
+	if [ "$$left" -gt 0 ]; then \
+		echo "error: the tests left $$left file(s) in /dev/shm or /tmp/iceoryx2:"; \
+		comm -13 target/.ipc-files-before target/.ipc-files-after | head -20; exit 1; \
+	fi; echo "shared memory: the tests left nothing behind"
 
 bench: build
 	$(CARGO) bench -p glance-benches

@@ -35,15 +35,48 @@ pub fn binary(name: &str) -> PathBuf {
     path
 }
 
-/// An instance name no other test (or test run) uses.
-pub fn unique_instance(tag: &str) -> String {
+/// An instance no other test (or test run) uses; when dropped (after everything of the test
+/// that used it), it removes what the instance left in shared memory, so `make test` leaves
+/// `/dev/shm` as it found it.
+#[derive(Debug)]
+pub struct TestInstance(String);
+
+impl std::ops::Deref for TestInstance {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.0
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for TestInstance {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.as_ref()
+    }
+}
+
+impl std::fmt::Display for TestInstance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl Drop for TestInstance {
+    fn drop(&mut self) {
+        if let Ok(instance) = glance_runtime::Instance::new(&self.0) {
+            let _ = glance_runtime::remove_instance_files(&instance);
+        }
+    }
+}
+
+/// A fresh [`TestInstance`] named after `tag`.
+pub fn unique_instance(tag: &str) -> TestInstance {
     static NEXT: AtomicU32 = AtomicU32::new(0);
-    format!(
+    TestInstance(format!(
         "t{}-{}-{}",
         std::process::id(),
         tag,
         NEXT.fetch_add(1, Ordering::Relaxed)
-    )
+    ))
 }
 
 /// Polls `check` every 10 ms until it returns Some or `timeout` passes.

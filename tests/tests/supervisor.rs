@@ -19,7 +19,7 @@ const TIMEOUT: Duration = Duration::from_secs(15);
 /// A pipeline config in a temporary folder, with a run folder beside it.
 struct Setup {
     dir: tempfile::TempDir,
-    instance: String,
+    instance: glance_tests::TestInstance,
 }
 
 impl Setup {
@@ -435,4 +435,41 @@ fn old_restarts_leave_the_restart_window() {
     .expect("the process is restarted past max_restarts, one window at a time");
     interrupt(&glance);
     assert_eq!(finish(glance).status.code(), Some(130));
+}
+
+#[test]
+fn an_instance_keeps_its_files_owner_only_and_leaves_none_when_it_ends() {
+    use std::os::unix::fs::PermissionsExt;
+    let processes = [
+        fixture("echo", "\"echo\"", ""),
+        fixture(
+            "job",
+            "\"exit\", \"--after-ms\", \"300\"",
+            "role = \"job\"\nafter = [\"echo\"]",
+        ),
+    ]
+    .concat();
+    let setup = Setup::new("files", &processes);
+    let instance = Instance::new(&setup.instance).unwrap();
+    let glance = setup.spawn();
+    setup.running_pid("echo", None);
+    let files = glance_runtime::files_of(&instance);
+    assert!(!files.is_empty(), "the running instance has files");
+    for f in &files {
+        let mode = std::fs::metadata(f).unwrap().permissions().mode();
+        assert_eq!(
+            mode & 0o077,
+            0,
+            "{} is open to others: {mode:o}",
+            f.display()
+        );
+    }
+    let out = finish(glance);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let left = glance_runtime::files_of(&instance);
+    assert!(left.is_empty(), "left behind: {left:?}");
 }

@@ -162,6 +162,28 @@ fn invalid_urdfs_get_clear_errors() {
     assert!(e.to_string().starts_with("URDF"), "{e}");
 }
 
+#[test]
+fn a_hand_model_file_loads_and_its_errors_name_the_file() {
+    let dir = std::env::temp_dir().join(format!("glance-urdf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = dir.join("hand.urdf");
+    std::fs::write(&good, SDH2_URDF).unwrap();
+    assert!(HandModel::load(Some(&good)).is_ok());
+    assert!(
+        HandModel::load(None).is_ok(),
+        "without a file: the shipped SDH2"
+    );
+    let bad = dir.join("bad.urdf");
+    std::fs::write(&bad, SDH2_URDF.replacen("velocity=\"1.745\"", "", 1)).unwrap();
+    let e = HandModel::load(Some(&bad)).unwrap_err().to_string();
+    assert!(e.contains("bad.urdf") && e.contains("velocity"), "{e}");
+    let e = HandModel::load(Some(&dir.join("missing.urdf")))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("missing.urdf"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 mod query {
     use glance_kinematics::query::{APPROACH, DIM, FINGER1, GRASP_POINT, THUMB};
     use glance_kinematics::{HandModel, JointAngles};

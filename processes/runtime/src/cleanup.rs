@@ -80,3 +80,63 @@ pub fn count_nodes(instance: &Instance) -> Result<(usize, usize), RuntimeError> 
     .map_err(|e| RuntimeError::ipc("list the nodes of", instance.name(), e))?;
     Ok((alive, dead))
 }
+
+/// Removes everything an ended instance leaves behind: the resources of its dead nodes and
+/// iceoryx2's per-prefix node counter (its `global_mgmt` segment, which iceoryx2 keeps after
+/// the last node and creates world-writable). Refused, removing nothing more than dead
+/// nodes' resources, while a node of the instance is alive. Returns whether it was clean.
+pub fn remove_instance_files(instance: &Instance) -> Result<bool, RuntimeError> {
+    let cleanup = remove_stale_resources(instance)?;
+    if !cleanup.alive.is_empty() || cleanup.failed > 0 {
+        return Ok(false);
+    }
+    let config = instance.iceoryx_config();
+    // SAFETY: iceoryx2 asks that no process use the prefix while its segment goes; no node
+    // of the instance is alive, and a starting pipeline takes the instance lock first.
+    unsafe { iceoryx2::testing::remove_global_mgmt_segment::<ipc::Service>(&config) }
+        .map_err(|e| RuntimeError::ipc("remove the node counter of", instance.name(), e))?;
+    Ok(true)
+}
+
+/// Makes the instance's node counter owner-only (iceoryx2 creates it for every user); call
+/// after the instance's first node exists.
+pub fn restrict_instance_files(instance: &Instance) -> Result<(), RuntimeError> {
+    use std::os::unix::fs::PermissionsExt;
+    let prefix = format!("glance_{}_", instance.name());
+    let shm = std::path::Path::new("/dev/shm");
+    let Ok(entries) = std::fs::read_dir(shm) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with(&prefix) && name.ends_with(".global_mgmt") {
+            let path = entry.path();
+            std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o600))
+                .map_err(|e| RuntimeError::io(&path, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Every file of `instance` in shared memory and in iceoryx2's folder (what a clean end must
+/// leave none of).
+pub fn files_of(instance: &Instance) -> Vec<std::path::PathBuf> {
+    let prefix = format!("glance_{}_", instance.name());
+    let config = instance.iceoryx_config();
+    let root = std::path::PathBuf::from(config.global.root_path().to_string());
+    let mut found = Vec::new();
+    let mut dirs = vec![std::path::PathBuf::from("/dev/shm"), root];
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+            let path = entry.path();
+            if entry.file_type().is_ok_and(|t| t.is_dir()) {
+                dirs.push(path);
+            } else if entry.file_name().to_string_lossy().starts_with(&prefix) {
+                found.push(path);
+            }
+        }
+    }
+    found.sort();
+    found
+}

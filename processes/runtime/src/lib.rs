@@ -20,7 +20,9 @@ pub mod run_files;
 pub mod settings;
 
 pub use channel::{Publisher, Received, Subscriber};
-pub use cleanup::{StaleCleanup, remove_stale_resources};
+pub use cleanup::{
+    StaleCleanup, files_of, remove_instance_files, remove_stale_resources, restrict_instance_files,
+};
 pub use context::{ProcessContext, termination_requested};
 pub use error::RuntimeError;
 pub use event_loop::{EventLoop, FirstError, Flow, LoopExit, Source, Wake, Wakeable};

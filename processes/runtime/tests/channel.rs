@@ -5,9 +5,36 @@ use std::time::Duration;
 use glance_runtime::{EventLoop, Flow, Instance, ProcessContext, Source, Wake};
 use shared_types::{Stage, topics};
 
-fn context(tag: &str) -> ProcessContext {
+/// A context under an instance of its own that, dropped, leaves nothing in shared memory.
+struct Scoped(Option<ProcessContext>);
+
+impl std::ops::Deref for Scoped {
+    type Target = ProcessContext;
+    fn deref(&self) -> &ProcessContext {
+        self.0.as_ref().expect("alive until dropped")
+    }
+}
+
+impl Drop for Scoped {
+    fn drop(&mut self) {
+        let ctx = self.0.take().expect("dropped once");
+        let instance = ctx.instance().clone();
+        drop(ctx);
+        let clean = glance_runtime::remove_instance_files(&instance);
+        if std::thread::panicking() {
+            return;
+        }
+        assert_eq!(clean.ok(), Some(true));
+        let left = glance_runtime::files_of(&instance);
+        assert!(left.is_empty(), "left behind: {left:?}");
+    }
+}
+
+fn context(tag: &str) -> Scoped {
     let instance = Instance::new(&format!("rt{}-{tag}", std::process::id())).unwrap();
-    ProcessContext::new("test", Stage::Probe, instance).unwrap()
+    Scoped(Some(
+        ProcessContext::new("test", Stage::Probe, instance).unwrap(),
+    ))
 }
 
 #[test]

@@ -273,7 +273,12 @@ fn dispatch(command: Command) -> Result<ExitCode> {
                 Some(name) => glance_runtime::Instance::new(&name)?,
                 None => glance_runtime::Instance::from_env()?,
             };
+            // Only between runs: a running pipeline holds the instance lock.
+            let _lock = glance_runtime::InstanceLock::acquire(&instance, "glance clean")?;
             let done = glance_runtime::remove_stale_resources(&instance)?;
+            if done.alive.is_empty() && done.failed == 0 {
+                glance_runtime::remove_instance_files(&instance)?;
+            }
             println!(
                 "instance '{}': removed {} dead node(s), {} could not be removed; alive: {}",
                 instance.name(),

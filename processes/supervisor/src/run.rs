@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use glance_runtime::Instance;
 use serde_json::json;
+use shared_types::Stage;
 use tracing::{info, warn};
 
 use crate::child::RunPaths;
@@ -238,6 +239,11 @@ pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutc
         None => Vec::new(),
     };
     let paths = RunPaths::create(&run_dir, instance.name()).map_err(io(&run_dir))?;
+    // The first node of the instance makes iceoryx2's node counter, world-writable: made
+    // owner-only before any child joins, removed with everything else at the end.
+    let anchor =
+        glance_runtime::ProcessContext::new("glance", Stage::Supervisor, instance.clone())?;
+    glance_runtime::restrict_instance_files(&instance)?;
     info!(
         pipeline = %pipeline.section.name,
         instance = instance.name(),
@@ -275,6 +281,18 @@ pub fn run_pipeline(pipeline: &Pipeline, options: &RunOptions) -> Result<RunOutc
         .unwrap_or_default();
     let explored = trials.is_some();
     drop(trials);
+    drop(anchor);
+    match glance_runtime::remove_instance_files(&instance) {
+        Ok(true) => {}
+        Ok(false) => warn!(
+            instance = instance.name(),
+            "a node of the instance is still alive: its files stay (glance clean removes them)"
+        ),
+        Err(e) => warn!(
+            instance = instance.name(),
+            "cleaning the instance's files: {e}"
+        ),
+    }
     let latency = Latency::collect(&paths.metrics_dir).map_err(RunError::Metrics)?;
     latency.write(&run_dir).map_err(io(&run_dir))?;
     if explored {
