@@ -150,7 +150,9 @@ fn main() -> Result<()> {
             glance_runtime::env::RUN_DIR
         );
     }
-    let session = RefCell::new(Session::new(config, hand, journal));
+    let session = RefCell::new(
+        Session::new(config, hand, journal).with_stop(glance_runtime::termination_requested),
+    );
     let waiting_since = RefCell::new(None::<Instant>);
     // The command the hand has not answered yet: when it was first sent, when last.
     let awaited = RefCell::new(None::<Awaited>);

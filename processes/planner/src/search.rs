@@ -91,6 +91,8 @@ pub struct BayesOpt {
     history: History,
     seed: u64,
     rng: ChaCha8Rng,
+    /// Whether the process is stopping: the local search gives up at once then.
+    stop: fn() -> bool,
 }
 
 impl BayesOpt {
@@ -102,7 +104,15 @@ impl BayesOpt {
             history: History::default(),
             seed,
             rng: ask_rng(seed, 0),
+            stop: || false,
         }
+    }
+
+    /// An ask ends early (with the best point so far) once `stop` returns true, so a stopping
+    /// process is not held up by its EI maximisation.
+    pub fn with_stop(mut self, stop: fn() -> bool) -> Self {
+        self.stop = stop;
+        self
     }
 
     pub fn surrogate(&self) -> &Surrogate {
@@ -120,7 +130,7 @@ impl BayesOpt {
         let mut x = start;
         let mut value = self.ei(&x, best);
         let mut step = self.config.local_step;
-        while step >= self.config.local_tolerance {
+        while step >= self.config.local_tolerance && !(self.stop)() {
             let mut improved = false;
             for d in 0..x.len() {
                 for sign in [1.0, -1.0] {
@@ -295,5 +305,29 @@ mod tests {
             assert!(d < 0.3, "asked {x:?}, {d} from the best");
             bo.tell(&x, 0.9);
         }
+    }
+
+    #[test]
+    fn a_stopping_process_ends_the_local_search_at_once() {
+        let domain = Domain::new(vec![0.0; 4], vec![1.0; 4]).unwrap();
+        let config = BoConfig {
+            // A search that would take many steps: from a large step to a tiny tolerance.
+            local_step: 0.5,
+            local_tolerance: 1e-9,
+            ..BoConfig::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let mut bo = BayesOpt::new(domain.clone(), config, 3);
+        for _ in 0..8 {
+            let x: Vec<f64> = (0..4).map(|_| rng.random()).collect();
+            bo.tell(&x, rng.random::<f64>());
+        }
+        let stopped = bo.clone().with_stop(|| true);
+        let best = bo.history.best().unwrap().1;
+        let start = vec![0.5; 4];
+        let (x, _) = stopped.polish(start.clone(), best);
+        assert_eq!(x, start, "no step is taken once the process is stopping");
+        let (moved, _) = bo.polish(start.clone(), best);
+        assert_ne!(moved, start, "a running process polishes");
     }
 }

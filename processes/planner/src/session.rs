@@ -161,6 +161,8 @@ pub struct Session {
     /// may arrive before the trial's start does.
     early_cloud: Option<(u32, Vec<[f64; 3]>)>,
     early_model: Option<Box<GpisModel>>,
+    /// Whether the process is stopping (ends a search's ask early).
+    stop: fn() -> bool,
 }
 
 impl Session {
@@ -174,7 +176,14 @@ impl Session {
             journal_dir,
             early_cloud: None,
             early_model: None,
+            stop: || false,
         }
+    }
+
+    /// The search's asks end early once `stop` returns true (a stopping process).
+    pub fn with_stop(mut self, stop: fn() -> bool) -> Self {
+        self.stop = stop;
+        self
     }
 
     /// The trial's journal and what it already holds (empty for a new trial).
@@ -460,7 +469,7 @@ impl Session {
                 t.control.seed,
                 t.control.n_stop,
             ) {
-                Ok(p) => t.planner = Some(p),
+                Ok(p) => t.planner = Some(p.with_stop(self.stop)),
                 Err(e) => return Outbox::fault(format!("the planner cannot plan the trial: {e}")),
             }
             let replayed = replay(t);

@@ -127,6 +127,12 @@ impl TrialPlanner {
         })
     }
 
+    /// BO's asks end early once `stop` returns true (a stopping process).
+    pub fn with_stop(mut self, stop: fn() -> bool) -> Self {
+        self.bo = self.bo.map(|bo| bo.with_stop(stop));
+        self
+    }
+
     pub fn stage(&self) -> Stage {
         let prior = &self.config.prior;
         if self.method == Method::Bo

@@ -322,6 +322,9 @@ fn experiment(
     if let Some(ten) = &outcome.ten_grasps {
         println!("{ten}");
     }
+    for failure in &outcome.failed {
+        eprintln!("error: failed: {failure} (run the same command to try it again)");
+    }
     println!(
         "{} of {} trials finished; {:.0} s this session\nexperiment folder: {}",
         outcome.finished,

@@ -183,6 +183,8 @@ pub struct ExperimentOutcome {
     pub stopped: Option<Ending>,
     pub table: String,
     pub ten_grasps: Option<String>,
+    /// Trials that failed and have not finished since: "trial N (object, method): reason".
+    pub failed: Vec<String>,
 }
 
 /// Runs (or resumes) the experiment of `pipeline` in `dir` and writes its tables.
@@ -298,6 +300,15 @@ fn write_tables(
          - `lanes/`: one run folder per pipeline and session, each with its results, logs and latency\n",
     );
     write("report.md", &report)?;
+    let failed = lines
+        .values()
+        .flatten()
+        .filter(|l| l.is_failure() && !done.contains_key(&l.trial))
+        .map(|l| {
+            let reason = l.reason.as_deref().unwrap_or("no reason given");
+            format!("trial {} ({}, {}): {reason}", l.trial, l.object, l.method)
+        })
+        .collect();
     Ok(ExperimentOutcome {
         dir: dir.to_owned(),
         planned,
@@ -305,5 +316,6 @@ fn write_tables(
         stopped,
         table: table_md,
         ten_grasps: ten,
+        failed,
     })
 }
