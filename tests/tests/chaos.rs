@@ -1,7 +1,8 @@
 //! Nothing lost, nothing twice, whatever happens beside or to the pipeline: the same
-//! 15-attempt trial unfaulted, with CPU hogs beside it, and with `kill -9` of each of sim,
-//! tactile, gpis and planner once mid-trial gives byte-identical `results.jsonl` and
-//! shape-model logs (every attempt once, no touch lost or applied twice).
+//! 15-attempt trial unfaulted, with CPU hogs beside it, with `kill -9` of each of sim,
+//! tactile, gpis and planner once mid-trial (the planner also during the pre-exploration), and
+//! with `kill -9` of the supervisor and a rerun into the same folder, gives byte-identical
+//! `results.jsonl` and shape-model logs (every attempt once, no touch lost or applied twice).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -10,8 +11,17 @@ use std::time::Duration;
 use glance_tests::{Pipeline, exploration_config, unique_instance};
 
 const TIMEOUT: Duration = Duration::from_secs(300);
-/// The kill comes after this many attempts of the 17 (2 prior grasps, 15 searched).
-const KILL_AT: usize = 6;
+/// Who is killed after how many attempts of the 17 (2 prior grasps, 15 searched).
+const KILLS: [(&str, usize); 6] = [
+    ("sim", 6),
+    ("tactile", 6),
+    ("gpis", 6),
+    ("planner", 6),
+    // During the pre-exploration, whose pinches aim at the first model's centre.
+    ("planner", 1),
+    // The supervisor: its children end with it; the same command again resumes the run.
+    ("supervisor", 6),
+];
 
 /// What a run leaves that must not depend on what happened during it.
 #[derive(Debug, PartialEq)]
@@ -55,8 +65,8 @@ impl Drop for Hogs {
     }
 }
 
-/// One run of the trial; `kill` names the process to SIGKILL mid-trial.
-fn run(kill: Option<&str>, hogs: usize) -> Record {
+/// One run of the trial; `kill` names the process to SIGKILL and after how many attempts.
+fn run(kill: Option<(&str, usize)>, hogs: usize) -> Record {
     let instance = unique_instance("chaos");
     let dir = tempfile::tempdir().unwrap();
     let config = exploration_config(
@@ -70,15 +80,28 @@ fn run(kill: Option<&str>, hogs: usize) -> Record {
         &config,
         &["sim", "tactile", "gpis", "planner"],
     );
-    if let Some(name) = kill {
-        pipeline.kill_after(KILL_AT, name, TIMEOUT);
+    match kill {
+        Some(("supervisor", at)) => {
+            glance_tests::wait_for(TIMEOUT, || {
+                (pipeline.attempts_written() >= at).then_some(())
+            })
+            .expect("attempts come");
+            nix::sys::signal::kill(
+                nix::unistd::Pid::from_raw(pipeline.glance_pid()),
+                nix::sys::signal::Signal::SIGKILL,
+            )
+            .unwrap();
+            pipeline.rerun(TIMEOUT);
+        }
+        Some((name, at)) => pipeline.kill_after(at, name, TIMEOUT),
+        None => {}
     }
     let status = pipeline.wait_exit(TIMEOUT);
     assert!(
         status.success(),
         "kill {kill:?}: glance run ended with {status}"
     );
-    if let Some(name) = kill {
+    if let Some((name, _)) = kill.filter(|(n, _)| *n != "supervisor") {
         assert_eq!(pipeline.restarts_of(name), 1, "{name} was restarted once");
     }
     let read = |path: &str| std::fs::read_to_string(pipeline.run_dir().join(path)).unwrap();
@@ -113,17 +136,17 @@ fn faults_and_load_change_nothing_in_the_results_or_the_shape_model() {
 
     let loaded = run(None, 2);
     assert!(loaded == reference, "two CPU hogs changed the results");
-    for name in ["sim", "tactile", "gpis", "planner"] {
-        let faulted = run(Some(name), 0);
+    for (name, at) in KILLS {
+        let faulted = run(Some((name, at)), 0);
         assert!(
             faulted.results == reference.results,
-            "kill -9 of {name} changed results.jsonl:\n{}\nvs\n{}",
+            "kill -9 of {name} after {at} attempts changed results.jsonl:\n{}\nvs\n{}",
             faulted.results,
             reference.results
         );
         assert!(
             faulted.shape_log == reference.shape_log,
-            "kill -9 of {name} changed the shape model's log"
+            "kill -9 of {name} after {at} attempts changed the shape model's log"
         );
     }
 }

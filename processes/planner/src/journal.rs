@@ -52,6 +52,10 @@ impl From<&LoggedContact> for FingerContact {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum Entry {
+    /// What the trial's search was built from that a restart could not see again: the
+    /// object's centre in the trial's first shape model (a restarted planner finds a later
+    /// model, with touches, whose centre differs).
+    Plan { centre: [f64; 3] },
     Attempt {
         attempt: u32,
         query: Vec<f64>,
@@ -120,7 +124,7 @@ impl Entry {
             Entry::NoAnswer { attempt, query } => {
                 (attempt, query, Evaluation { pfc: 0.0, y: 0.0 }, false)
             }
-            Entry::Hold { .. } => return None,
+            Entry::Hold { .. } | Entry::Plan { .. } => return None,
         };
         Some(AttemptRecord {
             trial,

@@ -59,7 +59,6 @@ struct Cli {
 }
 
 fn publish(
-    trial: u32,
     out: Outbox,
     commands: &Publisher<HandCommand>,
     results: &Publisher<TrialResult>,
@@ -115,7 +114,7 @@ fn publish(
             r.shake_passed = s.shake_passed;
         })?;
     }
-    if let Some(reason) = out.fault {
+    if let Some((trial, reason)) = out.fault {
         faults.report(trial, &reason)?;
     }
     if let Some(c) = out.command {
@@ -157,7 +156,7 @@ fn main() -> Result<()> {
     // The command the hand has not answered yet: when it was first sent, when last.
     let awaited = RefCell::new(None::<Awaited>);
     let failure = FirstError::default();
-    let send = |trial: u32, out: Outbox| {
+    let send = |out: Outbox| {
         if let Some(c) = &out.command {
             *awaited.borrow_mut() = Some(Awaited {
                 command: *c,
@@ -165,7 +164,7 @@ fn main() -> Result<()> {
                 last: Instant::now(),
             });
         }
-        failure.keep(publish(trial, out, &commands, &results, &faults))
+        failure.keep(publish(out, &commands, &results, &faults))
     };
     let sources = [
         Source::new(&control),
@@ -177,31 +176,15 @@ fn main() -> Result<()> {
         .tick(Duration::from_millis(500))
         .run(&sources, |wake| {
             let drained = match wake {
-                Wake::Data(0) => control.drain(|m| {
-                    send(
-                        m.payload.header.trial,
-                        session.borrow_mut().on_control(m.payload),
-                    )
-                }),
+                Wake::Data(0) => {
+                    control.drain(|m| send(session.borrow_mut().on_control(m.payload)))
+                }
                 Wake::Data(1) => clouds.drain(|m| {
                     let trial = m.payload.header.trial;
-                    send(
-                        trial,
-                        session.borrow_mut().on_cloud(trial, m.payload.points()),
-                    )
+                    send(session.borrow_mut().on_cloud(trial, m.payload.points()))
                 }),
-                Wake::Data(2) => models.drain(|m| {
-                    send(
-                        m.payload.header.trial,
-                        session.borrow_mut().on_model(m.payload),
-                    )
-                }),
-                Wake::Data(_) => states.drain(|m| {
-                    send(
-                        m.payload.header.trial,
-                        session.borrow_mut().on_state(m.payload),
-                    )
-                }),
+                Wake::Data(2) => models.drain(|m| send(session.borrow_mut().on_model(m.payload))),
+                Wake::Data(_) => states.drain(|m| send(session.borrow_mut().on_state(m.payload))),
                 Wake::Missed(_) => Ok(0),
                 Wake::Tick => {
                     let waited = session.borrow().awaited();
@@ -226,15 +209,13 @@ fn main() -> Result<()> {
                     }
                     if timed_out {
                         *awaited.borrow_mut() = None;
-                        let trial = session.borrow().trial().unwrap_or_default();
-                        send(trial, session.borrow_mut().on_hand_timeout());
+                        send(session.borrow_mut().on_hand_timeout());
                     }
                     let mut since = waiting_since.borrow_mut();
                     if session.borrow().waiting_for_model() {
                         let started = *since.get_or_insert_with(Instant::now);
                         if started.elapsed() > MODEL_WAIT {
-                            let trial = session.borrow().trial().unwrap_or_default();
-                            send(trial, session.borrow_mut().on_model_timeout());
+                            send(session.borrow_mut().on_model_timeout());
                             *since = None;
                         }
                     } else {

@@ -87,15 +87,15 @@ pub struct Outbox {
     pub holds: Vec<HoldRecord>,
     /// The trial finished.
     pub summary: Option<TrialSummary>,
-    /// Why the trial cannot go on, for the supervisor.
-    pub fault: Option<String>,
+    /// The trial that cannot go on, and why, for the supervisor.
+    pub fault: Option<(u32, String)>,
 }
 
 impl Outbox {
-    fn fault(reason: String) -> Self {
-        warn!("{reason}");
+    fn fault(trial: u32, reason: String) -> Self {
+        warn!(trial, "{reason}");
         Self {
-            fault: Some(reason),
+            fault: Some((trial, reason)),
             ..Self::default()
         }
     }
@@ -208,11 +208,6 @@ impl Session {
                 (None, Vec::new())
             }
         }
-    }
-
-    /// The trial in progress, if any.
-    pub fn trial(&self) -> Option<u32> {
-        self.trial.as_ref().map(|t| t.control.header.trial)
     }
 
     fn current(&mut self, trial: u32) -> Option<&mut Trial> {
@@ -330,16 +325,19 @@ impl Session {
     /// The shape model never published the model that includes the last attempt: the trial
     /// cannot go on (scoring with an older model would make the result depend on timing).
     pub fn on_model_timeout(&mut self) -> Outbox {
-        let Some(p) = self.trial.as_ref().and_then(|t| t.pending.as_ref()) else {
+        let Some(t) = self.trial.as_ref() else {
             return Outbox::default();
         };
-        if !p.done {
-            return Outbox::default();
+        match &t.pending {
+            Some(p) if p.done => Outbox::fault(
+                t.control.header.trial,
+                format!(
+                    "the shape model never published a model that includes attempt {}",
+                    p.attempt
+                ),
+            ),
+            _ => Outbox::default(),
         }
-        Outbox::fault(format!(
-            "the shape model never published a model that includes attempt {}",
-            p.attempt
-        ))
     }
 
     /// The hand never answered the last command, sent again meanwhile (the driver died for
@@ -458,19 +456,33 @@ impl Session {
             };
             let Some(domain) = grasp_domain(camera) else {
                 let reason = "the planner has nothing to grasp: the camera cloud is empty";
-                return Outbox::fault(reason.to_owned());
+                return Outbox::fault(t.control.header.trial, reason.to_owned());
             };
+            // After a restart the centre is the one the search was first built with.
+            let journaled = t.replay.iter().find_map(|e| match e {
+                Entry::Plan { centre } => Some(*centre),
+                _ => None,
+            });
+            let centre = journaled.unwrap_or(model.com_mean);
             match TrialPlanner::new(
                 t.method,
                 config,
                 domain,
                 camera.clone(),
-                model.com_mean,
+                centre,
                 t.control.seed,
                 t.control.n_stop,
             ) {
-                Ok(p) => t.planner = Some(p.with_stop(self.stop)),
-                Err(e) => return Outbox::fault(format!("the planner cannot plan the trial: {e}")),
+                Ok(p) => {
+                    t.planner = Some(p.with_stop(self.stop));
+                    if journaled.is_none() {
+                        journal(t, &Entry::Plan { centre });
+                    }
+                }
+                Err(e) => {
+                    let reason = format!("the planner cannot plan the trial: {e}");
+                    return Outbox::fault(t.control.header.trial, reason);
+                }
             }
             let replayed = replay(t);
             if !replayed.attempts.is_empty() || !replayed.holds.is_empty() {
@@ -716,9 +728,16 @@ mod tests {
     }
 
     fn inputs(s: &mut Session, trial: u32) -> Outbox {
+        inputs_with_centre(s, trial, [0.0; 3])
+    }
+
+    /// The cloud, and a model whose object centre is `centre` (a later model, with touches,
+    /// has another centre than the first).
+    fn inputs_with_centre(s: &mut Session, trial: u32, centre: [f64; 3]) -> Outbox {
         let cloud = [[0.0, 0.0, 0.05], [0.02, 0.01, 0.07], [-0.01, 0.02, 0.03]];
         let mut model: Box<GpisModel> = bytemuck::zeroed_box();
         model.header.trial = trial;
+        model.com_mean = centre;
         s.on_cloud(trial, &cloud);
         s.on_model(&model)
     }
@@ -759,5 +778,43 @@ mod tests {
         assert_eq!(out.attempts.len(), 1, "attempt 1 is published again");
         assert_eq!(out.attempts[0].attempt, 1);
         assert_eq!(out.command.expect("next close").header.attempt, 2);
+    }
+
+    #[test]
+    fn a_planner_restarted_in_the_prior_asks_what_the_first_one_would_have_asked() {
+        // BO's pre-exploration pinches through the object's centre in the trial's first
+        // model; a restarted planner sees a later model, with another centre.
+        let bo_start = |trial| TrialControl {
+            method: Method::Bo.as_u32(),
+            ..start(trial)
+        };
+        let refused = |attempt| {
+            let mut state = HandState::zeroed();
+            state.header.trial = 2;
+            state.header.attempt = attempt;
+            state.step = EXPLORING_STEP;
+            state.status = HandStatus::Infeasible.as_u32();
+            state
+        };
+        let unfaulted_dir = tempfile::tempdir().unwrap();
+        let mut unfaulted = session(Some(unfaulted_dir.path().to_owned()));
+        unfaulted.on_control(&bo_start(2));
+        inputs_with_centre(&mut unfaulted, 2, [0.0, 0.0, 0.05]);
+        let second_close = unfaulted.on_state(&refused(1)).command.unwrap();
+
+        let dir = tempfile::tempdir().unwrap();
+        let mut first = session(Some(dir.path().to_owned()));
+        first.on_control(&bo_start(2));
+        inputs_with_centre(&mut first, 2, [0.0, 0.0, 0.05]);
+        first.on_state(&refused(1));
+        let mut restarted = session(Some(dir.path().to_owned()));
+        restarted.on_control(&bo_start(2));
+        let out = inputs_with_centre(&mut restarted, 2, [0.01, -0.02, 0.06]);
+        let again = out.command.expect("the close in flight, again");
+        assert_eq!(
+            bytemuck::bytes_of(&again),
+            bytemuck::bytes_of(&second_close),
+            "the restarted planner's attempt 2 differs"
+        );
     }
 }

@@ -44,6 +44,8 @@ pub fn check_processes(pipeline: &Pipeline) -> Vec<ProcessCheck> {
                 .arg("--check-config")
                 .envs(&spec.env)
                 .env(env::CHECK_OBJECTS, &objects)
+                // The message, not where in the program it was raised.
+                .env("RUST_LIB_BACKTRACE", "0")
                 .current_dir(&pipeline.base)
                 .stdin(Stdio::null())
                 .output();
@@ -57,7 +59,8 @@ pub fn check_processes(pipeline: &Pipeline) -> Vec<ProcessCheck> {
                     } else if stderr.contains("unexpected argument '--check-config'") {
                         Verdict::Unchecked
                     } else {
-                        Verdict::Refused(if stderr.is_empty() { stdout } else { stderr })
+                        let said = if stderr.is_empty() { stdout } else { stderr };
+                        Verdict::Refused(first_paragraph(&said))
                     }
                 }
             };
@@ -67,4 +70,10 @@ pub fn check_processes(pipeline: &Pipeline) -> Vec<ProcessCheck> {
             }
         })
         .collect()
+}
+
+/// The error of a process's output: its first paragraph, without anyhow's "Error: ".
+fn first_paragraph(text: &str) -> String {
+    let first = text.split("\n\n").next().unwrap_or_default().trim();
+    first.strip_prefix("Error: ").unwrap_or(first).to_owned()
 }
