@@ -70,9 +70,10 @@ fn start(config: &Path, dir: &Path, instance: &str) -> Result<Child> {
         .context("starting glance run")
 }
 
-fn attempts_in(dir: &Path) -> usize {
+/// Attempt and hold-test records written so far: the moments kills are placed at.
+fn records_in(dir: &Path) -> usize {
     results::read(dir)
-        .map(|lines| lines.iter().filter(|l| l.is_attempt()).count())
+        .map(|lines| lines.iter().filter(|l| !l.is_summary()).count())
         .unwrap_or(0)
 }
 
@@ -84,7 +85,7 @@ fn pid_of(dir: &Path, name: &str) -> Option<i32> {
 }
 
 /// Runs the config into `dir` to its end, SIGKILLing `victims` (name, after how many
-/// attempts) on the way; a killed supervisor is started again into the same folder.
+/// records) on the way; a killed supervisor is started again into the same folder.
 fn run_with_kills(
     config: &Path,
     dir: &Path,
@@ -111,9 +112,7 @@ fn run_with_kills(
             }
             bail!("{}: glance run ended with {status}", dir.display());
         }
-        let due = victims
-            .peek()
-            .is_some_and(|(_, at)| attempts_in(dir) >= *at);
+        let due = victims.peek().is_some_and(|(_, at)| records_in(dir) >= *at);
         if due {
             let (name, _) = victims.next().expect("peeked");
             let pid = if name == "supervisor" {
@@ -137,13 +136,12 @@ fn run_with_kills(
 /// Runs the soak: one unfaulted reference run, then `runs` runs with kills.
 pub fn soak(config: &Path, options: &SoakOptions) -> Result<SoakReport> {
     let pipeline = Pipeline::load(config)?;
-    let Some(trials) = &pipeline.trials else {
+    if pipeline.trials.is_none() {
         bail!(
             "{}: a soak needs an exploring pipeline ([trials])",
             config.display()
         );
-    };
-    let attempts = (trials.attempts as usize).max(2);
+    }
     let names: Vec<String> = pipeline
         .processes
         .iter()
@@ -155,13 +153,15 @@ pub fn soak(config: &Path, options: &SoakOptions) -> Result<SoakReport> {
     let mut report = SoakReport::default();
     run_with_kills(config, &reference_dir, options, Vec::new(), &mut report)?;
     let reference = std::fs::read(reference_dir.join(results::FILE))?;
+    // Kills fall anywhere in the trial: pre-exploration, search and hold tests.
+    let records = records_in(&reference_dir).max(2);
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     for run in 1..=options.runs {
         let dir = options.out.join(format!("run-{run}"));
         let victims = (0..rng.random_range(1..=options.kills.max(1)))
             .map(|_| {
                 let name = names[rng.random_range(0..names.len())].clone();
-                (name, rng.random_range(1..attempts))
+                (name, rng.random_range(1..records))
             })
             .collect();
         run_with_kills(config, &dir, options, victims, &mut report)?;
