@@ -781,6 +781,26 @@ mod tests {
     }
 
     #[test]
+    fn an_unanswered_attempt_is_recorded_apart_and_teaches_the_search_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut s = session(Some(dir.path().to_owned()));
+        let first = s.on_control(&start(3)).command;
+        assert!(first.is_none(), "no cloud and model yet");
+        let asked = inputs(&mut s, 3).command.expect("the first close");
+        let out = s.on_hand_timeout();
+        assert_eq!(out.attempts.len(), 1);
+        let record = out.attempts[0];
+        assert!(!record.answered, "recorded as unanswered, not as a refusal");
+        assert_eq!(record.progress.attempts, 0, "the search was told nothing");
+        let next = out.command.expect("the trial goes on");
+        assert_eq!(next.header.attempt, 2);
+        // Told nothing, the search asks the same grasp again.
+        assert_eq!(next.joint_targets, asked.joint_targets);
+        let journal = std::fs::read_to_string(dir.path().join("trial-3.jsonl")).unwrap();
+        assert!(journal.contains("\"kind\":\"no-answer\""), "{journal}");
+    }
+
+    #[test]
     fn a_planner_restarted_in_the_prior_asks_what_the_first_one_would_have_asked() {
         // BO's pre-exploration pinches through the object's centre in the trial's first
         // model; a restarted planner sees a later model, with another centre.
