@@ -22,16 +22,35 @@ fn phi(x: f64) -> f64 {
 /// propagates that to the weighted centroid (delta method): sum p(1-p)(x-c)(x-c)^T / (sum p)^2.
 /// None when no cell is inside.
 pub fn centre_of_mass(model: &Gpis, n: usize) -> Option<CentreOfMass> {
+    centre_of_mass_or_stop(model, n, || false).unwrap_or(None)
+}
+
+/// The computation was given up: the process is stopping.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Stopped;
+
+/// [`centre_of_mass`], looking at `stop` after each slice of the grid (the whole grid takes
+/// a good part of a second at a few hundred support points): a stopping process gives it up.
+pub fn centre_of_mass_or_stop(
+    model: &Gpis,
+    n: usize,
+    stop: fn() -> bool,
+) -> Result<Option<CentreOfMass>, Stopped> {
     let scene = model.scene();
     let mut cells = Vec::with_capacity(n * n * n);
+    let mut predictions = Vec::with_capacity(n * n * n);
     for i in 0..n {
+        if stop() {
+            return Err(Stopped);
+        }
+        let slice = cells.len();
         for j in 0..n {
             for k in 0..n {
                 cells.push(scene.cell_centre(n, i, j, k));
             }
         }
+        predictions.extend(model.predict_batch(&cells[slice..]));
     }
-    let predictions = model.predict_batch(&cells);
     let inside: Vec<&[f64; 3]> = cells
         .iter()
         .zip(&predictions)
@@ -39,7 +58,7 @@ pub fn centre_of_mass(model: &Gpis, n: usize) -> Option<CentreOfMass> {
         .map(|(c, _)| c)
         .collect();
     if inside.is_empty() {
-        return None;
+        return Ok(None);
     }
     let count = inside.len() as f64;
     let mean = inside.iter().fold([0.0; 3], |m, c| {
@@ -68,11 +87,11 @@ pub fn centre_of_mass(model: &Gpis, n: usize) -> Option<CentreOfMass> {
             *v /= total * total;
         }
     }
-    Some(CentreOfMass {
+    Ok(Some(CentreOfMass {
         mean,
         covariance,
         inside_cells: inside.len(),
-    })
+    }))
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@ pub mod snapshot;
 pub mod tracker;
 pub mod trial_log;
 
-pub use com::{CentreOfMass, centre_of_mass};
+pub use com::{CentreOfMass, Stopped, centre_of_mass, centre_of_mass_or_stop};
 pub use config::{GpisConfig, Noise};
 pub use error::GpisError;
 pub use mesh::{SurfaceMesh, extract};

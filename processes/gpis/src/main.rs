@@ -10,7 +10,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use glance_gpis::tracker::Tracker;
 use glance_gpis::trial_log::TrialLog;
-use glance_gpis::{GpisConfig, centre_of_mass, extract, ply, snapshot};
+use glance_gpis::{GpisConfig, centre_of_mass_or_stop, extract, ply, snapshot};
 use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{
     EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, SettingsArgs, Source, Wake,
@@ -96,7 +96,11 @@ fn publish(
     let Some(model) = tracker.model() else {
         return Ok(());
     };
-    let com = centre_of_mass(model, model.config().com_grid);
+    let grid = model.config().com_grid;
+    // A stopping process publishes nothing: the input is in the log, a restart publishes it.
+    let Ok(com) = centre_of_mass_or_stop(model, grid, glance_runtime::termination_requested) else {
+        return Ok(());
+    };
     if com.is_none() {
         warn!("no part of the scene is inside the model; publishing the centroid as COM");
     }

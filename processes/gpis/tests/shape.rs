@@ -250,6 +250,19 @@ fn nothing_is_inside_below_the_support() {
 }
 
 #[test]
+fn a_stopping_process_gives_up_the_centre_of_mass() {
+    let mut rng = Lcg(4);
+    let pts = sphere_points(300, 0.0, &mut rng, |_| true);
+    let model = Gpis::from_camera(&pts, GpisConfig::default()).unwrap();
+    assert_eq!(
+        glance_gpis::centre_of_mass_or_stop(&model, 16, || true),
+        Err(glance_gpis::Stopped)
+    );
+    let running = glance_gpis::centre_of_mass_or_stop(&model, 16, || false);
+    assert!(matches!(running, Ok(Some(_))), "{running:?}");
+}
+
+#[test]
 fn bad_input_gets_clear_errors() {
     let cfg = GpisConfig::default();
     assert_eq!(
