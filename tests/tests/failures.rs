@@ -125,3 +125,39 @@ fn a_rerun_into_the_folder_of_an_interrupted_run_resumes_it_to_the_same_results(
         "the resumed run differs:\n{resumed}\nvs\n{whole}"
     );
 }
+
+#[test]
+fn a_run_folder_of_other_trials_is_refused_naming_the_trial_that_differs() {
+    let dir = tempfile::tempdir().unwrap();
+    let trials = |seed: u32| {
+        format!("objects = [\"softball\"]\nmethods = [\"bo\"]\nattempts = 2\nseed = {seed}")
+    };
+    let mut pipeline = Pipeline::start(
+        &unique_instance("other"),
+        "other",
+        &config(dir.path(), &trials(1)),
+        &[],
+    );
+    assert!(
+        pipeline.wait_exit(TIMEOUT).success(),
+        "{}",
+        pipeline.stderr()
+    );
+    let before = std::fs::read_to_string(pipeline.run_dir().join("results.jsonl")).unwrap();
+    // The same folder, another seed.
+    let path = pipeline.run_dir().parent().unwrap().join("pipeline.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, text.replace("seed = 1", "seed = 7")).unwrap();
+    pipeline.rerun(TIMEOUT);
+    let status = pipeline.wait_exit(TIMEOUT);
+    let stderr = pipeline.stderr();
+    assert_eq!(status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("holds the results of another config")
+            && stderr.contains("trial 1 is softball with bo, seed 2")
+            && stderr.contains("plans softball with bo, seed 8"),
+        "{stderr}"
+    );
+    let after = std::fs::read_to_string(pipeline.run_dir().join("results.jsonl")).unwrap();
+    assert_eq!(before, after, "nothing already written is lost or added to");
+}

@@ -473,3 +473,30 @@ fn an_instance_keeps_its_files_owner_only_and_leaves_none_when_it_ends() {
     let left = glance_runtime::files_of(&instance);
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+#[test]
+fn glance_clean_removes_every_file_a_killed_instance_left() {
+    let instance = unique_instance("clean");
+    let dir = tempfile::tempdir().unwrap();
+    let ready = dir.path().join("ready");
+    let mut echo = Command::new(binary("glance-fixture"))
+        .arg("echo")
+        .env(env::INSTANCE, &instance)
+        .env(env::READY_FILE, &ready)
+        .spawn()
+        .unwrap();
+    wait_for(TIMEOUT, || ready.exists().then_some(())).expect("fixture not ready");
+    echo.kill().unwrap();
+    echo.wait().unwrap();
+    let id = Instance::new(&instance).unwrap();
+    assert!(
+        !glance_runtime::files_of(&id).is_empty(),
+        "the kill left files"
+    );
+    let out = glance_output(&["clean", "--instance", &instance]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    assert!(stdout.contains("removed 1 dead node(s)"), "{stdout}");
+    let left = glance_runtime::files_of(&id);
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
