@@ -93,6 +93,33 @@ fn fixture(name: &str, args: &str, extra: &str) -> String {
     )
 }
 
+/// An echo service and a job after it that exits 0 after `ms` milliseconds.
+fn echo_then_job(ms: u32) -> String {
+    [
+        fixture("echo", "\"echo\"", ""),
+        fixture(
+            "job",
+            &format!("\"exit\", \"--after-ms\", \"{ms}\""),
+            "role = \"job\"\nafter = [\"echo\"]",
+        ),
+    ]
+    .concat()
+}
+
+/// An echo process of `instance`, ready, then SIGKILLed: nothing releases its resources.
+fn kill_an_echo(instance: &str, dir: &std::path::Path) {
+    let ready = dir.join("ready");
+    let mut echo = Command::new(binary("glance-fixture"))
+        .arg("echo")
+        .env(env::INSTANCE, instance)
+        .env(env::READY_FILE, &ready)
+        .spawn()
+        .unwrap();
+    wait_for(TIMEOUT, || ready.exists().then_some(())).expect("fixture not ready");
+    echo.kill().unwrap();
+    echo.wait().unwrap();
+}
+
 fn alive(pid: u64) -> bool {
     // A reaped child is gone; a zombie would still answer kill(0), so look at /proc too.
     let proc = PathBuf::from(format!("/proc/{pid}/stat"));
@@ -231,15 +258,7 @@ fn a_required_process_that_keeps_failing_fails_the_run() {
 
 #[test]
 fn the_run_completes_when_its_jobs_finish() {
-    let processes = [
-        fixture("echo", "\"echo\"", ""),
-        fixture(
-            "job",
-            "\"exit\", \"--after-ms\", \"100\"",
-            "role = \"job\"\nafter = [\"echo\"]",
-        ),
-    ]
-    .concat();
+    let processes = echo_then_job(100);
     let setup = Setup::new("jobs", &processes);
     let out = finish(setup.spawn());
     assert!(
@@ -281,17 +300,7 @@ fn stale_shared_memory_is_cleaned_at_the_next_start() {
     let setup = Setup::new("stale", &fixture("job", "\"exit\"", "role = \"job\""));
     let instance = Instance::new(&setup.instance).unwrap();
     let prefix = format!("glance_{}_", setup.instance);
-    // A pipeline's process, then SIGKILL: nothing gets to release its resources.
-    let ready = setup.dir.path().join("ready");
-    let mut echo = Command::new(binary("glance-fixture"))
-        .arg("echo")
-        .env(env::INSTANCE, &setup.instance)
-        .env(env::READY_FILE, &ready)
-        .spawn()
-        .unwrap();
-    wait_for(TIMEOUT, || ready.exists().then_some(())).expect("fixture not ready");
-    echo.kill().unwrap();
-    echo.wait().unwrap();
+    kill_an_echo(&setup.instance, setup.dir.path());
     let (_, dead) = count_nodes(&instance).unwrap();
     assert_eq!(dead, 1, "the killed process left a dead node behind");
     assert!(
@@ -440,15 +449,7 @@ fn old_restarts_leave_the_restart_window() {
 #[test]
 fn an_instance_keeps_its_files_owner_only_and_leaves_none_when_it_ends() {
     use std::os::unix::fs::PermissionsExt;
-    let processes = [
-        fixture("echo", "\"echo\"", ""),
-        fixture(
-            "job",
-            "\"exit\", \"--after-ms\", \"300\"",
-            "role = \"job\"\nafter = [\"echo\"]",
-        ),
-    ]
-    .concat();
+    let processes = echo_then_job(300);
     let setup = Setup::new("files", &processes);
     let instance = Instance::new(&setup.instance).unwrap();
     let glance = setup.spawn();
@@ -478,16 +479,7 @@ fn an_instance_keeps_its_files_owner_only_and_leaves_none_when_it_ends() {
 fn glance_clean_removes_every_file_a_killed_instance_left() {
     let instance = unique_instance("clean");
     let dir = tempfile::tempdir().unwrap();
-    let ready = dir.path().join("ready");
-    let mut echo = Command::new(binary("glance-fixture"))
-        .arg("echo")
-        .env(env::INSTANCE, &instance)
-        .env(env::READY_FILE, &ready)
-        .spawn()
-        .unwrap();
-    wait_for(TIMEOUT, || ready.exists().then_some(())).expect("fixture not ready");
-    echo.kill().unwrap();
-    echo.wait().unwrap();
+    kill_an_echo(&instance, dir.path());
     let id = Instance::new(&instance).unwrap();
     assert!(
         !glance_runtime::files_of(&id).is_empty(),

@@ -81,6 +81,9 @@ pub fn count_nodes(instance: &Instance) -> Result<(usize, usize), RuntimeError> 
     Ok((alive, dead))
 }
 
+/// Where POSIX shared memory lives on Linux, and so iceoryx2's segments.
+const SHM_DIR: &str = "/dev/shm";
+
 /// Removes everything an ended instance leaves behind: the resources of its dead nodes and
 /// iceoryx2's per-prefix node counter (its `global_mgmt` segment, which iceoryx2 keeps after
 /// the last node and creates world-writable). Refused, removing nothing more than dead
@@ -103,7 +106,7 @@ pub fn remove_instance_files(instance: &Instance) -> Result<bool, RuntimeError> 
 pub fn restrict_instance_files(instance: &Instance) -> Result<(), RuntimeError> {
     use std::os::unix::fs::PermissionsExt;
     let prefix = format!("glance_{}_", instance.name());
-    let shm = std::path::Path::new("/dev/shm");
+    let shm = std::path::Path::new(SHM_DIR);
     let Ok(entries) = std::fs::read_dir(shm) else {
         return Ok(());
     };
@@ -126,7 +129,7 @@ pub fn files_of(instance: &Instance) -> Vec<std::path::PathBuf> {
     let config = instance.iceoryx_config();
     let root = std::path::PathBuf::from(config.global.root_path().to_string());
     let mut found = Vec::new();
-    let mut dirs = vec![std::path::PathBuf::from("/dev/shm"), root];
+    let mut dirs = vec![std::path::PathBuf::from(SHM_DIR), root];
     while let Some(dir) = dirs.pop() {
         for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
             let path = entry.path();
