@@ -49,5 +49,39 @@ macro_rules! checked_enum {
                 f.write_str(self.label())
             }
         }
+
+        // Configs and JSON records carry the label, so a record reads as it is written.
+        impl serde::Serialize for $name {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.serialize_str(self.label())
+            }
+        }
+
+        impl<'de> serde::Deserialize<'de> for $name {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let label = <std::borrow::Cow<'de, str>>::deserialize(d)?;
+                Self::from_label(&label).ok_or_else(|| {
+                    let known: Vec<String> =
+                        Self::ALL.iter().map(|v| format!("\"{}\"", v.label())).collect();
+                    serde::de::Error::custom(format!(
+                        "unknown {} '{label}': use {}",
+                        $crate::checked_enum::lowercase(stringify!($name)),
+                        known.join(" or ")
+                    ))
+                })
+            }
+        }
     };
+}
+
+/// `ResultKind` -> "result kind": the type's name as words, for error messages.
+pub(crate) fn lowercase(type_name: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in type_name.chars().enumerate() {
+        if c.is_uppercase() && i > 0 {
+            out.push(' ');
+        }
+        out.extend(c.to_lowercase());
+    }
+    out
 }

@@ -35,7 +35,7 @@ pub use hand::{HandCommand, HandMode, HandState, HandStatus};
 pub use header::{Header, Stage, StageEvent, StageStamp};
 pub use payload::{LAYOUT_ATTRIBUTE, LAYOUT_VERSION, Payload};
 pub use point_cloud::PointCloud;
-pub use result::{ResultKind, STABLE_PFC, TrialResult};
+pub use result::{QUERY_DIM, ResultKind, STABLE_PFC, TrialResult};
 pub use tactile::{PAD_COLS, PADS, PadKind, TAXEL_MAX, TactileFrame, TactilePad};
 pub use topics::{QoS, Topic};
 

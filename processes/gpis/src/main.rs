@@ -13,8 +13,8 @@ use glance_gpis::trial_log::TrialLog;
 use glance_gpis::{GpisConfig, centre_of_mass_or_stop, extract, ply, snapshot};
 use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{
-    EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, SettingsArgs, Source, Wake,
-    env, run_files,
+    EventLoop, FirstError, ProcessContext, Publisher, RunFolder, RuntimeError, SettingsArgs,
+    Source, Wake, env,
 };
 use shared_types::{GpisModel, Header, Stage, StageEvent, topics};
 use tracing::{info, warn};
@@ -136,15 +136,15 @@ fn write_settings(config: &GpisConfig, path: &Path) -> Result<()> {
 
 fn run(config: GpisConfig) -> Result<()> {
     let ctx = ProcessContext::from_env("gpis", Stage::Gpis)?;
-    let run_dir = run_files::run_dir_from_env();
+    let run_dir = RunFolder::from_env();
     match &run_dir {
-        Some(dir) => write_settings(&config, &run_files::gpis_settings(dir))?,
+        Some(folder) => write_settings(&config, &folder.gpis_settings())?,
         None => warn!(
             "{} is not set: no trial log, so a restart cannot rebuild the model",
             env::RUN_DIR
         ),
     }
-    let log_dir = run_dir.as_deref().map(run_files::gpis_dir);
+    let log_dir = run_dir.as_ref().map(RunFolder::gpis);
     let control = ctx.subscriber(&topics::TRIAL_CONTROL)?;
     let clouds = ctx.subscriber(&topics::CAMERA_CLOUD)?;
     let states = ctx.subscriber(&topics::HAND_STATE)?;

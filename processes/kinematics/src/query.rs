@@ -20,8 +20,8 @@ use crate::finger::Finger;
 use crate::hand::HandModel;
 use crate::ik::{EndPoint, HandSolution};
 
-/// Query dimension.
-pub const DIM: usize = 12;
+/// Query dimension: the one of the `trial/result` payload.
+pub use shared_types::QUERY_DIM as DIM;
 /// Thumb fingertip target, world frame.
 pub const THUMB: Range<usize> = 0..3;
 /// Finger-1 fingertip target, world frame.

@@ -4,7 +4,6 @@
 //! every attempt and the trial summary on `trial/result`.
 
 use std::cell::RefCell;
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
@@ -141,8 +140,7 @@ fn main() -> Result<()> {
     let faults = ctx.publisher(&topics::TRIAL_FAULT)?;
     ctx.notify_ready()?;
 
-    let journal =
-        std::env::var_os(glance_runtime::env::RUN_DIR).map(|d| PathBuf::from(d).join("planner"));
+    let journal = glance_runtime::RunFolder::from_env().map(|f| f.planner());
     if journal.is_none() {
         tracing::warn!(
             "{} is not set: no journal, so a restart cannot resume a trial",

@@ -16,7 +16,7 @@ pub mod json_lines;
 pub mod lock;
 pub mod logging;
 pub mod metrics;
-pub mod run_files;
+pub mod run_folder;
 pub mod settings;
 
 pub use channel::{Publisher, Received, Subscriber};
@@ -29,4 +29,5 @@ pub use event_loop::{EventLoop, FirstError, Flow, LoopExit, Source, Wake, Wakeab
 pub use instance::Instance;
 pub use lock::{InstanceLock, LockError};
 pub use metrics::{CpuUsage, Metrics, MetricsDump};
+pub use run_folder::RunFolder;
 pub use settings::{Settings, SettingsArgs, load_settings, objects_to_check};

@@ -131,7 +131,7 @@ impl Driver {
     }
 
     /// Writes the trial object's true surface, where it stands, as OBJ (see
-    /// `glance_runtime::run_files::truth_mesh`); false when no trial has started.
+    /// `glance_runtime::RunFolder::truth_mesh`); false when no trial has started.
     pub fn write_truth(&self, path: &std::path::Path) -> std::io::Result<bool> {
         let Some(world) = &self.world else {
             return Ok(false);

@@ -12,7 +12,7 @@ use glance_kinematics::HandModel;
 use glance_kinematics::pose::from_isometry;
 use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{
-    EventLoop, FirstError, Flow, ProcessContext, SettingsArgs, Source, Wake, run_files,
+    EventLoop, FirstError, Flow, ProcessContext, RunFolder, SettingsArgs, Source, Wake,
 };
 use glance_sim::ReflexAnswer;
 use glance_sim::SimConfig;
@@ -89,8 +89,8 @@ fn main() -> Result<()> {
                         }));
                         ctx.metrics()
                             .record("stage/sim/camera", monotonic_ns().saturating_sub(started));
-                        if let Some(dir) = run_files::run_dir_from_env() {
-                            let path = run_files::truth_mesh(&dir, c.object_name());
+                        if let Some(folder) = RunFolder::from_env() {
+                            let path = folder.truth_mesh(c.object_name());
                             if let Err(e) = driver.borrow().write_truth(&path) {
                                 warn!("cannot write the true mesh {}: {e}", path.display());
                             }

@@ -28,13 +28,9 @@ pub struct ProcessCheck {
 }
 
 /// Runs every process of `pipeline` with `--check-config` (its own args, env and folder as
-/// in a run), the trials' objects in `GLANCE_CHECK_OBJECTS`.
-pub fn check_processes(pipeline: &Pipeline) -> Vec<ProcessCheck> {
-    let objects = pipeline
-        .trials
-        .as_ref()
-        .map(|t| t.objects.join(","))
-        .unwrap_or_default();
+/// in a run), `objects` (the trials' objects) in `GLANCE_CHECK_OBJECTS`.
+pub fn check_processes(pipeline: &Pipeline, objects: &[String]) -> Vec<ProcessCheck> {
+    let objects = objects.join(",");
     pipeline
         .processes
         .iter()

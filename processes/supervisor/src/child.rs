@@ -7,7 +7,7 @@ use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 
-use glance_runtime::env;
+use glance_runtime::{RunFolder, env};
 use nix::sys::signal::{Signal, killpg};
 use nix::unistd::Pid;
 
@@ -17,10 +17,10 @@ use crate::config::ProcessSpec;
 #[derive(Debug, Clone)]
 pub struct RunPaths {
     pub instance: String,
-    pub run_dir: PathBuf,
+    /// The run folder (absolute).
+    pub folder: RunFolder,
+    /// This session's metrics folder.
     pub metrics_dir: PathBuf,
-    pub ready_dir: PathBuf,
-    pub log_dir: PathBuf,
 }
 
 impl RunPaths {
@@ -29,36 +29,40 @@ impl RunPaths {
     /// histograms of the processes before.
     pub fn create(run_dir: &Path, instance: &str) -> std::io::Result<Self> {
         // Children run in the config's folder: every path they are given is absolute.
-        let run_dir = &std::path::absolute(run_dir)?;
-        let sessions = session_dirs(run_dir).len();
+        let folder = RunFolder::new(std::path::absolute(run_dir)?);
+        let sessions = session_dirs(&folder).len();
         let paths = Self {
             instance: instance.to_owned(),
-            run_dir: run_dir.to_owned(),
-            metrics_dir: run_dir
-                .join("metrics")
-                .join(format!("session-{}", sessions + 1)),
-            ready_dir: run_dir.join(".ready"),
-            log_dir: run_dir.join("logs"),
+            metrics_dir: folder.metrics_session(sessions + 1),
+            folder,
         };
-        for dir in [&paths.metrics_dir, &paths.ready_dir, &paths.log_dir] {
+        for dir in [
+            &paths.metrics_dir,
+            &paths.folder.ready(),
+            &paths.folder.logs(),
+        ] {
             std::fs::create_dir_all(dir)?;
         }
         Ok(paths)
     }
 
+    pub fn run_dir(&self) -> &Path {
+        self.folder.dir()
+    }
+
     pub fn log_file(&self, name: &str) -> PathBuf {
-        self.log_dir.join(format!("{name}.log"))
+        self.folder.log(name)
     }
 
     /// The readiness file of start number `start` of process `name`.
     pub fn ready_file(&self, name: &str, start: u32) -> PathBuf {
-        self.ready_dir.join(format!("{name}.{start}"))
+        self.folder.ready().join(format!("{name}.{start}"))
     }
 }
 
 /// The metrics folders of a run folder's sessions, in order.
-fn session_dirs(run_dir: &Path) -> Vec<PathBuf> {
-    let mut dirs: Vec<(u32, PathBuf)> = std::fs::read_dir(run_dir.join("metrics"))
+fn session_dirs(folder: &RunFolder) -> Vec<PathBuf> {
+    let mut dirs: Vec<(u32, PathBuf)> = std::fs::read_dir(folder.metrics())
         .into_iter()
         .flatten()
         .flatten()
@@ -73,10 +77,10 @@ fn session_dirs(run_dir: &Path) -> Vec<PathBuf> {
 }
 
 /// The metrics of a run folder's last session.
-pub fn latest_metrics_dir(run_dir: &Path) -> PathBuf {
-    session_dirs(run_dir)
+pub fn latest_metrics_dir(folder: &RunFolder) -> PathBuf {
+    session_dirs(folder)
         .pop()
-        .unwrap_or_else(|| run_dir.join("metrics"))
+        .unwrap_or_else(|| folder.metrics())
 }
 
 /// A running child and the readiness file it will create.
@@ -108,7 +112,7 @@ impl RunningChild {
             .env(env::PROCESS, &spec.name)
             .env(env::READY_FILE, &ready_file)
             .env(env::METRICS_DIR, &paths.metrics_dir)
-            .env(env::RUN_DIR, &paths.run_dir)
+            .env(env::RUN_DIR, paths.run_dir())
             .current_dir(cwd)
             .stdin(Stdio::null())
             .stdout(log.try_clone()?)

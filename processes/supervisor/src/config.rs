@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 
 use crate::exec::resolve_executable;
 
@@ -26,6 +26,31 @@ pub enum ConfigError {
         key: String,
         problem: String,
     },
+}
+
+/// The key and the problem of a bad value, before the file is known.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Invalid {
+    pub key: String,
+    pub problem: String,
+}
+
+impl Invalid {
+    pub fn new(key: impl Into<String>, problem: impl Into<String>) -> Self {
+        Self {
+            key: key.into(),
+            problem: problem.into(),
+        }
+    }
+
+    /// The error naming the file `path` too.
+    pub fn in_file(self, path: &Path) -> ConfigError {
+        ConfigError::Invalid {
+            path: path.to_owned(),
+            key: self.key,
+            problem: self.problem,
+        }
+    }
 }
 
 /// The `[pipeline]` table.
@@ -143,10 +168,10 @@ impl Restart {
     }
 }
 
-/// One `[[process]]` entry as written.
+/// One `[[process]]` entry as written; checked into a [`ProcessSpec`].
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ProcessEntry {
+pub struct ProcessEntry {
     name: String,
     exec: String,
     #[serde(default)]
@@ -180,131 +205,33 @@ fn default_required() -> bool {
     true
 }
 
-/// The `[trials]` table: the exploration trials the supervisor runs on the pipeline, every
-/// object with every method, `trials` times each.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrialsSection {
-    pub objects: Vec<String>,
-    /// "bo" and/or "baseline".
-    #[serde(default = "default_methods")]
-    pub methods: Vec<String>,
-    /// Trials per object and method.
-    #[serde(default = "default_trials")]
-    pub trials: u32,
-    /// N_STOP: attempts of the method per trial (BO's pre-exploration comes on top).
-    #[serde(default = "default_attempts")]
-    pub attempts: u32,
-    /// Seed of the first trial; trial k uses seed + k.
-    #[serde(default)]
-    pub seed: u64,
+/// Parses TOML text strictly into `T`, naming `source` (and toml's line and column) in the
+/// error.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    source: &Path,
+) -> Result<T, ConfigError> {
+    toml::from_str(text).map_err(|e| ConfigError::Parse {
+        path: source.to_owned(),
+        message: e.to_string().trim_end().to_owned(),
+    })
 }
 
-fn default_methods() -> Vec<String> {
-    vec!["bo".into()]
-}
-fn default_trials() -> u32 {
-    1
-}
-fn default_attempts() -> u32 {
-    60
+/// Reads a config file's text, naming it in the error.
+pub fn read_config(path: &Path) -> Result<String, ConfigError> {
+    std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        path: path.to_owned(),
+        source,
+    })
 }
 
-/// The `[experiment]` table: how `glance experiment` runs the trials (DESIGN section 6).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ExperimentSection {
-    /// Pipelines side by side, each under its own instance, taking trials from one queue.
-    #[serde(default = "default_lanes")]
-    pub lanes: u32,
-    /// The attempts-to-N-grasps study, if any.
-    pub ten_grasps: Option<TenGraspsSection>,
-}
-
-/// The `[experiment.ten_grasps]` table: attempts needed to find `grasps` grasps with PFC above
-/// `pfc`, over `runs` trials per method of at most `cap` attempts each.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TenGraspsSection {
-    pub object: String,
-    #[serde(default = "default_runs")]
-    pub runs: u32,
-    #[serde(default = "default_cap")]
-    pub cap: u32,
-    #[serde(default = "default_grasps")]
-    pub grasps: u32,
-    #[serde(default = "default_grasp_pfc")]
-    pub pfc: f64,
-}
-
-fn default_lanes() -> u32 {
-    1
-}
-fn default_runs() -> u32 {
-    5
-}
-fn default_cap() -> u32 {
-    300
-}
-fn default_grasps() -> u32 {
-    10
-}
-fn default_grasp_pfc() -> f64 {
-    0.8
-}
-
-/// Most pipelines an experiment runs side by side.
-pub const MAX_LANES: u32 = 16;
-
-impl ExperimentSection {
-    /// The key and the problem of the first bad value.
-    pub fn check(&self) -> Result<(), (String, String)> {
-        if !(1..=MAX_LANES).contains(&self.lanes) {
-            return Err((
-                "experiment.lanes".into(),
-                format!("{} must be within 1..={MAX_LANES}", self.lanes),
-            ));
-        }
-        if let Some(t) = &self.ten_grasps {
-            check_object("experiment.ten_grasps.object".into(), &t.object)?;
-            if t.runs == 0 || t.cap == 0 || t.grasps == 0 {
-                return Err((
-                    "experiment.ten_grasps".into(),
-                    "runs, cap and grasps must be at least 1".into(),
-                ));
-            }
-            if !(t.pfc > 0.0 && t.pfc < 1.0) {
-                return Err((
-                    "experiment.ten_grasps.pfc".into(),
-                    format!("{} must be within (0, 1)", t.pfc),
-                ));
-            }
-        }
-        Ok(())
+/// The folder a config's relative paths mean something in: its parent, `.` for a bare file
+/// name.
+pub fn config_folder(path: &Path) -> &Path {
+    match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent,
+        _ => Path::new("."),
     }
-}
-
-fn check_object(key: String, name: &str) -> Result<(), (String, String)> {
-    if name.is_empty() || name.len() > shared_types::text::NAME_CAPACITY {
-        return Err((
-            key,
-            format!(
-                "'{name}' must have 1 to {} bytes",
-                shared_types::text::NAME_CAPACITY
-            ),
-        ));
-    }
-    Ok(())
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ConfigFile {
-    pipeline: PipelineSection,
-    #[serde(default)]
-    process: Vec<ProcessEntry>,
-    trials: Option<TrialsSection>,
-    experiment: Option<ExperimentSection>,
 }
 
 /// A process ready to be spawned: executable resolved, dependencies as indices.
@@ -335,51 +262,40 @@ pub struct Pipeline {
     pub processes: Vec<ProcessSpec>,
     /// Indices in an order where every process comes after its dependencies.
     pub start_order: Vec<usize>,
-    /// The trials to run, if the pipeline explores.
-    pub trials: Option<TrialsSection>,
-    /// How `glance experiment` runs them, if the config says.
-    pub experiment: Option<ExperimentSection>,
 }
 
 impl Pipeline {
-    /// Reads and checks a config file.
-    pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-            path: path.to_owned(),
-            source,
-        })?;
-        let base = path.parent().unwrap_or(Path::new("."));
-        Self::parse(&text, path, base)
-    }
-
-    /// Parses and checks config text; `source` names it in errors, relative executables with
-    /// a `/` resolve against `base`.
-    pub fn parse(text: &str, source: &Path, base: &Path) -> Result<Self, ConfigError> {
+    /// Checks the `[pipeline]` table and the `[[process]]` entries of the config `source`
+    /// (the crate that owns the whole file parses it, with [`parse_toml`]); relative
+    /// executables with a `/` resolve against `base`.
+    pub fn from_sections(
+        pipeline: PipelineSection,
+        entries: &[ProcessEntry],
+        source: &Path,
+        base: &Path,
+    ) -> Result<Self, ConfigError> {
         let base = &std::path::absolute(base).map_err(|source| ConfigError::Read {
             path: base.to_owned(),
             source,
         })?;
-        let file: ConfigFile = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            path: source.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
-        })?;
+        let mut section = pipeline;
         let invalid = |key: String, problem: String| ConfigError::Invalid {
             path: source.to_owned(),
             key,
             problem,
         };
-        check_name(&file.pipeline.name).map_err(|p| invalid("pipeline.name".into(), p))?;
-        if let Some(instance) = &file.pipeline.instance {
+        check_name(&section.name).map_err(|p| invalid("pipeline.name".into(), p))?;
+        if let Some(instance) = &section.instance {
             glance_runtime::Instance::new(instance)
                 .map_err(|e| invalid("pipeline.instance".into(), e.to_string()))?;
         }
-        if file.pipeline.stop_timeout_ms == 0 {
+        if section.stop_timeout_ms == 0 {
             return Err(invalid(
                 "pipeline.stop_timeout_ms".into(),
                 "must be at least 1".into(),
             ));
         }
-        if file.process.is_empty() {
+        if entries.is_empty() {
             return Err(invalid(
                 "process".into(),
                 "the pipeline has no [[process]] entries".into(),
@@ -387,7 +303,7 @@ impl Pipeline {
         }
 
         let mut index = HashMap::new();
-        for (i, p) in file.process.iter().enumerate() {
+        for (i, p) in entries.iter().enumerate() {
             check_name(&p.name)
                 .map_err(|problem| invalid(format!("process[{i}].name"), problem))?;
             if index.insert(p.name.as_str(), i).is_some() {
@@ -398,11 +314,11 @@ impl Pipeline {
             }
         }
 
-        let mut processes = Vec::with_capacity(file.process.len());
-        for (i, p) in file.process.iter().enumerate() {
+        let mut processes = Vec::with_capacity(entries.len());
+        for (i, p) in entries.iter().enumerate() {
             let key = |field: &str| format!("process[{i}] '{}'.{field}", p.name);
             let exec = resolve_executable(&p.exec, base)
-                .map_err(|problem| invalid(key("exec"), problem))?;
+                .map_err(|problem| invalid(key("exec"), problem.to_string()))?;
             let mut after = Vec::with_capacity(p.after.len());
             for dep in &p.after {
                 match index.get(dep.as_str()) {
@@ -465,43 +381,7 @@ impl Pipeline {
                 restart: r,
             });
         }
-        if let Some(t) = &file.trials {
-            if t.objects.is_empty() {
-                return Err(invalid("trials.objects".into(), "names no object".into()));
-            }
-            if t.methods.is_empty() {
-                return Err(invalid("trials.methods".into(), "names no method".into()));
-            }
-            for (i, m) in t.methods.iter().enumerate() {
-                if shared_types::Method::from_label(m).is_none() {
-                    return Err(invalid(
-                        format!("trials.methods[{i}]"),
-                        format!("unknown method '{m}': use \"bo\" or \"baseline\""),
-                    ));
-                }
-            }
-            for (i, o) in t.objects.iter().enumerate() {
-                check_object(format!("trials.objects[{i}]"), o)
-                    .map_err(|(key, problem)| invalid(key, problem))?;
-            }
-            if t.trials == 0 || t.attempts == 0 {
-                return Err(invalid(
-                    "trials".into(),
-                    "trials and attempts must be at least 1".into(),
-                ));
-            }
-        }
-        if let Some(e) = &file.experiment {
-            if file.trials.is_none() {
-                return Err(invalid(
-                    "experiment".into(),
-                    "an experiment needs a [trials] table".into(),
-                ));
-            }
-            e.check().map_err(|(key, problem)| invalid(key, problem))?;
-        }
-        let mut file = file;
-        if let Some(urdf) = &mut file.pipeline.hand_urdf {
+        if let Some(urdf) = &mut section.hand_urdf {
             *urdf = base.join(&*urdf);
             if !urdf.is_file() {
                 return Err(invalid(
@@ -525,11 +405,9 @@ impl Pipeline {
         Ok(Self {
             source: source.to_owned(),
             base: base.to_owned(),
-            section: file.pipeline,
+            section,
             processes,
             start_order,
-            trials: file.trials,
-            experiment: file.experiment,
         })
     }
 }
@@ -596,8 +474,19 @@ fn topological_order(processes: &[ProcessSpec]) -> Result<Vec<usize>, Vec<String
 mod tests {
     use super::*;
 
+    /// A config file of processes only.
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct ConfigFile {
+        pipeline: PipelineSection,
+        #[serde(default)]
+        process: Vec<ProcessEntry>,
+    }
+
     fn parse(text: &str) -> Result<Pipeline, ConfigError> {
-        Pipeline::parse(text, Path::new("test.toml"), Path::new("/"))
+        let source = Path::new("test.toml");
+        let file: ConfigFile = parse_toml(text, source)?;
+        Pipeline::from_sections(file.pipeline, &file.process, source, Path::new("/"))
     }
 
     const HEAD: &str = "[pipeline]\nname = \"t\"\n";
@@ -703,37 +592,5 @@ mod tests {
         };
         let ms: Vec<_> = (1..=4).map(|n| r.backoff(n).as_millis()).collect();
         assert_eq!(ms, [100, 200, 350, 350]);
-    }
-
-    #[test]
-    fn trials_are_checked_and_planned_for_every_object_and_method() {
-        let text = format!(
-            "{HEAD}{}[trials]\nobjects = [\"softball\", \"book\"]\nmethods = [\"bo\", \"baseline\"]\ntrials = 2\nattempts = 15\nseed = 10\n",
-            process("a", "")
-        );
-        let p = parse(&text).unwrap();
-        let plan = crate::trials::plan(p.trials.as_ref().unwrap());
-        assert_eq!(plan.len(), 8);
-        assert_eq!((plan[0].trial, plan[0].seed, plan[0].attempts), (1, 11, 15));
-        assert_eq!(
-            (plan[7].object.as_str(), plan[7].method.as_str()),
-            ("book", "baseline")
-        );
-        let bad = |trials: &str| {
-            parse(&format!("{HEAD}{}[trials]\n{trials}\n", process("a", "")))
-                .unwrap_err()
-                .to_string()
-        };
-        let e = bad("objects = [\"softball\"]\nmethods = [\"bayes\"]");
-        assert!(
-            e.contains("trials.methods[0]") && e.contains("bayes"),
-            "{e}"
-        );
-        let e = bad("objects = []");
-        assert!(e.contains("trials.objects"), "{e}");
-        let e = bad("objects = [\"a\"]\nattempts = 0");
-        assert!(e.contains("attempts"), "{e}");
-        let e = bad("objects = [\"a\"]\nattempt = 3");
-        assert!(e.contains("attempt"), "{e}");
     }
 }

@@ -10,10 +10,24 @@ fn is_executable(path: &Path) -> bool {
         .unwrap_or(false)
 }
 
+/// Why an executable could not be resolved.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ExecError {
+    #[error("is empty")]
+    Empty,
+    #[error("'{}' does not exist or is not executable", .0.display())]
+    NotExecutable(PathBuf),
+    #[error(
+        "'{exec}' was not found next to glance or on PATH (searched {searched}); build it with \
+         `cargo build --release --workspace`"
+    )]
+    NotFound { exec: String, searched: String },
+}
+
 /// Resolves `exec`, or says where it looked.
-pub fn resolve_executable(exec: &str, config_dir: &Path) -> Result<PathBuf, String> {
+pub fn resolve_executable(exec: &str, config_dir: &Path) -> Result<PathBuf, ExecError> {
     if exec.is_empty() {
-        return Err("is empty".into());
+        return Err(ExecError::Empty);
     }
     if exec.contains('/') {
         let path = if Path::new(exec).is_absolute() {
@@ -24,10 +38,7 @@ pub fn resolve_executable(exec: &str, config_dir: &Path) -> Result<PathBuf, Stri
         return if is_executable(&path) {
             Ok(path)
         } else {
-            Err(format!(
-                "'{}' does not exist or is not executable",
-                path.display()
-            ))
+            Err(ExecError::NotExecutable(path))
         };
     }
     let own_dir = std::env::current_exe()
@@ -44,10 +55,10 @@ pub fn resolve_executable(exec: &str, config_dir: &Path) -> Result<PathBuf, Stri
         }
         searched.push(dir.display().to_string());
     }
-    Err(format!(
-        "'{exec}' was not found next to glance or on PATH (searched {}); build it with `cargo build --release --workspace`",
-        searched.join(", ")
-    ))
+    Err(ExecError::NotFound {
+        exec: exec.to_owned(),
+        searched: searched.join(", "),
+    })
 }
 
 #[cfg(test)]
@@ -65,13 +76,15 @@ mod tests {
             PathBuf::from("/bin/sh")
         );
         assert!(resolve_executable("sh", Path::new("/nowhere")).is_ok());
-        let e = resolve_executable("glance-no-such-binary", Path::new("/")).unwrap_err();
+        let e = resolve_executable("glance-no-such-binary", Path::new("/"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("glance-no-such-binary"), "{e}");
         let dir = tempfile::tempdir().unwrap();
         let plain = dir.path().join("plain");
         std::fs::write(&plain, "").unwrap();
         std::fs::set_permissions(&plain, std::fs::Permissions::from_mode(0o644)).unwrap();
         let e = resolve_executable(plain.to_str().unwrap(), Path::new("/")).unwrap_err();
-        assert!(e.contains("not executable"), "{e}");
+        assert_eq!(e, ExecError::NotExecutable(plain));
     }
 }

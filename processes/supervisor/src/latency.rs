@@ -6,11 +6,24 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use glance_runtime::metrics::new_histogram;
-use glance_runtime::{CpuUsage, MetricsDump};
+use glance_runtime::{CpuUsage, MetricsDump, RunFolder};
 use hdrhistogram::Histogram;
 use serde::Serialize;
 
 use crate::text_table::{Align, TextTable};
+
+/// Why the histograms of a run could not be merged.
+#[derive(Debug, thiserror::Error)]
+pub enum LatencyError {
+    #[error(transparent)]
+    Load(#[from] glance_runtime::RuntimeError),
+    #[error("histogram '{name}' of {process}: {detail}")]
+    Histogram {
+        name: String,
+        process: String,
+        detail: String,
+    },
+}
 
 /// One stage's latency summary, nanoseconds.
 #[derive(Debug, Clone, Serialize)]
@@ -36,19 +49,25 @@ pub struct Latency {
 
 impl Latency {
     /// Merges every dump in `metrics_dir`.
-    pub fn collect(metrics_dir: &Path) -> Result<Self, String> {
-        let dumps = MetricsDump::load_dir(metrics_dir).map_err(|e| e.to_string())?;
+    pub fn collect(metrics_dir: &Path) -> Result<Self, LatencyError> {
+        let dumps = MetricsDump::load_dir(metrics_dir)?;
         let mut out = Self::default();
         for dump in &dumps {
+            let problem = |name: &str, detail: String| LatencyError::Histogram {
+                name: name.to_owned(),
+                process: dump.process.clone(),
+                detail,
+            };
             for name in dump.histograms.keys() {
-                let h = dump.histogram(name)?.expect("key taken from the dump");
+                let h = dump
+                    .histogram(name)
+                    .map_err(|e| problem(name, e))?
+                    .expect("key taken from the dump");
                 out.histograms
                     .entry(name.clone())
                     .or_insert_with(new_histogram)
                     .add(&h)
-                    .map_err(|e| {
-                        format!("merging histogram '{name}' of {}: {e:?}", dump.process)
-                    })?;
+                    .map_err(|e| problem(name, format!("merging: {e:?}")))?;
             }
             for (name, usage) in &dump.cpu {
                 out.cpu.entry(name.clone()).or_default().push(*usage);
@@ -83,8 +102,8 @@ impl Latency {
             .collect()
     }
 
-    /// Writes `latency.csv` and `latency.json` into `dir`.
-    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+    /// Writes `latency.csv` and `latency.json` into the run folder.
+    pub fn write(&self, folder: &RunFolder) -> std::io::Result<()> {
         let rows = self.rows();
         let mut csv =
             String::from("stage,count,p50_ns,p90_ns,p99_ns,p99.9_ns,max_ns,cpu_ns_per_msg\n");
@@ -99,10 +118,10 @@ impl Latency {
                 r.stage, r.count, r.p50_ns, r.p90_ns, r.p99_ns, r.p999_ns, r.max_ns, cpu
             );
         }
-        std::fs::write(dir.join("latency.csv"), csv)?;
+        std::fs::write(folder.latency_csv(), csv)?;
         let json = serde_json::json!({ "stages": rows, "rejected": self.rejected });
         std::fs::write(
-            dir.join("latency.json"),
+            folder.latency_json(),
             serde_json::to_string_pretty(&json).expect("rows serialise"),
         )
     }

@@ -12,7 +12,6 @@ use tracing::{error, info, warn};
 
 use crate::child::{RunPaths, RunningChild, log_tail};
 use crate::config::{Pipeline, Readiness, RestartPolicy, Role};
-use crate::trials::TrialRunner;
 
 /// How often the loop looks at its children.
 const POLL: Duration = Duration::from_millis(10);
@@ -69,6 +68,34 @@ struct ProcessStatus<'a> {
     last_exit: Option<&'a str>,
 }
 
+/// What a run does besides keeping its processes alive (a trial protocol, say): polled on
+/// every tick of the supervision loop, told once when the pipeline stops.
+pub trait Protocol {
+    type Error: std::fmt::Display;
+
+    /// One tick; `services_ready` says every service has started and reported ready.
+    /// `Ok(true)` completes the run; an error fails it.
+    fn poll(&mut self, services_ready: bool) -> Result<bool, Self::Error>;
+
+    /// The pipeline is stopping (completed, failed or interrupted).
+    fn shutdown(&mut self) -> Result<(), Self::Error>;
+}
+
+/// The protocol of a pipeline that only runs its processes (and jobs).
+pub struct NoProtocol;
+
+impl Protocol for NoProtocol {
+    type Error = std::convert::Infallible;
+
+    fn poll(&mut self, _: bool) -> Result<bool, Self::Error> {
+        Ok(false)
+    }
+
+    fn shutdown(&mut self) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
 /// Runs a pipeline until it completes, fails or is interrupted.
 pub struct Supervisor<'a> {
     pipeline: &'a Pipeline,
@@ -101,14 +128,9 @@ impl<'a> Supervisor<'a> {
         })
     }
 
-    /// Supervises until the end and returns how the run ended; every child has exited then.
-    pub fn run(self) -> Ending {
-        self.run_with(None)
-    }
-
-    /// Like [`Supervisor::run`], also announcing `trials` once every service is ready; the
-    /// run completes when the last trial has its summary.
-    pub fn run_with(mut self, mut trials: Option<&mut TrialRunner>) -> Ending {
+    /// Supervises until the end, polling `protocol` on every tick, and returns how the run
+    /// ended; every child has exited then.
+    pub fn run<P: Protocol>(mut self, protocol: &mut P) -> Ending {
         let has_jobs = self.pipeline.processes.iter().any(|p| p.role == Role::Job);
         let ending = loop {
             if let Some(sig) = self.signals.pending().next() {
@@ -122,28 +144,24 @@ impl<'a> Supervisor<'a> {
                 info!("every job finished; stopping the pipeline");
                 break Ending::Completed;
             }
-            if let Some(t) = trials.as_deref_mut() {
-                match t.poll(self.services_ready()) {
-                    Ok(true) => {
-                        info!("every trial finished; stopping the pipeline");
-                        break Ending::Completed;
-                    }
-                    Ok(false) => {}
-                    Err(e) => {
-                        break Ending::Failed {
-                            process: "supervisor".into(),
-                            reason: format!("running the trials: {e}"),
-                        };
-                    }
+            match protocol.poll(self.services_ready()) {
+                Ok(true) => {
+                    info!("the protocol is done; stopping the pipeline");
+                    break Ending::Completed;
+                }
+                Ok(false) => {}
+                Err(e) => {
+                    break Ending::Failed {
+                        process: "supervisor".into(),
+                        reason: e.to_string(),
+                    };
                 }
             }
             self.write_status();
             std::thread::sleep(POLL);
         };
-        if let Some(t) = trials
-            && let Err(e) = t.shutdown()
-        {
-            tracing::warn!("could not announce the shutdown: {e}");
+        if let Err(e) = protocol.shutdown() {
+            warn!("could not announce the shutdown: {e}");
         }
         let forward = match ending {
             Ending::Interrupted(SIGINT) => Signal::SIGINT,
@@ -377,7 +395,7 @@ impl<'a> Supervisor<'a> {
         if text == self.last_status {
             return;
         }
-        let path = self.paths.run_dir.join("processes.json");
+        let path = self.paths.folder.processes();
         let tmp = path.with_extension("json.tmp");
         if let Err(e) = std::fs::write(&tmp, &text).and_then(|_| std::fs::rename(&tmp, &path)) {
             warn!("cannot write {}: {e}", path.display());

@@ -5,14 +5,17 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
+use glance_experiment::soak::{SoakOptions, soak};
+use glance_experiment::{
+    Config, ExperimentPlan, RunOptions, Shrink, rewrite_report, run_experiment,
+};
+use glance_report::markdown::trials_table;
+use glance_runtime::RunFolder;
 use glance_supervisor::bench;
 use glance_supervisor::check::{Verdict, check_processes};
-use glance_supervisor::config::Pipeline;
-use glance_supervisor::experiment::{ExperimentPlan, Shrink, run_experiment};
-use glance_supervisor::report::markdown::trials_table;
-use glance_supervisor::run::{RunOptions, print_latency, rewrite_report, run_pipeline};
-use glance_supervisor::soak::{SoakOptions, soak};
+use glance_supervisor::latency::{Latency, table};
 use glance_supervisor::supervise::Ending;
+use glance_trials::TrialSummary;
 
 /// The latency pipeline used by `glance bench` when no config is given.
 const LATENCY_CONFIG: &str = include_str!("../../../configs/latency.toml");
@@ -161,10 +164,10 @@ fn main() -> ExitCode {
 }
 
 /// The config at `path`, or the built-in `text` (a copy of `name`) without one.
-fn load_or_builtin(path: Option<PathBuf>, text: &str, name: &str) -> Result<Pipeline> {
+fn load_or_builtin(path: Option<PathBuf>, text: &str, name: &str) -> Result<Config> {
     Ok(match path {
-        Some(path) => Pipeline::load(&path)?,
-        None => Pipeline::parse(
+        Some(path) => Config::load(&path)?,
+        None => Config::parse(
             text,
             Path::new(&format!("<built-in {name}>")),
             Path::new("."),
@@ -175,12 +178,12 @@ fn load_or_builtin(path: Option<PathBuf>, text: &str, name: &str) -> Result<Pipe
 fn dispatch(command: Command) -> Result<ExitCode> {
     match command {
         Command::Run { config, options } => {
-            let pipeline = load_or_builtin(config, EXPLORE_CONFIG, "configs/explore.toml")?;
-            supervise(&pipeline, options.into(), false)
+            let config = load_or_builtin(config, EXPLORE_CONFIG, "configs/explore.toml")?;
+            supervise(&config, options.into(), false)
         }
         Command::Bench { config, options } => {
-            let pipeline = load_or_builtin(config, LATENCY_CONFIG, "configs/latency.toml")?;
-            supervise(&pipeline, options.into(), true)
+            let config = load_or_builtin(config, LATENCY_CONFIG, "configs/latency.toml")?;
+            supervise(&config, options.into(), true)
         }
         Command::Experiment {
             config,
@@ -195,7 +198,8 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Check { config } => {
-            let pipeline = Pipeline::load(&config)?;
+            let loaded = Config::load(&config)?;
+            let pipeline = &loaded.pipeline;
             println!("{}: ok. Start order:", config.display());
             for &i in &pipeline.start_order {
                 let p = &pipeline.processes[i];
@@ -218,7 +222,12 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             }
             let mut refused = 0;
             println!("Settings, checked by each process (--check-config):");
-            for c in check_processes(&pipeline) {
+            let objects = loaded
+                .trials
+                .as_ref()
+                .map(|t| t.objects.clone())
+                .unwrap_or_default();
+            for c in check_processes(pipeline, &objects) {
                 match c.verdict {
                     Verdict::Ok(said) => {
                         println!("  {:<16} ok  {}", c.name, said.replace('\n', "; "))
@@ -305,11 +314,11 @@ fn experiment(
     out: Option<PathBuf>,
     instance: Option<&str>,
 ) -> Result<ExitCode> {
-    let pipeline = Pipeline::load(config)?;
+    let loaded = Config::load(config)?;
     let plan = ExperimentPlan::new(
-        &pipeline.section.name,
-        pipeline.trials.as_ref(),
-        pipeline.experiment.as_ref(),
+        &loaded.pipeline.section.name,
+        loaded.trials.as_ref(),
+        loaded.experiment.as_ref(),
         shrink,
     )?;
     let dir = out.unwrap_or_else(|| {
@@ -317,7 +326,7 @@ fn experiment(
         PathBuf::from("experiments").join(format!("{stamp}-{}", plan.name))
     });
     let started = std::time::Instant::now();
-    let outcome = run_experiment(&pipeline, &plan, &dir, instance)?;
+    let outcome = run_experiment(&loaded, &plan, &dir, instance)?;
     println!("\nTable I:\n{}", outcome.table);
     if let Some(ten) = &outcome.ten_grasps {
         println!("{ten}");
@@ -346,14 +355,30 @@ fn experiment(
 }
 
 /// The trials' summary lines.
-fn print_trials(trials: &[glance_supervisor::trials::TrialSummary]) {
+fn print_trials(trials: &[TrialSummary]) {
     if !trials.is_empty() {
         println!("\nTrials:\n{}", trials_table(trials).aligned());
     }
 }
 
-fn supervise(pipeline: &Pipeline, options: RunOptions, with_bench: bool) -> Result<ExitCode> {
-    let outcome = run_pipeline(pipeline, &options).context("the run could not start")?;
+/// Prints the latency table and the rejection counts.
+fn print_latency(latency: &Latency) {
+    let rows = latency.rows();
+    if rows.is_empty() {
+        println!("no latency was recorded");
+    } else {
+        println!(
+            "\nPer-stage latency (microseconds):\n{}",
+            table(&rows).aligned()
+        );
+    }
+    for (topic, n) in &latency.rejected {
+        println!("rejected payloads on {topic}: {n}");
+    }
+}
+
+fn supervise(config: &Config, options: RunOptions, with_bench: bool) -> Result<ExitCode> {
+    let outcome = glance_experiment::run(config, &options).context("the run could not start")?;
     print_latency(&outcome.latency);
     print_trials(&outcome.trials);
     if with_bench {
@@ -362,10 +387,11 @@ fn supervise(pipeline: &Pipeline, options: RunOptions, with_bench: bool) -> Resu
         println!(
             "\nTransport comparison (ratios against the copying Unix socket, same run):\n{table}"
         );
-        let path = outcome.run_dir.join("bench.md");
+        let folder = RunFolder::new(&outcome.run_dir);
+        let path = folder.bench_md();
         std::fs::write(&path, &table).with_context(|| format!("writing {}", path.display()))?;
         let json = serde_json::to_string_pretty(&rows)?;
-        std::fs::write(outcome.run_dir.join("bench.json"), json)?;
+        std::fs::write(folder.bench_json(), json)?;
     }
     println!("\nrun folder: {}", outcome.run_dir.display());
     for failure in &outcome.failures {

@@ -6,8 +6,11 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ExperimentSection, TenGraspsSection, TrialsSection};
-use crate::trials::{TrialSpec, plan};
+use glance_supervisor::config::Invalid;
+use glance_trials::{TrialSpec, TrialsSection, plan};
+use shared_types::Method;
+
+use crate::config::{ExperimentSection, TenGraspsSection};
 
 /// Flags that shrink (or reshape) the config's experiment.
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -50,7 +53,7 @@ pub struct ExperimentPlan {
     pub name: String,
     pub lanes: u32,
     pub objects: Vec<String>,
-    pub methods: Vec<String>,
+    pub methods: Vec<Method>,
     pub table: Vec<TrialSpec>,
     pub ten_grasps: Option<TenGraspsPlan>,
 }
@@ -122,7 +125,7 @@ impl ExperimentPlan {
         }
         experiment
             .check()
-            .map_err(|(key, problem)| PlanError::Invalid { key, problem })?;
+            .map_err(|Invalid { key, problem }| PlanError::Invalid { key, problem })?;
         let table = plan(&section);
         let ten_grasps = experiment.ten_grasps.map(|study| {
             let mut trials = Vec::new();
@@ -132,7 +135,7 @@ impl ExperimentPlan {
                     trials.push(TrialSpec {
                         trial,
                         object: study.object.clone(),
-                        method: method.clone(),
+                        method: *method,
                         seed: section.seed + u64::from(trial),
                         attempts: study.cap,
                     });
@@ -205,7 +208,7 @@ mod tests {
     fn trials() -> TrialsSection {
         TrialsSection {
             objects: vec!["softball".into(), "book".into()],
-            methods: vec!["bo".into(), "baseline".into()],
+            methods: vec![Method::Bo, Method::Baseline],
             trials: 3,
             attempts: 60,
             seed: 7,

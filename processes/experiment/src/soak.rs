@@ -14,8 +14,10 @@ use nix::unistd::Pid;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::Pipeline;
-use crate::results;
+use glance_runtime::RunFolder;
+use glance_trials::results;
+
+use crate::config::Config;
 
 /// What the soak found.
 #[derive(Debug, Default)]
@@ -72,13 +74,13 @@ fn start(config: &Path, dir: &Path, instance: &str) -> Result<Child> {
 
 /// Attempt and hold-test records written so far: the moments kills are placed at.
 fn records_in(dir: &Path) -> usize {
-    results::read(dir)
+    results::read(&RunFolder::new(dir))
         .map(|lines| lines.iter().filter(|l| !l.is_summary()).count())
         .unwrap_or(0)
 }
 
 fn pid_of(dir: &Path, name: &str) -> Option<i32> {
-    let text = std::fs::read_to_string(dir.join("processes.json")).ok()?;
+    let text = std::fs::read_to_string(RunFolder::new(dir).processes()).ok()?;
     let all: serde_json::Value = serde_json::from_str(&text).ok()?;
     let p = all.as_array()?.iter().find(|p| p["name"] == name)?;
     (p["state"] == "running").then(|| p["pid"].as_i64().map(|p| p as i32))?
@@ -135,14 +137,15 @@ fn run_with_kills(
 
 /// Runs the soak: one unfaulted reference run, then `runs` runs with kills.
 pub fn soak(config: &Path, options: &SoakOptions) -> Result<SoakReport> {
-    let pipeline = Pipeline::load(config)?;
-    if pipeline.trials.is_none() {
+    let loaded = Config::load(config)?;
+    if loaded.trials.is_none() {
         bail!(
             "{}: a soak needs an exploring pipeline ([trials])",
             config.display()
         );
     }
-    let names: Vec<String> = pipeline
+    let names: Vec<String> = loaded
+        .pipeline
         .processes
         .iter()
         .map(|p| p.name.clone())
@@ -152,7 +155,7 @@ pub fn soak(config: &Path, options: &SoakOptions) -> Result<SoakReport> {
     let reference_dir = options.out.join("reference");
     let mut report = SoakReport::default();
     run_with_kills(config, &reference_dir, options, Vec::new(), &mut report)?;
-    let reference = std::fs::read(reference_dir.join(results::FILE))?;
+    let reference = std::fs::read(RunFolder::new(&reference_dir).results())?;
     // Kills fall anywhere in the trial: pre-exploration, search and hold tests.
     let records = records_in(&reference_dir).max(2);
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
@@ -166,7 +169,7 @@ pub fn soak(config: &Path, options: &SoakOptions) -> Result<SoakReport> {
             .collect();
         run_with_kills(config, &dir, options, victims, &mut report)?;
         report.runs += 1;
-        if std::fs::read(dir.join(results::FILE))? == reference {
+        if std::fs::read(RunFolder::new(&dir).results())? == reference {
             report.identical += 1;
         } else {
             report.different.push(dir);

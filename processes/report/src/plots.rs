@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::ReportError;
-use crate::results::ResultLine;
+use glance_trials::ResultLine;
 
 /// One attempt on the plot.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -4,9 +4,9 @@
 use std::fmt::Write as _;
 
 use super::TrialFiles;
-use crate::latency::{StageRow, table};
-use crate::text_table::{Align, TextTable};
-use crate::trials::TrialSummary;
+use glance_supervisor::latency::{StageRow, table};
+use glance_supervisor::text_table::{Align, TextTable};
+use glance_trials::TrialSummary;
 
 fn mm(m: Option<f64>) -> String {
     m.map_or_else(|| "–".into(), |m| format!("{:.1}", 1000.0 * m))
@@ -37,7 +37,7 @@ pub fn trials_table(summaries: &[TrialSummary]) -> TextTable {
         t.row(vec![
             s.trial.to_string(),
             s.object.clone(),
-            s.method.clone(),
+            s.method.to_string(),
             s.attempts.to_string(),
             format!("{:.3}", s.best_pfc),
             s.stable_grasps.to_string(),

@@ -1,13 +1,13 @@
 //! How touch changed the shape model over a trial: the GPIS rebuilt from its trial log after
 //! chosen attempts, each snapshot's mesh, mean variance and distance to the true surface.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use glance_gpis::trial_log::{Entry, TrialLog};
 use glance_gpis::{GpisConfig, SurfaceDistance, SurfaceMesh, Tracker, extract, surface_distance};
-use glance_runtime::run_files;
+use glance_runtime::RunFolder;
+use glance_trials::summary::Evolution;
 use parry3d::shape::TriMesh;
-use serde::Serialize;
 
 use super::ReportError;
 
@@ -21,8 +21,8 @@ pub struct Truth {
 
 impl Truth {
     /// Reads `truth/<object>.obj` of the run folder; `None` when the driver wrote none.
-    pub fn load(run_dir: &Path, object: &str) -> Result<Option<Self>, ReportError> {
-        let path = run_files::truth_mesh(run_dir, object);
+    pub fn load(folder: &RunFolder, object: &str) -> Result<Option<Self>, ReportError> {
+        let path = folder.truth_mesh(object);
         if !path.exists() {
             return Ok(None);
         }
@@ -78,8 +78,8 @@ pub struct Snapshot {
 }
 
 /// The GPIS settings the run used (`gpis/settings.toml`), else the defaults.
-pub fn gpis_settings(run_dir: &Path) -> Result<GpisConfig, ReportError> {
-    let path = run_files::gpis_settings(run_dir);
+pub fn gpis_settings(folder: &RunFolder) -> Result<GpisConfig, ReportError> {
+    let path = folder.gpis_settings();
     if !path.exists() {
         return Ok(GpisConfig::default());
     }
@@ -112,14 +112,14 @@ fn picked(attempts: &[u32], pick: Pick) -> Vec<u32> {
 /// 1..=`attempts` (the closes of the hold tests come later); empty when the log is missing or
 /// holds no attempt.
 pub fn snapshots(
-    run_dir: &Path,
+    folder: &RunFolder,
     trial: u32,
     attempts: u32,
     config: GpisConfig,
     truth: Option<&Truth>,
     pick: Pick,
 ) -> Result<Vec<Snapshot>, ReportError> {
-    let path = TrialLog::path_for(&run_files::gpis_dir(run_dir), trial);
+    let path = TrialLog::path_for(&folder.gpis(), trial);
     let entries = TrialLog::read(&path)?;
     let logged: Vec<u32> = entries
         .iter()
@@ -169,47 +169,16 @@ pub fn snapshots(
     Ok(out)
 }
 
-/// The paper's GPIS evolution of one trial: first and last attempt compared.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Evolution {
-    pub first_attempt: u32,
-    pub last_attempt: u32,
-    /// Hausdorff distance to the true surface, metres (none without a true mesh).
-    pub hausdorff_first_m: Option<f64>,
-    pub hausdorff_last_m: Option<f64>,
-    /// (first - last) / first, percent: positive when touch brought the model closer.
-    pub hausdorff_improvement_pct: Option<f64>,
-    pub mean_variance_first: f64,
-    pub mean_variance_last: f64,
-    /// (first - last) / first, percent.
-    pub variance_drop_pct: f64,
-}
-
-fn percent_drop(first: f64, last: f64) -> f64 {
-    if first > 0.0 {
-        100.0 * (first - last) / first
-    } else {
-        0.0
-    }
-}
-
-impl Evolution {
-    /// From the first and last snapshot; `None` with fewer than one.
-    pub fn of(snapshots: &[Snapshot]) -> Option<Self> {
-        let (first, last) = (snapshots.first()?, snapshots.last()?);
-        let h = |s: &Snapshot| s.distance.map(|d| d.hausdorff);
-        let (v0, v1) = (first.mesh.mean_variance(), last.mesh.mean_variance());
-        Some(Self {
-            first_attempt: first.attempt,
-            last_attempt: last.attempt,
-            hausdorff_first_m: h(first),
-            hausdorff_last_m: h(last),
-            hausdorff_improvement_pct: h(first).zip(h(last)).map(|(a, b)| percent_drop(a, b)),
-            mean_variance_first: v0,
-            mean_variance_last: v1,
-            variance_drop_pct: percent_drop(v0, v1),
-        })
-    }
+/// The paper's GPIS evolution of a trial from its first and last snapshot; `None` without
+/// snapshots.
+pub fn evolution_of(snapshots: &[Snapshot]) -> Option<Evolution> {
+    let (first, last) = (snapshots.first()?, snapshots.last()?);
+    let h = |s: &Snapshot| s.distance.map(|d| d.hausdorff);
+    Some(Evolution::new(
+        (first.attempt, last.attempt),
+        (h(first), h(last)),
+        (first.mesh.mean_variance(), last.mesh.mean_variance()),
+    ))
 }
 
 #[cfg(test)]
@@ -225,12 +194,5 @@ mod tests {
             vec![1, 3, 5]
         );
         assert_eq!(picked(&[1, 2, 3, 4], Pick::Ends), vec![1, 4]);
-    }
-
-    #[test]
-    fn percentages_fall_when_the_model_improves() {
-        assert_eq!(percent_drop(10.0, 4.0), 60.0);
-        assert_eq!(percent_drop(0.0, 4.0), 0.0);
-        assert!(percent_drop(2.0, 3.0) < 0.0);
     }
 }

@@ -4,19 +4,22 @@
 //! that links them all.
 
 pub mod evolution;
+pub mod grasp_curves;
 pub mod markdown;
 pub mod picture;
 pub mod plots;
+pub mod summary;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use glance_gpis::ply::write_ply;
 
-use crate::latency::StageRow;
-use crate::results;
-use crate::trials::TrialSummary;
-use evolution::{Evolution, Pick, Snapshot, Truth};
+use evolution::{Pick, Snapshot, Truth, evolution_of};
+use glance_runtime::RunFolder;
+use glance_supervisor::latency::StageRow;
+use glance_trials::summary::Evolution;
+use glance_trials::{ResultLine, TrialSummary, results};
 
 /// Why a part of the report could not be made, naming the file.
 #[derive(Debug, thiserror::Error)]
@@ -81,45 +84,48 @@ fn variance_range(snapshots: &[Snapshot]) -> (f64, f64) {
 
 /// The trial's shape evolution from its first to its last attempt (no files written): what
 /// an experiment needs of every trial.
-pub fn evolution(run_dir: &Path, summary: &TrialSummary) -> Result<Option<Evolution>, ReportError> {
-    let config = evolution::gpis_settings(run_dir)?;
-    let truth = Truth::load(run_dir, &summary.object)?;
+pub fn evolution(
+    folder: &RunFolder,
+    summary: &TrialSummary,
+) -> Result<Option<Evolution>, ReportError> {
+    let config = evolution::gpis_settings(folder)?;
+    let truth = Truth::load(folder, &summary.object)?;
     let snapshots = evolution::snapshots(
-        run_dir,
+        folder,
         summary.trial,
         summary.attempts,
         config,
         truth.as_ref(),
         Pick::Ends,
     )?;
-    Ok(Evolution::of(&snapshots))
+    Ok(evolution_of(&snapshots))
 }
 
 fn trial_files(
-    run_dir: &Path,
+    folder: &RunFolder,
     summary: &mut TrialSummary,
-    lines: &[results::ResultLine],
+    lines: &[ResultLine],
     config: glance_gpis::GpisConfig,
     truths: &mut BTreeMap<String, Option<Truth>>,
 ) -> Result<TrialFiles, ReportError> {
     let trial = summary.trial;
     let name = format!("trial-{trial}");
     let title = format!("trial {trial}: {} with {}", summary.object, summary.method);
-    let plot = Path::new("plots").join(&name);
+    let plot = RunFolder::plots().join(&name);
     let points = plots::points(lines, trial);
     let figure = plots::TrialPlot {
         title: &title,
         points: &points,
     };
-    plots::write_png_and_svg(&run_dir.join(&plot), &figure)?;
+    plots::write_png_and_svg(&folder.dir().join(&plot), &figure)?;
 
     if !truths.contains_key(&summary.object) {
-        let truth = Truth::load(run_dir, &summary.object)?;
+        let truth = Truth::load(folder, &summary.object)?;
         truths.insert(summary.object.clone(), truth);
     }
     let truth = truths[&summary.object].as_ref();
     let snapshots = evolution::snapshots(
-        run_dir,
+        folder,
         trial,
         summary.attempts,
         config,
@@ -130,10 +136,10 @@ fn trial_files(
     let mut files = Vec::new();
     for s in &snapshots {
         let stem = format!("{name}-attempt-{}", s.attempt);
-        let mesh = Path::new("meshes").join(format!("{stem}.ply"));
-        let full = run_dir.join(&mesh);
+        let mesh = RunFolder::meshes().join(format!("{stem}.ply"));
+        let full = folder.dir().join(&mesh);
         write_ply(&full, &s.mesh).map_err(io(&full))?;
-        let picture = Path::new("pictures").join(format!("{stem}.png"));
+        let picture = RunFolder::pictures().join(format!("{stem}.png"));
         let heading = match s.distance {
             Some(d) => format!(
                 "{title}, model after attempt {} (Hausdorff {:.1} mm)",
@@ -142,7 +148,7 @@ fn trial_files(
             ),
             None => format!("{title}, model after attempt {}", s.attempt),
         };
-        picture::write(&run_dir.join(&picture), &heading, s, truth, range)?;
+        picture::write(&folder.dir().join(&picture), &heading, s, truth, range)?;
         files.push(SnapshotFiles {
             attempt: s.attempt,
             mesh,
@@ -151,7 +157,7 @@ fn trial_files(
             mean_variance: s.mesh.mean_variance(),
         });
     }
-    summary.shape = Evolution::of(&snapshots);
+    summary.shape = evolution_of(&snapshots);
     Ok(TrialFiles {
         trial,
         plot,
@@ -163,23 +169,27 @@ fn trial_files(
 /// Writes every trial's plot, meshes and pictures, fills each summary's GPIS evolution, and
 /// writes `report.md`; returns its path.
 pub fn write_run_report(
-    run_dir: &Path,
+    folder: &RunFolder,
     pipeline: &str,
     summaries: &mut [TrialSummary],
     latency: &[StageRow],
 ) -> Result<PathBuf, ReportError> {
-    let lines = results::read(run_dir)?;
-    for folder in ["plots", "meshes", "pictures"] {
-        let dir = run_dir.join(folder);
+    let lines = results::read(folder)?;
+    for sub in [
+        RunFolder::plots(),
+        RunFolder::meshes(),
+        RunFolder::pictures(),
+    ] {
+        let dir = folder.dir().join(sub);
         std::fs::create_dir_all(&dir).map_err(io(&dir))?;
     }
-    let config = evolution::gpis_settings(run_dir)?;
+    let config = evolution::gpis_settings(folder)?;
     let mut truths = BTreeMap::new();
     let mut files = Vec::with_capacity(summaries.len());
     for summary in summaries.iter_mut() {
-        files.push(trial_files(run_dir, summary, &lines, config, &mut truths)?);
+        files.push(trial_files(folder, summary, &lines, config, &mut truths)?);
     }
-    let path = run_dir.join("report.md");
+    let path = folder.report();
     let text = markdown::render(pipeline, summaries, &files, latency);
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(path)

@@ -5,7 +5,8 @@
 
 use std::fmt::Write as _;
 
-use crate::trials::TrialSummary;
+use glance_trials::TrialSummary;
+use shared_types::Method;
 
 /// Mean and sample standard deviation (0 for fewer than two values).
 pub fn mean_std(values: &[f64]) -> (f64, f64) {
@@ -86,7 +87,7 @@ pub fn rows(objects: &[String], trials: &[TrialSummary]) -> Vec<Row> {
     objects
         .iter()
         .map(|object| {
-            let of = |method: &str| {
+            let of = |method: Method| {
                 let picked: Vec<&TrialSummary> = trials
                     .iter()
                     .filter(|t| &t.object == object && t.method == method)
@@ -95,8 +96,8 @@ pub fn rows(objects: &[String], trials: &[TrialSummary]) -> Vec<Row> {
             };
             Row {
                 object: object.clone(),
-                bo: of("bo"),
-                baseline: of("baseline"),
+                bo: of(Method::Bo),
+                baseline: of(Method::Baseline),
             }
         })
         .collect()
@@ -203,11 +204,11 @@ pub fn csv(rows: &[Row]) -> String {
 mod tests {
     use super::*;
 
-    fn trial(method: &str, best: f64, stable: u32, tests: u32, lifted: u32) -> TrialSummary {
+    fn trial(method: Method, best: f64, stable: u32, tests: u32, lifted: u32) -> TrialSummary {
         TrialSummary {
             trial: 1,
             object: "softball".into(),
-            method: method.into(),
+            method,
             seed: 1,
             n_stop: 60,
             attempts: 60,
@@ -224,9 +225,9 @@ mod tests {
     #[test]
     fn cells_average_over_trials_and_rate_over_tested_grasps() {
         let trials = [
-            trial("bo", 1.0, 4, 3, 3),
-            trial("bo", 0.5, 2, 1, 0),
-            trial("baseline", 0.2, 0, 0, 0),
+            trial(Method::Bo, 1.0, 4, 3, 3),
+            trial(Method::Bo, 0.5, 2, 1, 0),
+            trial(Method::Baseline, 0.2, 0, 0, 0),
         ];
         let rows = rows(&["softball".into(), "book".into()], &trials);
         let bo = rows[0].bo.as_ref().unwrap();

@@ -1,13 +1,10 @@
 //! `results.jsonl`: one line per planner record (attempt, hold test, trial summary), appended
 //! and synced as it arrives, and read back by the reports and by a resumed experiment.
 
-use std::path::Path;
-
+use glance_runtime::RunFolder;
 use glance_runtime::json_lines::{self, JsonLines, JsonLinesError};
 use serde::{Deserialize, Serialize};
-
-/// The file's name in a run folder.
-pub const FILE: &str = "results.jsonl";
+use shared_types::{Method, QUERY_DIM, ResultKind};
 
 /// One line of `results.jsonl`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -15,18 +12,18 @@ pub const FILE: &str = "results.jsonl";
 pub struct ResultLine {
     pub trial: u32,
     pub object: String,
-    pub method: String,
+    pub method: Method,
     /// The trial's seed and N_STOP, so a line alone says which trial it belongs to.
     pub seed: u64,
     pub n_stop: u32,
     /// `attempt`, `hold` or `summary`.
-    pub kind: String,
+    pub kind: ResultKind,
     pub attempt: u32,
     pub pfc: f64,
     pub y: f64,
     pub stable_grasps: u32,
     pub attempts: u32,
-    pub query: [f64; 12],
+    pub query: [f64; QUERY_DIM],
     /// Hold records: 1/0; summary: counts over the tested grasps.
     pub hold_tests: u32,
     pub lift_passed: u32,
@@ -43,24 +40,20 @@ pub struct ResultLine {
 
 impl ResultLine {
     /// A line of `kind` for `attempt` of the trial `spec`, every value zero.
-    pub fn empty(
-        spec: &crate::trials::TrialSpec,
-        kind: shared_types::ResultKind,
-        attempt: u32,
-    ) -> Self {
+    pub fn empty(spec: &crate::spec::TrialSpec, kind: ResultKind, attempt: u32) -> Self {
         Self {
             trial: spec.trial,
             object: spec.object.clone(),
-            method: spec.method.clone(),
+            method: spec.method,
             seed: spec.seed,
             n_stop: spec.attempts,
-            kind: kind.label().to_owned(),
+            kind,
             attempt,
             pfc: 0.0,
             y: 0.0,
             stable_grasps: 0,
             attempts: 0,
-            query: [0.0; 12],
+            query: [0.0; QUERY_DIM],
             hold_tests: 0,
             lift_passed: 0,
             shake_passed: 0,
@@ -72,13 +65,12 @@ impl ResultLine {
         }
     }
 
-    /// An attempt line of the softball with BO, for tests.
-    #[cfg(test)]
+    /// An attempt line of the softball with BO, for tests and examples.
     pub fn sample(trial: u32, attempt: u32, pfc: f64) -> Self {
-        let spec = crate::trials::TrialSpec {
+        let spec = crate::spec::TrialSpec {
             trial,
             object: "softball".into(),
-            method: "bo".into(),
+            method: Method::Bo,
             seed: 2,
             attempts: 60,
         };
@@ -88,41 +80,33 @@ impl ResultLine {
             attempts: attempt,
             touched: [true, false, true],
             contacts: [[0.0, 0.0, 0.05]; 3],
-            ..Self::empty(&spec, shared_types::ResultKind::Attempt, attempt)
+            ..Self::empty(&spec, ResultKind::Attempt, attempt)
         }
     }
 
     pub fn is_attempt(&self) -> bool {
-        self.kind == "attempt"
+        self.kind == ResultKind::Attempt
     }
     pub fn is_summary(&self) -> bool {
-        self.kind == "summary"
+        self.kind == ResultKind::Summary
     }
     pub fn is_failure(&self) -> bool {
-        self.kind == "failed"
+        self.kind == ResultKind::Failed
     }
 }
 
 /// The append end of a run's results file.
-#[derive(Debug)]
-pub struct ResultsFile(JsonLines);
+pub type ResultsFile = JsonLines;
 
-impl ResultsFile {
-    /// Opens `dir/results.jsonl` for appending (created if missing).
-    pub fn open(dir: &Path) -> Result<Self, JsonLinesError> {
-        JsonLines::open(&dir.join(FILE)).map(Self)
-    }
-
-    /// Appends one line and syncs it, so a crash right after loses nothing.
-    pub fn append(&mut self, line: &ResultLine) -> Result<(), JsonLinesError> {
-        self.0.append(line)
-    }
+/// Opens the results file of `folder` for appending (created if missing).
+pub fn open(folder: &RunFolder) -> Result<ResultsFile, JsonLinesError> {
+    JsonLines::open(&folder.results())
 }
 
-/// Every line of `dir/results.jsonl` (none when the file is missing); a torn last line (a
-/// crash mid-write) is skipped, any other bad line is an error naming it.
-pub fn read(dir: &Path) -> Result<Vec<ResultLine>, JsonLinesError> {
-    json_lines::read(&dir.join(FILE))
+/// Every line of the results file of `folder` (none when the file is missing); a torn last
+/// line (a crash mid-write) is skipped, any other bad line is an error naming it.
+pub fn read(folder: &RunFolder) -> Result<Vec<ResultLine>, JsonLinesError> {
+    json_lines::read(&folder.results())
 }
 
 #[cfg(test)]
@@ -136,14 +120,15 @@ mod tests {
     #[test]
     fn lines_read_back_as_written() {
         let dir = tempfile::tempdir().unwrap();
-        let mut file = ResultsFile::open(dir.path()).unwrap();
+        let folder = RunFolder::new(dir.path());
+        let mut file = open(&folder).unwrap();
         let summary = ResultLine {
-            kind: "summary".into(),
+            kind: ResultKind::Summary,
             ..line(2)
         };
         file.append(&line(1)).unwrap();
         file.append(&summary).unwrap();
-        let back = read(dir.path()).unwrap();
+        let back = read(&folder).unwrap();
         assert_eq!(back, vec![line(1), summary]);
         assert!(back[0].is_attempt() && back[1].is_summary());
     }

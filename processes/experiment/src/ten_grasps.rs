@@ -4,20 +4,18 @@
 
 use std::fmt::Write as _;
 
-use plotters::coord::Shift;
-use plotters::prelude::*;
+use glance_report::grasp_curves::GraspCurves;
+use glance_trials::{ResultLine, TrialSpec};
+use shared_types::Method;
 
-use super::table::mean_std;
 use crate::config::TenGraspsSection;
-use crate::report::plots::Figure;
-use crate::results::ResultLine;
-use crate::trials::TrialSpec;
+use crate::table::mean_std;
 
 /// One run of the study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
     pub trial: u32,
-    pub method: String,
+    pub method: Method,
     /// The attempt of the N-th good grasp; none when the cap came first.
     pub needed: Option<u32>,
     pub attempts: u32,
@@ -42,7 +40,7 @@ pub fn run_of(lines: &[ResultLine], spec: &TrialSpec, study: &TenGraspsSection) 
     }
     Run {
         trial: spec.trial,
-        method: spec.method.clone(),
+        method: spec.method,
         needed,
         attempts: curve.last().map_or(0, |c| c.0),
         curve,
@@ -52,7 +50,7 @@ pub fn run_of(lines: &[ResultLine], spec: &TrialSpec, study: &TenGraspsSection) 
 /// One method's line of the study's table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MethodRow {
-    pub method: String,
+    pub method: Method,
     pub runs: usize,
     pub reached: usize,
     /// Over the runs that reached N grasps.
@@ -61,11 +59,11 @@ pub struct MethodRow {
     pub needed_capped: (f64, f64),
 }
 
-pub fn rows(methods: &[String], runs: &[Run], cap: u32) -> Vec<MethodRow> {
+pub fn rows(methods: &[Method], runs: &[Run], cap: u32) -> Vec<MethodRow> {
     methods
         .iter()
         .map(|m| {
-            let mine: Vec<&Run> = runs.iter().filter(|r| &r.method == m).collect();
+            let mine: Vec<&Run> = runs.iter().filter(|r| r.method == *m).collect();
             let reached: Vec<f64> = mine
                 .iter()
                 .filter_map(|r| r.needed)
@@ -76,7 +74,7 @@ pub fn rows(methods: &[String], runs: &[Run], cap: u32) -> Vec<MethodRow> {
                 .map(|r| f64::from(r.needed.unwrap_or(cap)))
                 .collect();
             MethodRow {
-                method: m.clone(),
+                method: *m,
                 runs: mine.len(),
                 reached: reached.len(),
                 needed: mean_std(&reached),
@@ -119,78 +117,14 @@ pub fn csv(runs: &[Run]) -> String {
     out
 }
 
-fn draw<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    study: &TenGraspsSection,
-    runs: &[Run],
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    root.fill(&WHITE)?;
-    let top = runs
-        .iter()
-        .filter_map(|r| r.curve.last().map(|c| c.1))
-        .max()
-        .unwrap_or(0)
-        .max(study.grasps)
-        + 1;
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            format!(
-                "grasps with PFC > {} on the {} against the attempt",
-                study.pfc, study.object
-            ),
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(44)
-        .build_cartesian_2d(0u32..study.cap + 1, 0u32..top)?;
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE)
-        .x_desc("attempt")
-        .y_desc("grasps found")
-        .draw()?;
-    let colour = |method: &str| if method == "bo" { BLUE } else { RED };
-    let mut labelled = Vec::new();
-    for r in runs {
-        let series = chart.draw_series(LineSeries::new(
-            r.curve.iter().copied(),
-            colour(&r.method).mix(0.7).stroke_width(2),
-        ))?;
-        if !labelled.contains(&r.method) {
-            let c = colour(&r.method);
-            series
-                .label(r.method.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
-            labelled.push(r.method.clone());
-        }
-    }
-    chart.draw_series(LineSeries::new(
-        [(0, study.grasps), (study.cap + 1, study.grasps)],
-        BLACK.mix(0.5),
-    ))?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
-    root.present()
-}
-
 /// The study's plot: grasps found against the attempt, a line per run.
-pub struct GraspsPlot<'a> {
-    pub study: &'a TenGraspsSection,
-    pub runs: &'a [Run],
-}
-
-impl Figure for GraspsPlot<'_> {
-    const SIZE: (u32, u32) = (1000, 600);
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-        draw(root, self.study, self.runs)
+pub fn curves(study: &TenGraspsSection, runs: &[Run]) -> GraspCurves {
+    GraspCurves {
+        object: study.object.clone(),
+        pfc: study.pfc,
+        grasps: study.grasps,
+        cap: study.cap,
+        runs: runs.iter().map(|r| (r.method, r.curve.clone())).collect(),
     }
 }
 
@@ -210,7 +144,7 @@ mod tests {
         let spec = |trial| TrialSpec {
             trial,
             object: "chips_can".into(),
-            method: "bo".into(),
+            method: Method::Bo,
             seed: 1,
             attempts: 10,
         };
@@ -226,7 +160,7 @@ mod tests {
         assert_eq!(a.curve, vec![(1, 1), (2, 1), (3, 2), (4, 3)]);
         let b = run_of(&lines, &spec(2), &study);
         assert_eq!(b.needed, None);
-        let rows = rows(&["bo".into()], &[a, b], study.cap);
+        let rows = rows(&[Method::Bo], &[a, b], study.cap);
         assert_eq!((rows[0].runs, rows[0].reached), (2, 1));
         assert_eq!(rows[0].needed.0, 3.0);
         assert_eq!(rows[0].needed_capped.0, 6.5);

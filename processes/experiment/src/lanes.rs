@@ -4,22 +4,21 @@
 //! an interrupted experiment resumes where it stopped. At the end Table I, the
 //! attempts-to-N-grasps study and a `report.md` are written into the experiment folder.
 
-pub mod plan;
-pub mod table;
-pub mod ten_grasps;
-
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use tracing::{info, warn};
 
-use crate::config::Pipeline;
-use crate::report::{self, ReportError};
-use crate::results::{self, ResultLine};
-use crate::run::{RunError, RunOptions, choose_instance, run_pipeline};
-use crate::supervise::Ending;
-use crate::trials::{TrialQueue, TrialSpec, TrialSummary, progress_bar};
-pub use plan::{ExperimentPlan, PlanError, Shrink};
+use glance_report::ReportError;
+use glance_runtime::RunFolder;
+use glance_supervisor::run::choose_instance;
+use glance_supervisor::supervise::Ending;
+use glance_trials::{ResultLine, TrialQueue, TrialSpec, TrialSummary, progress_bar, results};
+
+use crate::config::Config;
+use crate::plan::{ExperimentPlan, PlanError};
+use crate::run::{RunError, RunOptions, run};
+use crate::{table, ten_grasps};
 
 /// Why an experiment stopped or could not report.
 #[derive(Debug, thiserror::Error)]
@@ -89,7 +88,7 @@ fn finished(dir: &Path, plan: &ExperimentPlan) -> Result<Recorded, ExperimentErr
     let mut done = BTreeMap::new();
     let mut lines_of = BTreeMap::new();
     for run_dir in lane_dirs(dir)? {
-        let lines = results::read(&run_dir)?;
+        let lines = results::read(&RunFolder::new(&run_dir))?;
         for l in lines.iter().filter(|l| l.is_summary()) {
             let matches = specs.get(&l.trial).is_some_and(|s| {
                 s.object == l.object
@@ -117,13 +116,13 @@ fn finished(dir: &Path, plan: &ExperimentPlan) -> Result<Recorded, ExperimentErr
 
 /// Runs the trials not finished yet on `plan.lanes` pipelines; returns how they ended.
 fn run_lanes(
-    pipeline: &Pipeline,
+    config: &Config,
     plan: &ExperimentPlan,
     dir: &Path,
     todo: Vec<TrialSpec>,
     instance: Option<&str>,
 ) -> Result<Vec<Ending>, ExperimentError> {
-    let base = choose_instance(pipeline, instance).map_err(RunError::from)?;
+    let base = choose_instance(&config.pipeline, instance).map_err(RunError::from)?;
     // Each session of a resumed experiment writes new lane folders: s<n>-lane<k>.
     let session = lane_dirs(dir)?
         .iter()
@@ -157,7 +156,7 @@ fn run_lanes(
                     trials: Some(queue.clone()),
                     progress: Some(progress.clone()),
                 };
-                scope.spawn(move || run_pipeline(pipeline, &options))
+                scope.spawn(move || run(config, &options))
             })
             .collect();
         handles
@@ -187,9 +186,9 @@ pub struct ExperimentOutcome {
     pub failed: Vec<String>,
 }
 
-/// Runs (or resumes) the experiment of `pipeline` in `dir` and writes its tables.
+/// Runs (or resumes) the experiment of `config` in `dir` and writes its tables.
 pub fn run_experiment(
-    pipeline: &Pipeline,
+    config: &Config,
     plan: &ExperimentPlan,
     dir: &Path,
     instance: Option<&str>,
@@ -212,7 +211,7 @@ pub fn run_experiment(
     let stopped = if todo.is_empty() {
         None
     } else {
-        run_lanes(pipeline, plan, dir, todo, instance)?
+        run_lanes(config, plan, dir, todo, instance)?
             .into_iter()
             .find(|e| *e != Ending::Completed)
     };
@@ -232,7 +231,7 @@ fn write_tables(
             continue;
         };
         let mut summary = TrialSummary::from(&f.summary);
-        match report::evolution(&f.run_dir, &summary) {
+        match glance_report::evolution(&RunFolder::new(&f.run_dir), &summary) {
             Ok(shape) => summary.shape = shape,
             Err(e) => warn!(trial = spec.trial, "no GPIS evolution: {e}"),
         }
@@ -264,11 +263,8 @@ fn write_tables(
             let md = ten_grasps::markdown(&study.study, &rows);
             write("ten-grasps.md", &md)?;
             write("ten-grasps.csv", &ten_grasps::csv(&runs))?;
-            let figure = ten_grasps::GraspsPlot {
-                study: &study.study,
-                runs: &runs,
-            };
-            report::plots::write_png_and_svg(&dir.join("ten-grasps"), &figure)?;
+            let figure = ten_grasps::curves(&study.study, &runs);
+            glance_report::plots::write_png_and_svg(&dir.join("ten-grasps"), &figure)?;
             Some(md)
         }
         None => None,

@@ -1,0 +1,209 @@
+//! A whole Glance config: the pipeline's processes (`glance-supervisor`), its trials
+//! (`glance-trials`) and how `glance experiment` runs them, parsed strictly in one pass so an
+//! error names the file, the line and the key.
+
+use std::path::Path;
+
+use glance_supervisor::config::{
+    ConfigError, Invalid, Pipeline, PipelineSection, ProcessEntry, config_folder, parse_toml,
+    read_config,
+};
+use glance_trials::{TrialsSection, check_object};
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ConfigFile {
+    pipeline: PipelineSection,
+    #[serde(default)]
+    process: Vec<ProcessEntry>,
+    trials: Option<TrialsSection>,
+    experiment: Option<ExperimentSection>,
+}
+
+/// A checked config.
+#[derive(Debug, Clone)]
+pub struct Config {
+    pub pipeline: Pipeline,
+    /// The trials to run, if the pipeline explores.
+    pub trials: Option<TrialsSection>,
+    /// How `glance experiment` runs them, if the config says.
+    pub experiment: Option<ExperimentSection>,
+}
+
+impl Config {
+    /// Reads and checks a config file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        Self::parse(&read_config(path)?, path, config_folder(path))
+    }
+
+    /// Parses and checks config text; `source` names it in errors, relative paths resolve
+    /// against `base`.
+    pub fn parse(text: &str, source: &Path, base: &Path) -> Result<Self, ConfigError> {
+        let file: ConfigFile = parse_toml(text, source)?;
+        let pipeline = Pipeline::from_sections(file.pipeline, &file.process, source, base)?;
+        if let Some(t) = &file.trials {
+            t.check().map_err(|e| e.in_file(source))?;
+        }
+        if let Some(e) = &file.experiment {
+            if file.trials.is_none() {
+                return Err(
+                    Invalid::new("experiment", "an experiment needs a [trials] table")
+                        .in_file(source),
+                );
+            }
+            e.check().map_err(|e| e.in_file(source))?;
+        }
+        Ok(Self {
+            pipeline,
+            trials: file.trials,
+            experiment: file.experiment,
+        })
+    }
+}
+
+/// The `[experiment]` table: how `glance experiment` runs the trials (DESIGN section 6).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentSection {
+    /// Pipelines side by side, each under its own instance, taking trials from one queue.
+    #[serde(default = "default_lanes")]
+    pub lanes: u32,
+    /// The attempts-to-N-grasps study, if any.
+    pub ten_grasps: Option<TenGraspsSection>,
+}
+
+/// The `[experiment.ten_grasps]` table: attempts needed to find `grasps` grasps with PFC above
+/// `pfc`, over `runs` trials per method of at most `cap` attempts each.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TenGraspsSection {
+    pub object: String,
+    #[serde(default = "default_runs")]
+    pub runs: u32,
+    #[serde(default = "default_cap")]
+    pub cap: u32,
+    #[serde(default = "default_grasps")]
+    pub grasps: u32,
+    #[serde(default = "default_grasp_pfc")]
+    pub pfc: f64,
+}
+
+fn default_lanes() -> u32 {
+    1
+}
+fn default_runs() -> u32 {
+    5
+}
+fn default_cap() -> u32 {
+    300
+}
+fn default_grasps() -> u32 {
+    10
+}
+fn default_grasp_pfc() -> f64 {
+    0.8
+}
+
+/// Most pipelines an experiment runs side by side.
+pub const MAX_LANES: u32 = 16;
+
+impl ExperimentSection {
+    /// The key and the problem of the first bad value.
+    pub fn check(&self) -> Result<(), Invalid> {
+        if !(1..=MAX_LANES).contains(&self.lanes) {
+            return Err(Invalid::new(
+                "experiment.lanes",
+                format!("{} must be within 1..={MAX_LANES}", self.lanes),
+            ));
+        }
+        if let Some(t) = &self.ten_grasps {
+            check_object("experiment.ten_grasps.object".into(), &t.object)?;
+            if t.runs == 0 || t.cap == 0 || t.grasps == 0 {
+                return Err(Invalid::new(
+                    "experiment.ten_grasps",
+                    "runs, cap and grasps must be at least 1",
+                ));
+            }
+            if !(t.pfc > 0.0 && t.pfc < 1.0) {
+                return Err(Invalid::new(
+                    "experiment.ten_grasps.pfc",
+                    format!("{} must be within (0, 1)", t.pfc),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shared_types::Method;
+
+    const HEAD: &str = "[pipeline]\nname = \"t\"\n[[process]]\nname = \"a\"\nexec = \"/bin/sh\"\n";
+
+    fn parse(text: &str) -> Result<Config, ConfigError> {
+        Config::parse(text, Path::new("test.toml"), Path::new("/"))
+    }
+
+    #[test]
+    fn trials_are_checked_and_planned_for_every_object_and_method() {
+        let text = format!(
+            "{HEAD}[trials]\nobjects = [\"softball\", \"book\"]\nmethods = [\"bo\", \"baseline\"]\ntrials = 2\nattempts = 15\nseed = 10\n"
+        );
+        let c = parse(&text).unwrap();
+        let plan = glance_trials::plan(c.trials.as_ref().unwrap());
+        assert_eq!(plan.len(), 8);
+        assert_eq!((plan[0].trial, plan[0].seed, plan[0].attempts), (1, 11, 15));
+        assert_eq!(
+            (plan[7].object.as_str(), plan[7].method),
+            ("book", Method::Baseline)
+        );
+        let bad = |trials: &str| {
+            parse(&format!("{HEAD}[trials]\n{trials}\n"))
+                .unwrap_err()
+                .to_string()
+        };
+        let e = bad("objects = [\"softball\"]\nmethods = [\"bayes\"]");
+        assert!(
+            e.starts_with("test.toml:")
+                && e.contains("methods")
+                && e.contains("unknown method 'bayes': use \"bo\" or \"baseline\""),
+            "{e}"
+        );
+        let e = bad("objects = []");
+        assert!(e.contains("trials.objects"), "{e}");
+        let e = bad("objects = [\"a\"]\nattempts = 0");
+        assert!(e.contains("attempts"), "{e}");
+        let e = bad("objects = [\"a\"]\nattempt = 3");
+        assert!(e.contains("attempt"), "{e}");
+    }
+
+    #[test]
+    fn unknown_tables_and_experiments_without_trials_are_refused() {
+        let e = parse(&format!("{HEAD}[trial]\nobjects = [\"a\"]\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field `trial`"), "{e}");
+        let e = parse(&format!("{HEAD}[experiment]\nlanes = 2\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("needs a [trials] table"), "{e}");
+        let e = parse(&format!(
+            "{HEAD}[trials]\nobjects = [\"a\"]\n[experiment]\nlanes = 99\n"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("experiment.lanes"), "{e}");
+    }
+
+    #[test]
+    fn a_bare_file_name_resolves_against_the_current_folder() {
+        assert_eq!(config_folder(Path::new("bo.toml")), Path::new("."));
+        assert_eq!(
+            config_folder(Path::new("configs/bo.toml")),
+            Path::new("configs")
+        );
+    }
+}

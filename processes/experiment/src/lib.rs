@@ -1,0 +1,16 @@
+//! Glance's runs and experiments over the supervisor and the trial protocol: a whole config,
+//! one run with its report, the paper's protocol on lanes side by side with its tables, and the
+//! soak test that kills processes while runs go on.
+
+pub mod config;
+pub mod lanes;
+pub mod plan;
+pub mod run;
+pub mod soak;
+pub mod table;
+pub mod ten_grasps;
+
+pub use config::Config;
+pub use lanes::{ExperimentOutcome, run_experiment};
+pub use plan::{ExperimentPlan, PlanError, Shrink};
+pub use run::{RunOptions, RunOutcome, rewrite_report, run};

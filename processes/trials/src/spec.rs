@@ -1,0 +1,70 @@
+//! The trials of a run: the plan every object x method x repetition expands to, and the queue
+//! one run, or the lanes of an experiment, take them from.
+
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex};
+
+use serde::{Deserialize, Serialize};
+use shared_types::Method;
+
+use crate::section::TrialsSection;
+
+/// One trial to run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrialSpec {
+    pub trial: u32,
+    pub object: String,
+    pub method: Method,
+    pub seed: u64,
+    pub attempts: u32,
+}
+
+/// Every object with every method, `trials` times, numbered from 1.
+pub fn plan(section: &TrialsSection) -> Vec<TrialSpec> {
+    let mut out = Vec::new();
+    for object in &section.objects {
+        for method in &section.methods {
+            for _ in 0..section.trials {
+                let trial = out.len() as u32 + 1;
+                out.push(TrialSpec {
+                    trial,
+                    object: object.clone(),
+                    method: *method,
+                    seed: section.seed + u64::from(trial),
+                    attempts: section.attempts,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Trials waiting to run, shared by the pipelines of an experiment (each takes the next when
+/// it is free) or owned by one run.
+#[derive(Debug, Clone, Default)]
+pub struct TrialQueue(Arc<Mutex<VecDeque<TrialSpec>>>);
+
+impl TrialQueue {
+    pub fn new(trials: impl IntoIterator<Item = TrialSpec>) -> Self {
+        Self(Arc::new(Mutex::new(trials.into_iter().collect())))
+    }
+
+    pub(crate) fn take(&self) -> Option<TrialSpec> {
+        self.0.lock().expect("no holder panics").pop_front()
+    }
+
+    /// Keeps only the trials `keep` accepts.
+    pub fn retain(&self, keep: impl FnMut(&TrialSpec) -> bool) {
+        self.0.lock().expect("no holder panics").retain(keep)
+    }
+
+    /// Trials not taken yet.
+    pub fn len(&self) -> usize {
+        self.0.lock().expect("no holder panics").len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}

@@ -1,0 +1,131 @@
+//! What a trial leaves: its summary (from its summary line) or its failure.
+
+use serde::Serialize;
+use shared_types::Method;
+
+use crate::results::ResultLine;
+
+/// One finished trial, as `summary.json` lists it.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrialSummary {
+    pub trial: u32,
+    pub object: String,
+    pub method: Method,
+    pub seed: u64,
+    pub n_stop: u32,
+    pub attempts: u32,
+    pub best_pfc: f64,
+    pub best_y: f64,
+    pub stable_grasps: u32,
+    /// Stable grasps tested with lift and shake, and how many passed each.
+    pub hold_tests: u32,
+    pub lift_passed: u32,
+    pub shake_passed: u32,
+    /// How the shape model changed from the first to the last attempt (the report fills it).
+    pub shape: Option<Evolution>,
+}
+
+impl From<&ResultLine> for TrialSummary {
+    /// The summary a trial's `summary` line holds.
+    fn from(line: &ResultLine) -> Self {
+        Self {
+            trial: line.trial,
+            object: line.object.clone(),
+            method: line.method,
+            seed: line.seed,
+            n_stop: line.n_stop,
+            attempts: line.attempts,
+            best_pfc: line.pfc,
+            best_y: line.y,
+            stable_grasps: line.stable_grasps,
+            hold_tests: line.hold_tests,
+            lift_passed: line.lift_passed,
+            shake_passed: line.shake_passed,
+            shape: None,
+        }
+    }
+}
+
+/// A trial that could not go on, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialFailure {
+    pub trial: u32,
+    pub object: String,
+    pub method: Method,
+    pub reason: String,
+}
+
+impl std::fmt::Display for TrialFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "trial {} ({}, {}) failed: {}",
+            self.trial, self.object, self.method, self.reason
+        )
+    }
+}
+
+/// The paper's GPIS evolution of one trial: first and last attempt compared.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Evolution {
+    pub first_attempt: u32,
+    pub last_attempt: u32,
+    /// Hausdorff distance to the true surface, metres (none without a true mesh).
+    pub hausdorff_first_m: Option<f64>,
+    pub hausdorff_last_m: Option<f64>,
+    /// (first - last) / first, percent: positive when touch brought the model closer.
+    pub hausdorff_improvement_pct: Option<f64>,
+    pub mean_variance_first: f64,
+    pub mean_variance_last: f64,
+    /// (first - last) / first, percent.
+    pub variance_drop_pct: f64,
+}
+
+fn percent_drop(first: f64, last: f64) -> f64 {
+    if first > 0.0 {
+        100.0 * (first - last) / first
+    } else {
+        0.0
+    }
+}
+
+impl Evolution {
+    /// From the (first, last) attempt, Hausdorff distance and mean surface variance.
+    pub fn new(
+        attempts: (u32, u32),
+        hausdorff_m: (Option<f64>, Option<f64>),
+        mean_variance: (f64, f64),
+    ) -> Self {
+        let (h0, h1) = hausdorff_m;
+        let (v0, v1) = mean_variance;
+        Self {
+            first_attempt: attempts.0,
+            last_attempt: attempts.1,
+            hausdorff_first_m: h0,
+            hausdorff_last_m: h1,
+            hausdorff_improvement_pct: h0.zip(h1).map(|(a, b)| percent_drop(a, b)),
+            mean_variance_first: v0,
+            mean_variance_last: v1,
+            variance_drop_pct: percent_drop(v0, v1),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentages_fall_when_the_model_improves() {
+        assert_eq!(percent_drop(10.0, 4.0), 60.0);
+        assert_eq!(percent_drop(0.0, 4.0), 0.0);
+        assert!(percent_drop(2.0, 3.0) < 0.0);
+    }
+
+    #[test]
+    fn an_evolution_without_a_true_mesh_has_no_hausdorff_improvement() {
+        let e = Evolution::new((1, 9), (None, Some(0.01)), (2.0, 1.0));
+        assert_eq!(e.hausdorff_improvement_pct, None);
+        assert_eq!(e.variance_drop_pct, 50.0);
+    }
+}
