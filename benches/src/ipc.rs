@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use glance_runtime::{EventLoop, FirstError, Flow, ProcessContext, Source, Wake};
+use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext};
 use shared_types::{ContactSet, PointCloud, QoS, StageEvent, TactileFrame, Topic};
 use tracing::{info, warn};
 
@@ -63,45 +63,44 @@ pub fn echo(ctx: &ProcessContext, transport: Transport, spin: Duration) -> anyho
     ctx.notify_ready()?;
     let hop_stage = Scenario::CloudHop.stage(transport);
     let mut cpu = CpuTracker::default();
-    let error = FirstError::default();
-    let sources = [Source::new(&clouds), Source::new(&frames)];
+    let handlers = Handlers::new()
+        .on(&clouds, |cpu: &mut CpuTracker, m| {
+            let header = m.payload.header;
+            if header.attempt == MEASURED
+                && let Some(sent) = header.last(StageEvent::Publish)
+            {
+                ctx.metrics()
+                    .record(&hop_stage, m.received_ns.saturating_sub(sent.t_ns));
+                cpu.note(Scenario::CloudHop);
+            }
+            acks.publish(|ack| ack.header = header)?;
+            Ok(Flow::Continue)
+        })
+        .on(&frames, |cpu, m| {
+            if m.payload.header.attempt == MEASURED {
+                cpu.note(Scenario::TactileRtt);
+            }
+            contacts.publish(|out| contacts_from(m.payload, out))?;
+            Ok(Flow::Continue)
+        })
+        .on_tick(|cpu| {
+            cpu.store(&mut ctx.metrics(), transport);
+            ctx.dump_metrics().map(|_| Flow::Continue)
+        });
     EventLoop::new()
         .spin(spin)
         .tick(Duration::from_millis(250))
-        .run(&sources, |wake| {
-            let result = match wake {
-                Wake::Data(0) => clouds
-                    .drain(|m| {
-                        let header = m.payload.header;
-                        if header.attempt == MEASURED
-                            && let Some(sent) = header.last(StageEvent::Publish)
-                        {
-                            ctx.metrics()
-                                .record(&hop_stage, m.received_ns.saturating_sub(sent.t_ns));
-                            cpu.note(Scenario::CloudHop);
-                        }
-                        error.keep(acks.publish(|ack| ack.header = header));
-                    })
-                    .map(drop),
-                Wake::Data(_) => frames
-                    .drain(|m| {
-                        if m.payload.header.attempt == MEASURED {
-                            cpu.note(Scenario::TactileRtt);
-                        }
-                        error.keep(contacts.publish(|out| contacts_from(m.payload, out)));
-                    })
-                    .map(drop),
-                Wake::Missed(_) => Ok(()),
-                Wake::Tick => {
-                    cpu.store(&mut ctx.metrics(), transport);
-                    ctx.dump_metrics()
-                }
-            };
-            error.keep(result);
-            error.flow()
-        })?;
+        .serve(&mut cpu, handlers)?;
     cpu.store(&mut ctx.metrics(), transport);
-    Ok(error.into_result()?)
+    Ok(())
+}
+
+/// Where a scenario's messages are: sent, missed, and the one awaiting its reply.
+#[derive(Debug, Default)]
+struct Round {
+    sent: u64,
+    missed: u64,
+    awaiting: Option<u64>,
 }
 
 /// Driver: per scenario, sends warm-up then measured messages at the plan's period and waits
@@ -124,68 +123,57 @@ pub fn drive(
             Scenario::TactileRtt => &contacts,
         };
         let total = plan.warmup + plan.count;
-        let (mut sent, mut missed) = (0u64, 0u64);
-        let mut awaiting: Option<u64> = None;
-        let error = FirstError::default();
-        let sources = [Source::with_deadline(
-            replies,
-            Duration::from_millis(plan.reply_timeout_ms),
-        )];
+        let mut round = Round::default();
+        let handlers = Handlers::new()
+            .on_within(
+                replies,
+                Duration::from_millis(plan.reply_timeout_ms),
+                |round: &mut Round, m| {
+                    let header = m.payload.header;
+                    if Some(header.seq) != round.awaiting {
+                        return Ok(Flow::Continue);
+                    }
+                    round.awaiting = None;
+                    if header.attempt != MEASURED {
+                        return Ok(Flow::Continue);
+                    }
+                    cpu.note(scenario);
+                    if scenario == Scenario::TactileRtt {
+                        record_round_trip(&mut ctx.metrics(), transport, &header, m.received_ns);
+                    }
+                    Ok(Flow::Continue)
+                },
+                |round| {
+                    if round.awaiting.take().is_some() {
+                        round.missed += 1;
+                    }
+                    Ok(Flow::Continue)
+                },
+            )
+            .on_tick(|round| {
+                if round.awaiting.is_some() {
+                    return Ok(Flow::Continue);
+                }
+                if round.sent == total {
+                    return Ok(Flow::Stop);
+                }
+                let measured = round.sent >= plan.warmup;
+                let seq = round.sent;
+                round.awaiting = Some(seq);
+                round.sent += 1;
+                match scenario {
+                    Scenario::CloudHop => {
+                        cloud_pub.publish(|c| fill_cloud(c, seq, scenario as u32, measured))?
+                    }
+                    Scenario::TactileRtt => frame_pub.publish(|f| fill_frame(f, seq, measured))?,
+                }
+                Ok(Flow::Continue)
+            });
         EventLoop::new()
             .spin(spin)
             .tick(Duration::from_micros(plan.period_us.max(1)))
-            .run(&sources, |wake| {
-                match wake {
-                    Wake::Tick if awaiting.is_none() => {
-                        if sent == total {
-                            return Flow::Stop;
-                        }
-                        let measured = sent >= plan.warmup;
-                        awaiting = Some(sent);
-                        let seq = sent;
-                        sent += 1;
-                        error.keep(match scenario {
-                            Scenario::CloudHop => {
-                                cloud_pub.publish(|c| fill_cloud(c, seq, scenario as u32, measured))
-                            }
-                            Scenario::TactileRtt => {
-                                frame_pub.publish(|f| fill_frame(f, seq, measured))
-                            }
-                        });
-                    }
-                    Wake::Tick => {}
-                    Wake::Data(_) => error.keep(
-                        replies
-                            .drain(|m| {
-                                let header = m.payload.header;
-                                if Some(header.seq) != awaiting {
-                                    return;
-                                }
-                                awaiting = None;
-                                if header.attempt != MEASURED {
-                                    return;
-                                }
-                                cpu.note(scenario);
-                                if scenario == Scenario::TactileRtt {
-                                    record_round_trip(
-                                        &mut ctx.metrics(),
-                                        transport,
-                                        &header,
-                                        m.received_ns,
-                                    );
-                                }
-                            })
-                            .map(drop),
-                    ),
-                    Wake::Missed(_) => {
-                        if awaiting.take().is_some() {
-                            missed += 1;
-                        }
-                    }
-                }
-                error.flow()
-            })?;
-        error.into_result()?;
+            .serve(&mut round, handlers)?;
+        let Round { sent, missed, .. } = round;
         if missed > 0 {
             warn!(
                 transport = transport.label(),

@@ -8,7 +8,7 @@ use std::time::Duration;
 use anyhow::{Result, bail};
 use clap::Parser;
 use glance_kinematics::pose::from_isometry;
-use glance_runtime::{EventLoop, FirstError, Flow, ProcessContext, Source, Wake};
+use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext};
 use glance_sim::grasp::parallel_grasp;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use shared_types::{HandMode, HandStatus, Method, Phase, Stage, topics};
@@ -59,39 +59,39 @@ fn main() -> Result<()> {
             c.mode = HandMode::CloseGuarded.as_u32();
         })
     };
-    let failure = FirstError::default();
-    let mut done = 0;
-    let mut bad = 0;
-    let sources = [
-        Source::with_deadline(&clouds, Duration::from_secs(30)),
-        Source::with_deadline(&states, Duration::from_secs(30)),
-    ];
-    EventLoop::new().run(&sources, |wake| match wake {
-        Wake::Data(0) => {
-            failure.keep(clouds.drain(|_| {}));
-            failure.keep(send(1));
-            failure.flow()
-        }
-        Wake::Data(_) => {
-            failure.keep(states.drain(|m| {
-                done += 1;
+    // (closes done, closes that did not report done); none within 30 s: the sim is silent.
+    let silent = Duration::from_secs(30);
+    let mut count = Count::default();
+    let handlers = Handlers::new()
+        .on_within(
+            &clouds,
+            silent,
+            |_: &mut Count, _| send(1).map(|()| Flow::Continue),
+            |c| Ok(c.silent()),
+        )
+        .on_within(
+            &states,
+            silent,
+            |c, m| {
+                c.done += 1;
                 if m.payload.status != HandStatus::Done.as_u32() {
-                    bad += 1;
+                    c.bad += 1;
                 }
-            }));
-            if done >= cli.closes {
-                return Flow::Stop;
-            }
-            failure.keep(send(done + 1));
-            failure.flow()
-        }
-        Wake::Missed(_) if done == 0 || done < cli.closes => {
-            bad = u32::MAX;
-            Flow::Stop
-        }
-        _ => Flow::Continue,
-    })?;
-    failure.into_result()?;
+                if c.done >= cli.closes {
+                    return Ok(Flow::Stop);
+                }
+                send(c.done + 1).map(|()| Flow::Continue)
+            },
+            |c| {
+                Ok(if c.done < cli.closes {
+                    c.silent()
+                } else {
+                    Flow::Continue
+                })
+            },
+        );
+    EventLoop::new().serve(&mut count, handlers)?;
+    let Count { done, bad } = count;
     if bad == u32::MAX {
         bail!(
             "glance-sim did not answer within 30 s ({done} of {} closes done)",
@@ -103,4 +103,18 @@ fn main() -> Result<()> {
     }
     println!("{done} guarded closes done");
     Ok(())
+}
+
+/// Closes done, and closes that did not report done (`u32::MAX`: the sim went silent).
+#[derive(Debug, Default)]
+struct Count {
+    done: u32,
+    bad: u32,
+}
+
+impl Count {
+    fn silent(&mut self) -> Flow {
+        self.bad = u32::MAX;
+        Flow::Stop
+    }
 }

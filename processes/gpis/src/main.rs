@@ -2,7 +2,6 @@
 //! attempt's final contacts (on `hand/state` done), publishes `gpis/model` after every update,
 //! resets on `trial/control`, and rebuilds from its trial log when restarted mid-trial.
 
-use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -13,8 +12,8 @@ use glance_gpis::trial_log::TrialLog;
 use glance_gpis::{GpisConfig, centre_of_mass_or_stop, extract, ply, snapshot};
 use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{
-    EventLoop, FirstError, ProcessContext, Publisher, RunFolder, RuntimeError, SettingsArgs,
-    Source, Wake, env,
+    EventLoop, Flow, Handlers, ProcessContext, Publisher, RunFolder, RuntimeError, SettingsArgs,
+    env,
 };
 use shared_types::{GpisModel, Header, Stage, StageEvent, topics};
 use tracing::{info, warn};
@@ -161,71 +160,53 @@ fn run(config: GpisConfig) -> Result<()> {
         };
         publish(&ctx, &models, &resumed, header, monotonic_ns())?;
     }
-    let tracker = RefCell::new(resumed);
-    let failure = FirstError::default();
     // Bad input is logged and skipped; only IPC failures stop the process. A trial whose
     // cloud builds no model cannot go on: the supervisor is told why.
-    let refused = |result: &Result<bool, glance_gpis::TrackError>, trial: u32| {
-        if let Err(e) = result {
-            failure.keep(faults.report(
-                trial,
-                &format!("the shape model cannot build the trial's model: {e}"),
-            ));
-        }
-    };
-    let changed = |result: Result<bool, glance_gpis::TrackError>,
-                   header: Header,
-                   received_ns: u64| match result {
-        Ok(true) => {
-            failure.keep(publish(
-                &ctx,
-                &models,
-                &tracker.borrow(),
-                header,
-                received_ns,
-            ));
-        }
-        Ok(false) => {}
-        Err(e) => warn!(
-            trial = header.trial,
-            attempt = header.attempt,
-            "input not applied: {e}"
+    let refused = |result: &Result<bool, glance_gpis::TrackError>, trial: u32| match result {
+        Err(e) => faults.report(
+            trial,
+            &format!("the shape model cannot build the trial's model: {e}"),
         ),
+        Ok(_) => Ok(()),
     };
-    let sources = [
-        Source::new(&control),
-        Source::new(&clouds),
-        Source::new(&states),
-    ];
+    let changed = |tracker: &Tracker,
+                   result: Result<bool, glance_gpis::TrackError>,
+                   header: Header,
+                   received_ns: u64| {
+        match result {
+            Ok(true) => publish(&ctx, &models, tracker, header, received_ns)?,
+            Ok(false) => {}
+            Err(e) => warn!(
+                trial = header.trial,
+                attempt = header.attempt,
+                "input not applied: {e}"
+            ),
+        }
+        Ok(Flow::Continue)
+    };
+    let handlers = Handlers::new()
+        .on(&control, |tracker: &mut Tracker, m| {
+            let result = tracker.on_control(m.payload);
+            refused(&result, m.payload.header.trial)?;
+            changed(tracker, result, m.payload.header, m.received_ns)
+        })
+        .on(&clouds, |tracker, m| {
+            let result = tracker.on_cloud(m.payload.header.trial, m.payload.points());
+            refused(&result, m.payload.header.trial)?;
+            changed(tracker, result, m.payload.header, m.received_ns)
+        })
+        .on(&states, |tracker, m| {
+            let result = tracker.on_hand_state(m.payload);
+            changed(tracker, result, m.payload.header, m.received_ns)
+        })
+        // A restarted planner gets the latest model from the history.
+        .on_tick(|_| {
+            models.offer_history()?;
+            ctx.dump_metrics().map(|_| Flow::Continue)
+        });
+    let mut tracker = resumed;
     EventLoop::new()
         .tick(Duration::from_secs(1))
-        .run(&sources, |wake| {
-            let drained = match wake {
-                Wake::Data(0) => control.drain(|m| {
-                    let result = tracker.borrow_mut().on_control(m.payload);
-                    refused(&result, m.payload.header.trial);
-                    changed(result, m.payload.header, m.received_ns);
-                }),
-                Wake::Data(1) => clouds.drain(|m| {
-                    let result = tracker
-                        .borrow_mut()
-                        .on_cloud(m.payload.header.trial, m.payload.points());
-                    refused(&result, m.payload.header.trial);
-                    changed(result, m.payload.header, m.received_ns);
-                }),
-                Wake::Data(_) => states.drain(|m| {
-                    let result = tracker.borrow_mut().on_hand_state(m.payload);
-                    changed(result, m.payload.header, m.received_ns);
-                }),
-                Wake::Missed(_) => Ok(0),
-                // A restarted planner gets the latest model from the history.
-                Wake::Tick => models
-                    .offer_history()
-                    .and_then(|()| ctx.dump_metrics())
-                    .map(|_| 0),
-            };
-            failure.keep(drained);
-            failure.flow()
-        })?;
-    Ok(failure.into_result()?)
+        .serve(&mut tracker, handlers)?;
+    Ok(())
 }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use shared_types::{FINGERS, FingerContact, Method};
 
 use crate::prior::Evaluation;
-use crate::session::{AttemptRecord, HoldRecord};
+use crate::records::{AttemptRecord, HoldRecord};
 use crate::trial::Progress;
 
 /// A finger's contact as logged.

@@ -14,11 +14,13 @@ pub mod pfc;
 pub use glance_kinematics::query;
 pub mod prior;
 pub mod quality;
+pub mod records;
 pub mod search;
 pub mod session;
 pub mod surface;
 pub mod surrogate;
 pub mod target;
+pub mod timeouts;
 pub mod trial;
 pub mod wrench;
 

@@ -3,39 +3,24 @@
 //! each attempt from its final contacts and the shape model that includes it, and publishes
 //! every attempt and the trial summary on `trial/result`.
 
-use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use clap::Parser;
 use glance_kinematics::HandModel;
 use glance_planner::PlannerConfig;
-use glance_planner::session::{Outbox, Session};
+use glance_planner::records::Outbox;
+use glance_planner::session::Session;
+use glance_planner::timeouts::{Due, Timeouts};
 use glance_runtime::{
-    EventLoop, FirstError, ProcessContext, Publisher, RuntimeError, SettingsArgs, Source, Wake,
+    EventLoop, Flow, Handlers, ProcessContext, Publisher, RuntimeError, SettingsArgs,
 };
 use shared_types::{HandCommand, ResultKind, Stage, TrialFault, TrialResult, topics};
 
-/// How long an attempt waits for the shape model that includes it (restarts included) before
-/// the trial fails.
-const MODEL_WAIT: Duration = Duration::from_secs(60);
-/// How long a command waits for the hand's answer, sent again meanwhile, before the attempt
-/// is recorded as unanswered (a close or a shake takes seconds).
-const HAND_WAIT: Duration = Duration::from_secs(60);
-/// Silence after which a command is sent again.
-const RESEND: Duration = Duration::from_secs(2);
-
-/// A command sent and not answered yet.
-struct Awaited {
-    command: HandCommand,
-    first: Instant,
-    last: Instant,
-}
-
-impl Awaited {
-    fn id(&self) -> (u32, u32) {
-        (self.command.header.attempt, self.command.step)
-    }
+/// The process's state: the session and its clocks.
+struct Planner {
+    session: Session,
+    timeouts: Timeouts,
 }
 
 #[derive(Parser)]
@@ -147,83 +132,65 @@ fn main() -> Result<()> {
             glance_runtime::env::RUN_DIR
         );
     }
-    let session = RefCell::new(
-        Session::new(config, hand, journal).with_stop(glance_runtime::termination_requested),
-    );
-    let waiting_since = RefCell::new(None::<Instant>);
-    // The command the hand has not answered yet: when it was first sent, when last.
-    let awaited = RefCell::new(None::<Awaited>);
-    let failure = FirstError::default();
-    let send = |out: Outbox| {
-        if let Some(c) = &out.command {
-            *awaited.borrow_mut() = Some(Awaited {
-                command: *c,
-                first: Instant::now(),
-                last: Instant::now(),
-            });
-        }
-        failure.keep(publish(out, &commands, &results, &faults))
+    let mut planner = Planner {
+        session: Session::new(config, hand, journal)
+            .with_stop(glance_runtime::termination_requested),
+        timeouts: Timeouts::default(),
     };
-    let sources = [
-        Source::new(&control),
-        Source::new(&clouds),
-        Source::new(&models),
-        Source::new(&states),
-    ];
+    let send = |p: &mut Planner, out: Outbox| {
+        if let Some(c) = &out.command {
+            p.timeouts.sent(*c, Instant::now());
+        }
+        publish(out, &commands, &results, &faults).map(|()| Flow::Continue)
+    };
+    let handlers = Handlers::new()
+        .on(&control, |p: &mut Planner, m| {
+            let out = p.session.on_control(m.payload);
+            send(p, out)
+        })
+        .on(&clouds, |p, m| {
+            let out = p
+                .session
+                .on_cloud(m.payload.header.trial, m.payload.points());
+            send(p, out)
+        })
+        .on(&models, |p, m| {
+            let out = p.session.on_model(m.payload);
+            send(p, out)
+        })
+        .on(&states, |p, m| {
+            let out = p.session.on_state(m.payload);
+            send(p, out)
+        })
+        .on_tick(|p| {
+            let (awaited, waiting) = (p.session.awaited(), p.session.waiting_for_model());
+            for due in p.timeouts.on_tick(awaited, waiting, Instant::now()) {
+                match due {
+                    // The reply (or the command) was lost, e.g. the driver restarted: the
+                    // same command again. A driver that executed it answers with its recorded
+                    // reply.
+                    Due::Resend(command) => {
+                        tracing::info!(
+                            attempt = command.header.attempt,
+                            step = command.step,
+                            "no reply yet: sending the command again"
+                        );
+                        commands.publish(|out| *out = *command)?;
+                    }
+                    Due::HandTimeout => {
+                        let out = p.session.on_hand_timeout();
+                        send(p, out)?;
+                    }
+                    Due::ModelTimeout => {
+                        let out = p.session.on_model_timeout();
+                        send(p, out)?;
+                    }
+                }
+            }
+            ctx.dump_metrics().map(|_| Flow::Continue)
+        });
     EventLoop::new()
         .tick(Duration::from_millis(500))
-        .run(&sources, |wake| {
-            let drained = match wake {
-                Wake::Data(0) => {
-                    control.drain(|m| send(session.borrow_mut().on_control(m.payload)))
-                }
-                Wake::Data(1) => clouds.drain(|m| {
-                    let trial = m.payload.header.trial;
-                    send(session.borrow_mut().on_cloud(trial, m.payload.points()))
-                }),
-                Wake::Data(2) => models.drain(|m| send(session.borrow_mut().on_model(m.payload))),
-                Wake::Data(_) => states.drain(|m| send(session.borrow_mut().on_state(m.payload))),
-                Wake::Missed(_) => Ok(0),
-                Wake::Tick => {
-                    let waited = session.borrow().awaited();
-                    let mut timed_out = false;
-                    if let Some(a) = awaited.borrow_mut().as_mut()
-                        && Some(a.id()) == waited
-                    {
-                        if a.first.elapsed() > HAND_WAIT {
-                            timed_out = true;
-                        } else if a.last.elapsed() > RESEND {
-                            // The reply (or the command) was lost, e.g. the driver restarted:
-                            // the same command again. A driver that executed it answers with
-                            // its recorded reply.
-                            tracing::info!(
-                                attempt = a.command.header.attempt,
-                                step = a.command.step,
-                                "no reply yet: sending the command again"
-                            );
-                            a.last = Instant::now();
-                            failure.keep(commands.publish(|out| *out = a.command));
-                        }
-                    }
-                    if timed_out {
-                        *awaited.borrow_mut() = None;
-                        send(session.borrow_mut().on_hand_timeout());
-                    }
-                    let mut since = waiting_since.borrow_mut();
-                    if session.borrow().waiting_for_model() {
-                        let started = *since.get_or_insert_with(Instant::now);
-                        if started.elapsed() > MODEL_WAIT {
-                            send(session.borrow_mut().on_model_timeout());
-                            *since = None;
-                        }
-                    } else {
-                        *since = None;
-                    }
-                    ctx.dump_metrics().map(|_| 0)
-                }
-            };
-            failure.keep(drained);
-            failure.flow()
-        })?;
-    Ok(failure.into_result()?)
+        .serve(&mut planner, handlers)?;
+    Ok(())
 }

@@ -2,7 +2,6 @@
 //! with per-source deadlines, an optional periodic tick, and an optional short spin before
 //! blocking (a measured tuning knob: it trades CPU for wake-up latency).
 
-use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
 use crate::context::termination_requested;
@@ -32,6 +31,7 @@ impl<T: Payload> Wakeable for Subscriber<T> {
 
 /// A source to wait on, with an optional deadline: if nothing arrives within it, the loop
 /// reports [`Wake::Missed`].
+#[derive(Clone)]
 pub struct Source<'a> {
     pub wakeable: &'a dyn Wakeable,
     pub deadline: Option<Duration>,
@@ -78,34 +78,6 @@ pub enum LoopExit {
     Stopped,
     /// SIGINT or SIGTERM arrived.
     Signal,
-}
-
-/// Keeps the first error met inside loop callbacks (which cannot return one), so the loop can
-/// stop on it and the process report it after the loop.
-#[derive(Debug, Default)]
-pub struct FirstError(RefCell<Option<RuntimeError>>);
-
-impl FirstError {
-    /// Remembers `result`'s error if it is the first.
-    pub fn keep<T>(&self, result: Result<T, RuntimeError>) {
-        if let Err(e) = result {
-            self.0.borrow_mut().get_or_insert(e);
-        }
-    }
-
-    /// What the loop should do next: stop once an error was kept.
-    pub fn flow(&self) -> Flow {
-        if self.0.borrow().is_some() {
-            Flow::Stop
-        } else {
-            Flow::Continue
-        }
-    }
-
-    /// The kept error, if any.
-    pub fn into_result(self) -> Result<(), RuntimeError> {
-        self.0.into_inner().map_or(Ok(()), Err)
-    }
 }
 
 /// Waits on sources and calls back when they have data, miss a deadline or a tick passes.

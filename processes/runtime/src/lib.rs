@@ -11,6 +11,7 @@ pub mod env;
 pub mod error;
 pub mod event_loop;
 pub mod fault;
+pub mod handlers;
 pub mod instance;
 pub mod json_lines;
 pub mod lock;
@@ -25,7 +26,8 @@ pub use cleanup::{
 };
 pub use context::{ProcessContext, termination_requested};
 pub use error::RuntimeError;
-pub use event_loop::{EventLoop, FirstError, Flow, LoopExit, Source, Wake, Wakeable};
+pub use event_loop::{EventLoop, Flow, LoopExit, Source, Wake, Wakeable};
+pub use handlers::Handlers;
 pub use instance::Instance;
 pub use lock::{InstanceLock, LockError};
 pub use metrics::{CpuUsage, Metrics, MetricsDump};

@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use glance_runtime::{EventLoop, Flow, Instance, ProcessContext, Source, Wake};
+use glance_runtime::{EventLoop, Flow, Handlers, Instance, ProcessContext, Source, Wake};
 use shared_types::{Stage, topics};
 
 /// A context under an instance of its own that, dropped, leaves nothing in shared memory.
@@ -188,4 +188,63 @@ fn a_late_subscriber_gets_the_history_a_quiet_publisher_offers() {
         .unwrap();
     assert!(got, "no history after offer_history; seen before: {seen:?}");
     assert_eq!(seen, [7]);
+}
+
+#[test]
+fn handlers_get_the_data_of_their_own_subscriber_and_a_handler_error_ends_the_loop() {
+    let ctx = context("handlers");
+    let contacts = ctx.subscriber(&topics::TACTILE_CONTACTS).unwrap();
+    let clouds = ctx.subscriber(&topics::CAMERA_CLOUD).unwrap();
+    let contact_pub = ctx.publisher(&topics::TACTILE_CONTACTS).unwrap();
+    let cloud_pub = ctx.publisher(&topics::CAMERA_CLOUD).unwrap();
+    cloud_pub
+        .publish(|f| {
+            f.header.seq = 7;
+            f.camera_pose = shared_types::Pose::IDENTITY;
+        })
+        .unwrap();
+    contact_pub.publish(|c| c.header.seq = 3).unwrap();
+    #[derive(Default)]
+    struct Seen {
+        contacts: Vec<u64>,
+        clouds: Vec<u64>,
+        ticks: u32,
+    }
+    let mut seen = Seen::default();
+    // Two topics, each published once: each handler sees its own subscriber's sample.
+    let handlers = Handlers::new()
+        .on(&contacts, |s: &mut Seen, m| {
+            s.contacts.push(m.payload.header.seq);
+            Ok(Flow::Continue)
+        })
+        .on(&clouds, |s, m| {
+            s.clouds.push(m.payload.header.seq);
+            Ok(Flow::Continue)
+        })
+        .on_tick(|s| {
+            s.ticks += 1;
+            // Give up after about a second, so a lost sample fails the test, not hangs it.
+            let waiting = s.contacts.is_empty() || s.clouds.is_empty();
+            Ok(if waiting && s.ticks < 200 {
+                Flow::Continue
+            } else {
+                Flow::Stop
+            })
+        });
+    EventLoop::new()
+        .tick(Duration::from_millis(5))
+        .serve(&mut seen, handlers)
+        .unwrap();
+    assert_eq!((seen.contacts, seen.clouds), (vec![3], vec![7]));
+
+    contact_pub.publish(|c| c.header.seq = 4).unwrap();
+    let failing = Handlers::new().on(&contacts, |_: &mut (), _| {
+        Err(glance_runtime::RuntimeError::ipc(
+            "publish on",
+            "a test topic",
+            "a handler failed",
+        ))
+    });
+    let e = EventLoop::new().serve(&mut (), failing).unwrap_err();
+    assert!(e.to_string().contains("a handler failed"), "{e}");
 }

@@ -11,6 +11,7 @@ pub mod grasp;
 pub mod hand;
 pub mod mesh;
 pub mod objects;
+pub mod reflex;
 pub mod taxels;
 pub mod world;
 

@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::Parser;
 use glance_kinematics::HandModel;
 use glance_runtime::clock::monotonic_ns;
-use glance_runtime::{EventLoop, FirstError, ProcessContext, SettingsArgs, Source, Wake};
+use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext, SettingsArgs};
 use glance_tactile::{Extractor, TactileConfig};
 use shared_types::{Stage, StageEvent, topics};
 
@@ -31,7 +31,7 @@ fn main() -> Result<()> {
     let cli = Cli::parse();
     let config: TactileConfig = cli.settings.load()?;
     let hand = HandModel::load(glance_runtime::env::hand_urdf().as_deref())?;
-    let extractor = Extractor::new(config, &hand);
+    let mut extractor = Extractor::new(config, &hand);
     if cli.settings.checked_only("tactile") {
         return Ok(());
     }
@@ -39,31 +39,26 @@ fn main() -> Result<()> {
     let frames = ctx.subscriber(&topics::TACTILE_FRAME)?;
     let contacts = ctx.publisher(&topics::TACTILE_CONTACTS)?;
     ctx.notify_ready()?;
-    let failure = FirstError::default();
+    let handlers = Handlers::new()
+        .on(&frames, |extractor: &mut Extractor, m| {
+            let fingers = extractor.extract(m.payload);
+            contacts.publish(|out| {
+                out.header = m.payload.header;
+                out.header
+                    .push_stamp(Stage::Tactile, StageEvent::Receive, m.received_ns);
+                out.fingers = fingers;
+                out.header
+                    .push_stamp(Stage::Tactile, StageEvent::Done, monotonic_ns());
+            })?;
+            ctx.metrics().record(
+                "stage/tactile/extract",
+                monotonic_ns().saturating_sub(m.received_ns),
+            );
+            Ok(Flow::Continue)
+        })
+        .on_tick(|_| ctx.dump_metrics().map(|_| Flow::Continue));
     EventLoop::new()
         .tick(Duration::from_secs(1))
-        .run(&[Source::new(&frames)], |wake| {
-            let drained = match wake {
-                Wake::Data(_) => frames.drain(|m| {
-                    let fingers = extractor.extract(m.payload);
-                    failure.keep(contacts.publish(|out| {
-                        out.header = m.payload.header;
-                        out.header
-                            .push_stamp(Stage::Tactile, StageEvent::Receive, m.received_ns);
-                        out.fingers = fingers;
-                        out.header
-                            .push_stamp(Stage::Tactile, StageEvent::Done, monotonic_ns());
-                    }));
-                    ctx.metrics().record(
-                        "stage/tactile/extract",
-                        monotonic_ns().saturating_sub(m.received_ns),
-                    );
-                }),
-                Wake::Missed(_) => Ok(0),
-                Wake::Tick => ctx.dump_metrics().map(|_| 0),
-            };
-            failure.keep(drained);
-            failure.flow()
-        })?;
-    Ok(failure.into_result()?)
+        .serve(&mut extractor, handlers)?;
+    Ok(())
 }

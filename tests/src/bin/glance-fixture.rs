@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
-use glance_runtime::{EventLoop, FirstError, ProcessContext, Source, Wake};
+use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext};
 use glance_tests::CLOUD_ECHO;
 use nix::sys::signal::{SigHandler, Signal, signal};
 use shared_types::tactile::PADS;
@@ -65,48 +65,36 @@ fn echo(ctx: &ProcessContext) -> Result<()> {
     let cloud_echo = ctx.publisher(&CLOUD_ECHO)?;
     let contacts = ctx.publisher(&topics::TACTILE_CONTACTS)?;
     ctx.notify_ready()?;
-    let sources = [Source::new(&clouds), Source::new(&frames)];
-    let failure = FirstError::default();
+    let handlers = Handlers::new()
+        .on(&clouds, |_: &mut (), msg| {
+            cloud_echo.publish(|out| {
+                *out = *msg.payload;
+                out.header
+                    .push_stamp(Stage::Probe, StageEvent::Receive, msg.received_ns);
+            })?;
+            Ok(Flow::Continue)
+        })
+        .on(&frames, |_, msg| {
+            let frame = msg.payload;
+            contacts.publish(|out| {
+                out.header = frame.header;
+                for (finger, c) in out.fingers.iter_mut().enumerate().take(FINGERS) {
+                    let sum: u64 = frame.pads[..PADS]
+                        .iter()
+                        .filter(|p| p.finger as usize == finger)
+                        .flat_map(|p| p.used().iter().map(|&v| u64::from(v)))
+                        .sum();
+                    c.valid = u32::from(sum > 0);
+                    c.force = sum as f64 / 1000.0;
+                    c.point = frame.pads[2 * finger].pose.position;
+                    c.normal = [0.0, 0.0, 1.0];
+                }
+            })?;
+            Ok(Flow::Continue)
+        })
+        .on_tick(|_| ctx.dump_metrics().map(|_| Flow::Continue));
     EventLoop::new()
         .tick(Duration::from_millis(100))
-        .run(&sources, |wake| {
-            let result = match wake {
-                Wake::Data(0) => clouds
-                    .drain(|msg| {
-                        failure.keep(cloud_echo.publish(|out| {
-                            *out = *msg.payload;
-                            out.header.push_stamp(
-                                Stage::Probe,
-                                StageEvent::Receive,
-                                msg.received_ns,
-                            );
-                        }));
-                    })
-                    .map(|_| ()),
-                Wake::Data(_) => frames
-                    .drain(|msg| {
-                        let frame = msg.payload;
-                        failure.keep(contacts.publish(|out| {
-                            out.header = frame.header;
-                            for (finger, c) in out.fingers.iter_mut().enumerate().take(FINGERS) {
-                                let sum: u64 = frame.pads[..PADS]
-                                    .iter()
-                                    .filter(|p| p.finger as usize == finger)
-                                    .flat_map(|p| p.used().iter().map(|&v| u64::from(v)))
-                                    .sum();
-                                c.valid = u32::from(sum > 0);
-                                c.force = sum as f64 / 1000.0;
-                                c.point = frame.pads[2 * finger].pose.position;
-                                c.normal = [0.0, 0.0, 1.0];
-                            }
-                        }));
-                    })
-                    .map(|_| ()),
-                Wake::Missed(_) => Ok(()),
-                Wake::Tick => ctx.dump_metrics(),
-            };
-            failure.keep(result);
-            failure.flow()
-        })?;
-    Ok(failure.into_result()?)
+        .serve(&mut (), handlers)?;
+    Ok(())
 }

@@ -1,0 +1,123 @@
+//! The end of a trial: its best stable grasps made again and tested with squeeze, lift and
+//! shake, one command per step, then the trial's summary.
+
+use shared_types::{HandMode, HandState, HandStatus};
+use tracing::info;
+
+use super::commands::{close_command, hand_command};
+use super::state::{Context, HoldStep, HoldTest, Trial};
+use crate::journal::Entry;
+use crate::records::{HoldRecord, Outbox, TrialSummary};
+
+/// Grasps of a trial tested with lift and shake at its end: the best stable ones.
+pub const HOLD_TESTS: usize = 3;
+
+/// Starts the next lift and shake test, or puts the trial's summary out when none is left.
+pub(crate) fn next_hold_test(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
+    let done = t.holds.len();
+    let stable = &t.stable;
+    let queue = t.hold_queue.get_or_insert_with(|| {
+        let mut best = stable.clone();
+        best.sort_by(|a, b| b.0.total_cmp(&a.0));
+        best.truncate(HOLD_TESTS);
+        // Tests done before a restart are in `holds` already.
+        best.drain(..done.min(best.len()));
+        best.reverse();
+        best
+    });
+    let Some((pfc, query)) = queue.pop() else {
+        let count = |f: fn(&HoldRecord) -> bool| t.holds.iter().filter(|h| f(h)).count() as u32;
+        out.summary = Some(TrialSummary {
+            trial: t.number(),
+            method: t.method,
+            progress: t.planner.as_ref().map(|p| p.progress()).unwrap_or_default(),
+            hold_tests: t.holds.len() as u32,
+            lift_passed: count(|h| h.lift_held),
+            shake_passed: count(|h| h.shake_held == Some(true)),
+        });
+        return;
+    };
+    let attempt = t.take_attempt();
+    t.hold = Some(HoldTest {
+        attempt,
+        query,
+        pfc,
+        step: HoldStep::Close,
+        number: 1,
+        lift: None,
+    });
+    let target = ctx.hand.target_for(&query);
+    info!(attempt, pfc, "lift and shake test of a stable grasp");
+    out.send(close_command(t.number(), attempt, 1, &target));
+}
+
+/// The hand finished a step of a hold test: send the next one, or record the test.
+pub(crate) fn hold_step(t: &mut Trial, ctx: &Context, state: &HandState, out: &mut Outbox) {
+    let trial = t.number();
+    let method = t.method;
+    let Some(h) = t.hold.as_mut() else {
+        return;
+    };
+    let status = HandStatus::try_from(state.status).unwrap_or(HandStatus::Fault);
+    if matches!(status, HandStatus::Moving | HandStatus::Idle) || state.step != h.number {
+        return;
+    }
+    if status == HandStatus::Lost {
+        // The driver restarted since the grasp was made: make it again, from the close.
+        info!(
+            attempt = h.attempt,
+            "the driver lost the grasp: the hold test starts again"
+        );
+        h.step = HoldStep::Close;
+        h.number += 1;
+        h.lift = None;
+        let target = ctx.hand.target_for(&h.query);
+        out.send(close_command(trial, h.attempt, h.number, &target));
+        return;
+    }
+    let done = status == HandStatus::Done;
+    let next = match (h.step, done) {
+        (HoldStep::Close, true) => Some((HoldStep::Squeeze, HandMode::Squeeze)),
+        (HoldStep::Squeeze, true) => Some((HoldStep::Lift, HandMode::Lift)),
+        (HoldStep::Lift, true) => {
+            h.lift = Some((true, state.object_displacement));
+            Some((HoldStep::Shake, HandMode::Shake))
+        }
+        (HoldStep::Lift, false) => {
+            h.lift = Some((false, state.object_displacement));
+            None
+        }
+        (HoldStep::Shake, _) => None,
+        // The grasp could not be made again: it fails the test.
+        (HoldStep::Close | HoldStep::Squeeze, false) => None,
+    };
+    if let Some((step, mode)) = next {
+        h.step = step;
+        h.number += 1;
+        out.send(hand_command(trial, h.attempt, h.number, mode));
+        return;
+    }
+    let (lift_held, lift_displacement) = h.lift.unwrap_or((false, 0.0));
+    let shaken = h.step == HoldStep::Shake;
+    let record = HoldRecord {
+        trial,
+        attempt: h.attempt,
+        method,
+        query: h.query,
+        pfc: h.pfc,
+        lift_held,
+        lift_displacement,
+        shake_held: shaken.then_some(done),
+        shake_displacement: if shaken {
+            state.object_displacement
+        } else {
+            0.0
+        },
+    };
+    info!(attempt = h.attempt, lift = lift_held, shake = ?record.shake_held, "hold test done");
+    t.journal(&Entry::hold(&record));
+    t.holds.push(record);
+    t.hold = None;
+    out.holds.push(record);
+    next_hold_test(t, ctx, out);
+}

@@ -1,0 +1,157 @@
+//! The search of a trial: built once the trial's cloud and first model are in, one guarded
+//! close per query it asks, each attempt scored from the contacts the close ended on and the
+//! model that includes it, and told back to the search.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use shared_types::{FINGERS, FingerContact};
+use tracing::info;
+
+use super::commands::{EXPLORING_STEP, close_command};
+use super::hold::next_hold_test;
+use super::replay::{journaled_centre, replay};
+use super::state::{Context, Pending, Trial};
+use crate::attempt::{score, score_refused};
+use crate::journal::Entry;
+use crate::prior::Evaluation;
+use crate::query::DIM;
+use crate::records::{AttemptRecord, Outbox};
+use crate::trial::{Stage, TrialPlanner, grasp_domain};
+
+/// How an attempt is scored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Scoring {
+    /// From the contacts the close ended on.
+    Contacts,
+    /// The hand refused the pose (infeasible): the fingertips count as off the surface.
+    Refused,
+    /// The hand never answered.
+    NoAnswer,
+}
+
+/// Builds the trial's search once its model and cloud are in (applying the journal of a
+/// restarted planner), then sends the next attempt, or starts the hold tests when the search
+/// is over.
+pub(crate) fn advance(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
+    if t.pending.is_some() || t.hold.is_some() {
+        return;
+    }
+    if t.planner.is_none() && !build_search(t, ctx, out) {
+        return;
+    }
+    let planner = t.planner.as_mut().expect("built above");
+    if planner.stage() == Stage::Finished {
+        next_hold_test(t, ctx, out);
+        return;
+    }
+    let Some(x) = planner.ask() else {
+        return;
+    };
+    let query: [f64; DIM] = x.try_into().expect("12-D domain");
+    let target = ctx.hand.target_for(&query);
+    let tips = target
+        .solution
+        .fingers
+        .map(|f| (target.wrist * f.reached).coords.into());
+    let attempt = t.take_attempt();
+    t.pending = Some(Pending {
+        attempt,
+        query,
+        tips,
+        contacts: [FingerContact::default(); FINGERS],
+        done: false,
+    });
+    out.send(close_command(t.number(), attempt, EXPLORING_STEP, &target));
+}
+
+/// Builds the trial's search; false while the model or the cloud is missing, or when the
+/// trial cannot be planned (the fault is in `out`).
+fn build_search(t: &mut Trial, ctx: &Context, out: &mut Outbox) -> bool {
+    let (Some(model), Some(camera)) = (t.model.as_ref(), t.camera.as_ref()) else {
+        return false;
+    };
+    let Some(domain) = grasp_domain(camera) else {
+        let reason = "the planner has nothing to grasp: the camera cloud is empty";
+        out.fail(t.number(), reason.to_owned());
+        return false;
+    };
+    // After a restart the centre is the one the search was first built with.
+    let journaled = journaled_centre(t);
+    let centre = journaled.unwrap_or(model.com_mean);
+    match TrialPlanner::new(
+        t.method,
+        ctx.config,
+        domain,
+        camera.clone(),
+        centre,
+        t.control.seed,
+        t.control.n_stop,
+    ) {
+        Ok(p) => {
+            t.planner = Some(p.with_stop(ctx.stop));
+            if journaled.is_none() {
+                t.journal(&Entry::Plan { centre });
+            }
+        }
+        Err(e) => {
+            out.fail(
+                t.number(),
+                format!("the planner cannot plan the trial: {e}"),
+            );
+            return false;
+        }
+    }
+    replay(t, out);
+    true
+}
+
+/// Scores the attempt in flight, tells the search, records it and goes on.
+pub(crate) fn finish_attempt(t: &mut Trial, ctx: &Context, scoring: Scoring, out: &mut Outbox) {
+    let config = &ctx.config;
+    let (Some(p), Some(model), Some(planner)) =
+        (t.pending.take(), t.model.as_ref(), t.planner.as_mut())
+    else {
+        return;
+    };
+    let evaluation = match scoring {
+        Scoring::Refused => score_refused(&p.tips, model, config),
+        Scoring::Contacts => {
+            let seed = t.control.seed ^ (u64::from(p.attempt) << 20) ^ 0x5F0C;
+            score(
+                &p.contacts,
+                model,
+                config,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            )
+        }
+        Scoring::NoAnswer => Evaluation { pfc: 0.0, y: 0.0 },
+    };
+    let answered = scoring != Scoring::NoAnswer;
+    if answered {
+        planner.tell(&p.query, evaluation);
+    }
+    if evaluation.pfc > shared_types::STABLE_PFC {
+        t.stable.push((evaluation.pfc, p.query));
+    }
+    let record = AttemptRecord {
+        trial: t.control.header.trial,
+        attempt: p.attempt,
+        answered,
+        method: t.method,
+        query: p.query,
+        contacts: p.contacts,
+        evaluation,
+        progress: planner.progress(),
+    };
+    t.journal(&Entry::attempt(&record));
+    info!(
+        attempt = p.attempt,
+        pfc = evaluation.pfc,
+        y = evaluation.y,
+        best_pfc = record.progress.best_pfc,
+        stable = record.progress.stable,
+        "attempt scored"
+    );
+    out.attempts.push(record);
+    advance(t, ctx, out);
+}

@@ -1,0 +1,92 @@
+//! What the planner holds of the running trial, and what every part of it needs to act.
+
+use glance_kinematics::HandModel;
+use shared_types::{FINGERS, FingerContact, GpisModel, Method, TrialControl};
+use tracing::warn;
+
+use crate::config::PlannerConfig;
+use crate::journal::{Entry, Journal};
+use crate::query::DIM;
+use crate::records::HoldRecord;
+use crate::trial::TrialPlanner;
+
+/// What the search and the hold tests act with.
+pub(crate) struct Context {
+    pub config: PlannerConfig,
+    pub hand: HandModel,
+    /// Whether the process is stopping (ends a search's ask early).
+    pub stop: fn() -> bool,
+}
+
+/// Where a hold test is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum HoldStep {
+    Close,
+    Squeeze,
+    Lift,
+    Shake,
+}
+
+pub(crate) struct HoldTest {
+    pub attempt: u32,
+    pub query: [f64; DIM],
+    pub pfc: f64,
+    pub step: HoldStep,
+    /// The command number of `step` (a test made again after a driver restart goes on
+    /// counting, so the driver never takes a new command for one it answered).
+    pub number: u32,
+    pub lift: Option<(bool, f64)>,
+}
+
+/// The attempt in flight.
+pub(crate) struct Pending {
+    pub attempt: u32,
+    pub query: [f64; DIM],
+    /// Fingertip targets (world) the IK reached, for a refused command.
+    pub tips: [[f64; 3]; FINGERS],
+    /// The contact set the hand reported the close done with.
+    pub contacts: [FingerContact; FINGERS],
+    /// The hand reported done: waiting for the model that includes this attempt.
+    pub done: bool,
+}
+
+pub(crate) struct Trial {
+    pub control: TrialControl,
+    pub method: Method,
+    pub camera: Option<Vec<[f64; 3]>>,
+    pub model: Option<Box<GpisModel>>,
+    pub planner: Option<TrialPlanner>,
+    pub pending: Option<Pending>,
+    pub next_attempt: u32,
+    /// Stable grasps (PFC, query) seen in the search.
+    pub stable: Vec<(f64, [f64; DIM])>,
+    /// Grasps still to test, best first, once the search is over.
+    pub hold_queue: Option<Vec<(f64, [f64; DIM])>>,
+    pub hold: Option<HoldTest>,
+    pub holds: Vec<HoldRecord>,
+    pub journal: Option<Journal>,
+    /// Journal entries of this trial from before a restart, applied once the search starts.
+    pub replay: Vec<Entry>,
+}
+
+impl Trial {
+    pub fn number(&self) -> u32 {
+        self.control.header.trial
+    }
+
+    /// The next attempt's number.
+    pub fn take_attempt(&mut self) -> u32 {
+        let attempt = self.next_attempt;
+        self.next_attempt += 1;
+        attempt
+    }
+
+    /// Journals an entry; a failing disk costs the resume, not the trial.
+    pub fn journal(&mut self, entry: &Entry) {
+        if let Some(j) = self.journal.as_mut()
+            && let Err(e) = j.append(entry)
+        {
+            warn!("{}: {e}", j.path().display());
+        }
+    }
+}

@@ -1,0 +1,125 @@
+//! The reflex over shared memory, in lock-step: each tactile frame of a close goes out on
+//! `tactile/frame`, tagged with its attempt and number, and the physics waits for that frame's
+//! `tactile/contacts`. A deadline that passes is counted and the frame sent again (a restarted
+//! tactile process never saw it); a late answer is never taken as "no contact".
+
+use std::time::{Duration, Instant};
+
+use glance_runtime::clock::monotonic_ns;
+use glance_runtime::{ProcessContext, Publisher, RuntimeError, Subscriber};
+use shared_types::{ContactSet, Header, TactileFrame};
+
+use crate::grasp::{Reflex, ReflexAnswer};
+
+/// How often a wait for the contacts looks for a stop request.
+const STOP_CHECK: Duration = Duration::from_millis(20);
+
+/// The reflex of one command: its frames out, their contacts in.
+pub struct TactileLink<'a> {
+    ctx: &'a ProcessContext,
+    frames: &'a Publisher<TactileFrame>,
+    contacts: &'a Subscriber<ContactSet>,
+    deadline: Duration,
+    trial: u32,
+    attempt: u32,
+    frame_seq: u64,
+    /// The first IPC error: it ends the close (as a stop would) and the process.
+    error: Option<RuntimeError>,
+}
+
+impl<'a> TactileLink<'a> {
+    /// The link for the frames of attempt `attempt` of trial `trial`; each frame waits
+    /// `deadline` for its contacts before it is sent again.
+    pub fn new(
+        ctx: &'a ProcessContext,
+        frames: &'a Publisher<TactileFrame>,
+        contacts: &'a Subscriber<ContactSet>,
+        deadline: Duration,
+        (trial, attempt): (u32, u32),
+    ) -> Self {
+        Self {
+            ctx,
+            frames,
+            contacts,
+            deadline,
+            trial,
+            attempt,
+            frame_seq: 0,
+            error: None,
+        }
+    }
+
+    /// The first IPC error met, if any.
+    pub fn finish(self) -> Result<(), RuntimeError> {
+        self.error.map_or(Ok(()), Err)
+    }
+
+    fn keep<T>(&mut self, result: Result<T, RuntimeError>) -> Option<T> {
+        match result {
+            Ok(v) => Some(v),
+            Err(e) => {
+                self.error.get_or_insert(e);
+                None
+            }
+        }
+    }
+
+    fn send(&mut self, frame: &TactileFrame, tag: u64) {
+        let (trial, attempt) = (self.trial, self.attempt);
+        let sent = self.frames.publish(|out| {
+            *out = *frame;
+            out.header = Header {
+                seq: tag,
+                trial,
+                attempt,
+                ..Default::default()
+            };
+        });
+        self.keep(sent);
+    }
+}
+
+impl Reflex for TactileLink<'_> {
+    fn contacts(&mut self, frame: &TactileFrame) -> Option<ReflexAnswer> {
+        self.frame_seq += 1;
+        let tag = (u64::from(self.attempt) << 32) | self.frame_seq;
+        let sent = monotonic_ns();
+        self.send(frame, tag);
+        let mut missed = 0;
+        let mut due = Instant::now() + self.deadline;
+        loop {
+            let mut answer = None;
+            let trial = self.trial;
+            let got = self.contacts.wait_for(STOP_CHECK.min(self.deadline), |m| {
+                let h = m.payload.header;
+                if h.seq != tag || h.trial != trial {
+                    return false;
+                }
+                answer = Some(m.payload.fingers);
+                true
+            });
+            self.keep(got);
+            if let Some(fingers) = answer {
+                self.ctx
+                    .metrics()
+                    .record("reflex/round-trip", monotonic_ns().saturating_sub(sent));
+                return Some(ReflexAnswer {
+                    seq: tag,
+                    contacts: fingers,
+                    missed,
+                });
+            }
+            if self.ctx.termination_requested() || self.error.is_some() {
+                return None;
+            }
+            if Instant::now() >= due {
+                missed += 1;
+                self.ctx
+                    .metrics()
+                    .record("reflex/missed-deadline", self.deadline.as_nanos() as u64);
+                self.send(frame, tag);
+                due = Instant::now() + self.deadline;
+            }
+        }
+    }
+}
