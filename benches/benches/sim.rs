@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glance_kinematics::HandModel;
-use glance_sim::grasp::parallel_grasp;
+use glance_sim::parallel_grasp;
 use glance_sim::{ObjectModel, ReflexAnswer, SimConfig, SimWorld};
 use glance_tactile::{Extractor, TactileConfig};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};

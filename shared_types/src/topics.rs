@@ -4,7 +4,7 @@
 use core::marker::PhantomData;
 
 use crate::{
-    ContactSet, GpisModel, HandCommand, HandState, PointCloud, TactileFrame, TrialControl,
+    ContactSet, GpisModel, HandCommand, HandState, PointCloud, Stage, TactileFrame, TrialControl,
     TrialFault, TrialResult,
 };
 
@@ -102,3 +102,142 @@ pub const TRIAL_FAULT: Topic<TrialFault> = Topic::new(
         history: 0,
     },
 );
+
+/// Who publishes and who subscribes one topic, by the role ([`Stage`]) a process plays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Route {
+    pub topic: &'static str,
+    /// The payload's type name.
+    pub payload: &'static str,
+    pub publishers: &'static [Stage],
+    pub subscribers: &'static [Stage],
+    /// When it is published.
+    pub when: &'static str,
+}
+
+/// The topic graph of a Glance pipeline: the one place that says which role publishes and
+/// which subscribes each topic. A process of one of these roles can open only the ports its
+/// role has here ([`may_open`]).
+pub const ROUTES: &[Route] = &[
+    Route {
+        topic: TRIAL_CONTROL.name,
+        payload: "TrialControl",
+        publishers: &[Stage::Supervisor],
+        subscribers: &[Stage::Driver, Stage::Gpis, Stage::Planner],
+        when: "each trial's start and end, and the shutdown",
+    },
+    Route {
+        topic: CAMERA_CLOUD.name,
+        payload: "PointCloud",
+        publishers: &[Stage::Driver],
+        subscribers: &[Stage::Gpis, Stage::Planner],
+        when: "each trial's start",
+    },
+    Route {
+        topic: HAND_COMMAND.name,
+        payload: "HandCommand",
+        publishers: &[Stage::Planner],
+        subscribers: &[Stage::Driver],
+        when: "each step of an attempt (sent again while unanswered)",
+    },
+    Route {
+        topic: HAND_STATE.name,
+        payload: "HandState",
+        publishers: &[Stage::Driver],
+        subscribers: &[Stage::Gpis, Stage::Planner],
+        when: "each command's end, with the contact set it ended on",
+    },
+    Route {
+        topic: TACTILE_FRAME.name,
+        payload: "TactileFrame",
+        publishers: &[Stage::Driver],
+        subscribers: &[Stage::Tactile],
+        when: "each control step of a close",
+    },
+    Route {
+        topic: TACTILE_CONTACTS.name,
+        payload: "ContactSet",
+        publishers: &[Stage::Tactile],
+        subscribers: &[Stage::Driver],
+        when: "each tactile frame",
+    },
+    Route {
+        topic: GPIS_MODEL.name,
+        payload: "GpisModel",
+        publishers: &[Stage::Gpis],
+        subscribers: &[Stage::Planner],
+        when: "each update of the shape model",
+    },
+    Route {
+        topic: TRIAL_RESULT.name,
+        payload: "TrialResult",
+        publishers: &[Stage::Planner],
+        subscribers: &[Stage::Supervisor],
+        when: "each attempt, hold test and trial summary",
+    },
+    Route {
+        topic: TRIAL_FAULT.name,
+        payload: "TrialFault",
+        publishers: &[Stage::Driver, Stage::Gpis, Stage::Planner],
+        subscribers: &[Stage::Supervisor],
+        when: "a trial that cannot go on",
+    },
+];
+
+/// The route of `topic`, when it is one of the pipeline's.
+pub fn route(topic: &str) -> Option<&'static Route> {
+    ROUTES.iter().find(|r| r.topic == topic)
+}
+
+/// Whether a process of role `stage` may publish (`publish`) or subscribe `topic`. A probe
+/// (tests, benchmarks) may open anything; a pipeline role only what its routes give it.
+pub fn may_open(stage: Stage, topic: &str, publish: bool) -> bool {
+    if stage == Stage::Probe {
+        return true;
+    }
+    route(topic).is_some_and(|r| {
+        let roles = if publish { r.publishers } else { r.subscribers };
+        roles.contains(&stage)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_topic_has_one_route_and_every_route_a_publisher_and_a_subscriber() {
+        for topic in [
+            TRIAL_CONTROL.name,
+            CAMERA_CLOUD.name,
+            HAND_COMMAND.name,
+            HAND_STATE.name,
+            TACTILE_FRAME.name,
+            TACTILE_CONTACTS.name,
+            GPIS_MODEL.name,
+            TRIAL_RESULT.name,
+            TRIAL_FAULT.name,
+        ] {
+            assert_eq!(
+                ROUTES.iter().filter(|r| r.topic == topic).count(),
+                1,
+                "{topic}"
+            );
+        }
+        for r in ROUTES {
+            assert!(
+                !r.publishers.is_empty() && !r.subscribers.is_empty(),
+                "{r:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_role_opens_only_its_own_ports() {
+        assert!(may_open(Stage::Planner, HAND_COMMAND.name, true));
+        assert!(!may_open(Stage::Planner, HAND_COMMAND.name, false));
+        assert!(!may_open(Stage::Tactile, GPIS_MODEL.name, false));
+        assert!(!may_open(Stage::Driver, "no/such/topic", true));
+        assert!(may_open(Stage::Probe, "bench/anything", true));
+    }
+}

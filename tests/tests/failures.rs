@@ -89,6 +89,17 @@ fn glance_check_has_every_process_check_its_settings_and_the_objects() {
         "a relative --config path is found beside the pipeline config: {stdout}"
     );
     assert!(line("planner").contains(" ok "), "{stdout}");
+    // The topic graph: who publishes and who subscribes each topic.
+    let command = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("hand/command"))
+        .unwrap_or_default();
+    assert!(
+        command.contains("HandCommand")
+            && command.contains("planner")
+            && command.contains("driver"),
+        "{stdout}"
+    );
 }
 
 #[test]

@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use glance_kinematics::pose::from_isometry;
 use glance_runtime::{Instance, ProcessContext, Publisher, Subscriber};
-use glance_sim::grasp::parallel_grasp;
+use glance_sim::parallel_grasp;
 use glance_tests::{Pipeline, binary, unique_instance, wait_for};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use shared_types::{

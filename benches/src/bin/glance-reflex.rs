@@ -9,7 +9,7 @@ use anyhow::{Result, bail};
 use clap::Parser;
 use glance_kinematics::pose::from_isometry;
 use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext};
-use glance_sim::grasp::parallel_grasp;
+use glance_sim::parallel_grasp;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use shared_types::{HandMode, HandStatus, Method, Phase, Stage, topics};
 

@@ -62,7 +62,7 @@ impl Config {
     }
 }
 
-/// The `[experiment]` table: how `glance experiment` runs the trials (DESIGN section 6).
+/// The `[experiment]` table: how `glance experiment` runs the trials (docs/design.md, section 5).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentSection {

@@ -1,4 +1,4 @@
-//! `glance experiment`: the paper's protocol (DESIGN section 6). The trials of the plan go
+//! `glance experiment`: the paper's protocol (docs/design.md, section 5). The trials of the plan go
 //! into one queue that several pipelines (lanes, each under its own instance and run folder)
 //! take from side by side; finished trials are found again in the lanes' `results.jsonl`, so
 //! an interrupted experiment resumes where it stopped. At the end Table I, the

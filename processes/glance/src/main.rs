@@ -60,7 +60,7 @@ enum Command {
         #[command(flatten)]
         options: RunFlags,
     },
-    /// Run the paper's protocol (DESIGN section 6): every object with every method, many
+    /// Run the paper's protocol (docs/design.md, section 5): every object with every method, many
     /// trials, on several pipelines side by side; then Table I (Markdown and CSV), the
     /// attempts-to-10-grasps study and report.md. Run the same command with --out DIR again to
     /// resume an interrupted experiment: finished trials are not run again.
@@ -220,6 +220,10 @@ fn dispatch(command: Command) -> Result<ExitCode> {
                     }
                 );
             }
+            println!(
+                "Topics (each process plays one role; it may open only its role's ports):\n{}",
+                glance_supervisor::topics::table(&glance_supervisor::topics::graph()).aligned()
+            );
             let mut refused = 0;
             println!("Settings, checked by each process (--check-config):");
             let objects = loaded

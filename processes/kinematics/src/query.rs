@@ -1,4 +1,4 @@
-//! The 12-D grasp query of the SDH2 (DESIGN section 4) and its translation into a wrist pose
+//! The 12-D grasp query of the SDH2 (docs/design.md, section 3) and its translation into a wrist pose
 //! and 7 joint targets: thumb target xyz, finger-1 target xyz (world, metres), finger-3 target
 //! in its knuckle plane (metres), each the point where that finger's distal pad should touch
 //! (the pad, not the link's end, is what senses and holds), wrist Euler angles (roll, pitch,

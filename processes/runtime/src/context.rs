@@ -92,12 +92,28 @@ impl ProcessContext {
 
     /// A publisher on `topic` that stamps payloads with this process's stage.
     pub fn publisher<T: Payload>(&self, topic: &Topic<T>) -> Result<Publisher<T>, RuntimeError> {
+        self.routed(topic.name, true)?;
         Publisher::open(&self.node, topic, self.stage)
     }
 
     /// A validating subscriber on `topic` that records hop latency into this process's metrics.
     pub fn subscriber<T: Payload>(&self, topic: &Topic<T>) -> Result<Subscriber<T>, RuntimeError> {
+        self.routed(topic.name, false)?;
         Subscriber::open(&self.node, topic, Rc::clone(&self.metrics))
+    }
+
+    /// Refuses a port the topic graph (`shared_types::topics::ROUTES`) does not give this
+    /// process's role.
+    fn routed(&self, topic: &'static str, publish: bool) -> Result<(), RuntimeError> {
+        if shared_types::topics::may_open(self.stage, topic, publish) {
+            Ok(())
+        } else {
+            Err(RuntimeError::NotRouted {
+                stage: self.stage,
+                topic,
+                port: if publish { "publish" } else { "subscribe" },
+            })
+        }
     }
 
     pub fn stage(&self) -> Stage {

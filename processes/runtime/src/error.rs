@@ -45,6 +45,14 @@ pub enum RuntimeError {
     Settings { path: PathBuf, detail: String },
     #[error(transparent)]
     JsonLines(#[from] crate::json_lines::JsonLinesError),
+    #[error(
+        "a {stage} process may not {port} '{topic}': the topic graph (shared_types::topics::ROUTES) does not give its role that port"
+    )]
+    NotRouted {
+        stage: shared_types::Stage,
+        topic: &'static str,
+        port: &'static str,
+    },
 }
 
 impl RuntimeError {

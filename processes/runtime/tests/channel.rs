@@ -248,3 +248,19 @@ fn handlers_get_the_data_of_their_own_subscriber_and_a_handler_error_ends_the_lo
     let e = EventLoop::new().serve(&mut (), failing).unwrap_err();
     assert!(e.to_string().contains("a handler failed"), "{e}");
 }
+
+#[test]
+fn a_role_cannot_open_a_port_the_topic_graph_does_not_give_it() {
+    let instance = Instance::new(&format!("rt{}-routes", std::process::id())).unwrap();
+    let ctx = Scoped(Some(
+        ProcessContext::new("test", Stage::Tactile, instance).unwrap(),
+    ));
+    let Err(e) = ctx.subscriber(&topics::GPIS_MODEL) else {
+        panic!("a tactile process subscribed gpis/model");
+    };
+    assert!(
+        e.to_string().contains("tactile") && e.to_string().contains("gpis/model"),
+        "{e}"
+    );
+    assert!(ctx.publisher(&topics::TACTILE_CONTACTS).is_ok());
+}

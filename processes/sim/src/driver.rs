@@ -11,9 +11,9 @@ use tracing::{info, warn};
 
 use crate::config::SimConfig;
 use crate::error::SimError;
-use crate::grasp::Reflex;
 use crate::objects::ObjectModel;
 use crate::world::SimWorld;
+use crate::world::grasp::Reflex;
 
 /// What a command did, for `hand/state`.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,4 +1,4 @@
-//! The test objects (DESIGN section 5) as triangle meshes with masses, standing on the table
+//! The test objects (docs/design.md, section 4) as triangle meshes with masses, standing on the table
 //! at the origin (base at z = 0), plus any OBJ mesh loaded from a file.
 
 use std::path::Path;

@@ -9,7 +9,7 @@ use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{ProcessContext, Publisher, RuntimeError, Subscriber};
 use shared_types::{ContactSet, Header, TactileFrame};
 
-use crate::grasp::{Reflex, ReflexAnswer};
+use crate::world::grasp::{Reflex, ReflexAnswer};
 
 /// How often a wait for the contacts looks for a stop request.
 const STOP_CHECK: Duration = Duration::from_millis(20);

@@ -12,3 +12,4 @@ pub mod latency;
 pub mod run;
 pub mod supervise;
 pub mod text_table;
+pub mod topics;

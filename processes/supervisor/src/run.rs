@@ -55,6 +55,9 @@ pub struct RunRecord {
     pub ending: String,
     /// Rejected payloads per topic.
     pub rejected: BTreeMap<String, u64>,
+    /// Who publishes and who subscribes each topic, by role.
+    #[serde(default)]
+    pub topics: Vec<crate::topics::TopicLine>,
 }
 
 impl RunRecord {
@@ -201,6 +204,7 @@ impl<'a> Run<'a> {
             finished: jiff::Timestamp::now().to_string(),
             ending: format!("{ending:?}"),
             rejected: latency.rejected.clone(),
+            topics: crate::topics::graph(),
         };
         let path = folder.record();
         std::fs::write(

@@ -29,7 +29,7 @@ pub fn top_down(height: f64) -> Isometry3<f64> {
 
 /// Distal links parallel to the palm normal, offset from each finger base.
 pub fn parallel(knuckle: f64, offsets: [f64; FINGERS]) -> JointAngles {
-    glance_sim::grasp::parallel_grasp(knuckle, offsets, 0.0865)
+    glance_sim::parallel_grasp(knuckle, offsets, 0.0865)
 }
 
 /// Chips can from the side: the palm faces -x at mid height, the fingers wrap the can in a

@@ -7,7 +7,7 @@ use rapier3d::math::{Pose, Vector};
 use rapier3d::prelude::*;
 use shared_types::point_cloud::CLOUD_CAPACITY;
 
-use crate::world::SimWorld;
+use super::SimWorld;
 
 /// Camera pose looking from `eye` at `target` (z up), in the payload convention: x right,
 /// y down, z along the view.

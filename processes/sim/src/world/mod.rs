@@ -1,6 +1,10 @@
 //! The simulated scene: a table, one object held in place (or free for lift and shake), the
 //! hand, and the sensor noise generator.
 
+pub mod camera;
+pub mod grasp;
+pub mod taxels;
+
 use glance_kinematics::{Finger, HandModel, JointAngles};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use rand::SeedableRng;

@@ -6,8 +6,8 @@ use nalgebra::Isometry3;
 use rapier3d::math::Vector;
 use shared_types::{FINGERS, FingerContact, TactileFrame};
 
+use super::{Infeasible, SimWorld, park_pose};
 use crate::convert::to_isometry;
-use crate::world::{Infeasible, SimWorld, park_pose};
 
 /// How a guarded close went.
 #[derive(Debug, Clone, Copy, PartialEq)]

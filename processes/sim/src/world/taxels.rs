@@ -8,8 +8,8 @@ use nalgebra::Isometry3;
 use rand_distr::{Distribution, Normal};
 use shared_types::{PAD_COLS, TAXEL_MAX, TactileFrame, TactilePad};
 
+use super::SimWorld;
 use crate::convert::to_point;
-use crate::world::SimWorld;
 
 /// Samples along a line contact.
 const LINE_SAMPLES: usize = 16;
