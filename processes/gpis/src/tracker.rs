@@ -3,7 +3,7 @@
 //! with the contact set it ended on). Every input is logged before it is applied.
 
 use std::collections::BTreeSet;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use shared_types::{HandState, HandStatus, Phase, TrialControl};
 
@@ -11,7 +11,7 @@ use crate::config::GpisConfig;
 use crate::error::GpisError;
 use crate::model::{Gpis, checked_cloud};
 use crate::observation::{Kind, Observation};
-use crate::trial_log::{Entry, LogError, TrialLog};
+use crate::trial_log::{self, Entry, LogError, TrialLog};
 
 /// Why an input could not be applied.
 #[derive(Debug, thiserror::Error)]
@@ -114,7 +114,7 @@ impl Tracker {
         let Some(dir) = self.log_dir.clone() else {
             return Ok(false);
         };
-        let path = TrialLog::path_for(&dir, trial);
+        let path = trial_log::path_for(&dir, trial);
         let entries = TrialLog::read(&path)?;
         self.replay_entries(&entries)?;
         self.log = Some(TrialLog::open(&path)?);
@@ -134,8 +134,30 @@ impl Tracker {
         Ok(self.model.is_some())
     }
 
+    /// Rebuilds the model from the trial log at `path`, entry by entry as a restarted process
+    /// does, calling `after_attempt` with the model, each attempt's number and every contact
+    /// taken in so far, once the model has taken that attempt in.
+    pub fn replay_log(
+        &mut self,
+        path: &Path,
+        mut after_attempt: impl FnMut(&Self, u32, &[[f64; 3]]),
+    ) -> Result<(), TrackError> {
+        let mut touched = Vec::new();
+        for entry in TrialLog::read(path)? {
+            self.apply(&entry)?;
+            if let Entry::Attempt {
+                attempt, contacts, ..
+            } = &entry
+            {
+                touched.extend_from_slice(contacts);
+                after_attempt(self, *attempt, &touched);
+            }
+        }
+        Ok(())
+    }
+
     /// Applies logged entries in order (without logging them again).
-    pub fn replay_entries(&mut self, entries: &[Entry]) -> Result<(), GpisError> {
+    fn replay_entries(&mut self, entries: &[Entry]) -> Result<(), GpisError> {
         entries.iter().try_for_each(|e| self.apply(e))
     }
 

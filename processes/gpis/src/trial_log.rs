@@ -24,33 +24,22 @@ pub enum Entry {
 pub type LogError = JsonLinesError;
 
 /// An append-only log file of one trial.
-#[derive(Debug)]
-pub struct TrialLog {
-    file: JsonLines,
+pub type TrialLog = JsonLines<Entry>;
+
+/// The log of `trial` in `dir`.
+pub fn path_for(dir: &Path, trial: u32) -> PathBuf {
+    json_lines::trial_file(dir, trial)
 }
 
-impl TrialLog {
-    /// The log of `trial` in `dir`.
-    pub fn path_for(dir: &Path, trial: u32) -> PathBuf {
-        dir.join(format!("trial-{trial}.jsonl"))
-    }
-
-    /// Opens (creating if needed) the log for appending.
-    pub fn open(path: &Path) -> Result<Self, LogError> {
-        Ok(Self {
-            file: JsonLines::open(path)?,
+/// The attempts the log at `path` holds, in order.
+pub fn logged_attempts(path: &Path) -> Result<Vec<u32>, LogError> {
+    Ok(TrialLog::read(path)?
+        .iter()
+        .filter_map(|e| match e {
+            Entry::Attempt { attempt, .. } => Some(*attempt),
+            Entry::Camera { .. } => None,
         })
-    }
-
-    /// Appends one entry and flushes it to the file.
-    pub fn append(&mut self, entry: &Entry) -> Result<(), LogError> {
-        self.file.append(entry)
-    }
-
-    /// Every complete entry of the log at `path` (a torn last line from a crash is skipped).
-    pub fn read(path: &Path) -> Result<Vec<Entry>, LogError> {
-        json_lines::read(path)
-    }
+        .collect())
 }
 
 #[cfg(test)]
@@ -60,7 +49,7 @@ mod tests {
     #[test]
     fn entries_read_back_as_written() {
         let dir = tempfile::tempdir().unwrap();
-        let path = TrialLog::path_for(dir.path(), 3);
+        let path = path_for(dir.path(), 3);
         assert!(path.ends_with("trial-3.jsonl"));
         let mut log = TrialLog::open(&path).unwrap();
         let a = Entry::Camera {

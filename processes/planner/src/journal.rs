@@ -167,23 +167,10 @@ impl Entry {
 }
 
 /// An open journal of one trial.
-pub struct Journal(JsonLines);
+pub type Journal = JsonLines<Entry>;
 
-impl Journal {
-    /// Opens (or creates) the journal of `trial` under `dir` and reads what it holds; a torn
-    /// last line (a crash mid-write) is skipped.
-    pub fn open(dir: &Path, trial: u32) -> Result<(Self, Vec<Entry>), JsonLinesError> {
-        let path = dir.join(format!("trial-{trial}.jsonl"));
-        let entries = json_lines::read(&path)?;
-        Ok((Self(JsonLines::open(&path)?), entries))
-    }
-
-    /// Appends one entry and syncs it to disk.
-    pub fn append(&mut self, entry: &Entry) -> Result<(), JsonLinesError> {
-        self.0.append(entry)
-    }
-
-    pub fn path(&self) -> &Path {
-        self.0.path()
-    }
+/// Opens (or creates) the journal of `trial` under `dir` and reads what it holds; a torn last
+/// line (a crash mid-write) is skipped.
+pub fn open(dir: &Path, trial: u32) -> Result<(Journal, Vec<Entry>), JsonLinesError> {
+    Journal::open_and_read(&json_lines::trial_file(dir, trial))
 }

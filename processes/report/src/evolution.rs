@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use glance_gpis::trial_log::{Entry, TrialLog};
+use glance_gpis::trial_log;
 use glance_gpis::{GpisConfig, SurfaceDistance, SurfaceMesh, Tracker, extract, surface_distance};
 use glance_runtime::RunFolder;
 use glance_trials::summary::Evolution;
@@ -26,31 +26,12 @@ impl Truth {
         if !path.exists() {
             return Ok(None);
         }
-        let options = tobj::LoadOptions {
-            triangulate: true,
-            single_index: true,
-            ..Default::default()
-        };
-        let (models, _) = tobj::load_obj(&path, &options).map_err(|e| ReportError::Truth {
+        let obj = glance_mesh::load_obj(&path).map_err(|e| ReportError::Truth {
             path: path.clone(),
-            detail: e.to_string(),
+            detail: e.reason,
         })?;
-        let mut vertices = Vec::new();
-        let mut triangles = Vec::new();
-        for model in &models {
-            let base = vertices.len() as u32;
-            let m = &model.mesh;
-            vertices.extend(
-                m.positions
-                    .chunks_exact(3)
-                    .map(|p| [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])]),
-            );
-            triangles.extend(
-                m.indices
-                    .chunks_exact(3)
-                    .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
-            );
-        }
+        let vertices: Vec<[f64; 3]> = obj.vertices.iter().map(|v| v.map(f64::from)).collect();
+        let triangles = obj.triangles;
         let mesh =
             glance_gpis::trimesh("the true surface", &vertices, &triangles).map_err(|e| {
                 ReportError::Truth {
@@ -119,52 +100,49 @@ pub fn snapshots(
     truth: Option<&Truth>,
     pick: Pick,
 ) -> Result<Vec<Snapshot>, ReportError> {
-    let path = TrialLog::path_for(&folder.gpis(), trial);
-    let entries = TrialLog::read(&path)?;
-    let logged: Vec<u32> = entries
-        .iter()
-        .filter_map(|e| match e {
-            Entry::Attempt { attempt, .. } if *attempt <= attempts => Some(*attempt),
-            _ => None,
-        })
+    let path = trial_log::path_for(&folder.gpis(), trial);
+    let logged: Vec<u32> = trial_log::logged_attempts(&path)?
+        .into_iter()
+        .filter(|&a| a <= attempts)
         .collect();
     let wanted = picked(&logged, pick);
+    let mut out: Vec<Snapshot> = Vec::new();
+    let mut failed = None;
     let mut tracker = Tracker::new(config, None);
-    let mut contacts = Vec::new();
-    let mut out = Vec::new();
-    for entry in &entries {
-        tracker
-            .replay_entries(std::slice::from_ref(entry))
-            .map_err(|e| ReportError::Model {
-                path: path.clone(),
-                detail: e.to_string(),
-            })?;
-        let Entry::Attempt {
-            attempt,
-            contacts: touched,
-            ..
-        } = entry
-        else {
-            continue;
-        };
-        contacts.extend_from_slice(touched);
-        if !wanted.contains(attempt) || out.iter().any(|s: &Snapshot| s.attempt == *attempt) {
-            continue;
+    let replayed = tracker.replay_log(&path, |tracker, attempt, contacts| {
+        if failed.is_some()
+            || !wanted.contains(&attempt)
+            || out.iter().any(|s| s.attempt == attempt)
+        {
+            return;
         }
         let Some(model) = tracker.model() else {
-            continue;
+            return;
         };
         let mesh = extract(model, config.mesh_grid);
         let distance = match truth {
-            Some(t) if !mesh.triangles.is_empty() => Some(surface_distance(&mesh, &t.mesh)?),
+            Some(t) if !mesh.triangles.is_empty() => match surface_distance(&mesh, &t.mesh) {
+                Ok(d) => Some(d),
+                Err(e) => {
+                    failed = Some(e);
+                    return;
+                }
+            },
             _ => None,
         };
         out.push(Snapshot {
-            attempt: *attempt,
+            attempt,
             mesh,
             distance,
-            contacts: contacts.clone(),
+            contacts: contacts.to_vec(),
         });
+    });
+    replayed.map_err(|e| ReportError::Model {
+        path: path.clone(),
+        detail: e.to_string(),
+    })?;
+    if let Some(e) = failed {
+        return Err(e.into());
     }
     Ok(out)
 }

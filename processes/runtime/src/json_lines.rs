@@ -1,9 +1,11 @@
-//! Append-only JSON-lines files: every record is appended and synced before it counts, and
-//! reading skips a torn last line (a crash mid-write) but names any other bad line. The GPIS
-//! trial logs, the planner's journal and the supervisor's results all keep their state so.
+//! Append-only JSON-lines files of one record type: every record is appended and synced before
+//! it counts, and reading skips a torn last line (a crash mid-write) but names any other bad
+//! line. The GPIS trial logs, the planner's journals and the run's results all keep their
+//! state so.
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Write};
+use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
@@ -26,14 +28,20 @@ pub enum JsonLinesError {
     },
 }
 
-/// The append end of a JSON-lines file.
+/// The append end of a JSON-lines file of `T` records.
 #[derive(Debug)]
-pub struct JsonLines {
+pub struct JsonLines<T> {
     path: PathBuf,
     file: File,
+    _record: PhantomData<fn(&T)>,
 }
 
-impl JsonLines {
+/// The file of trial `trial` in `dir` (`trial-<n>.jsonl`), as the per-trial logs name it.
+pub fn trial_file(dir: &Path, trial: u32) -> PathBuf {
+    dir.join(format!("trial-{trial}.jsonl"))
+}
+
+impl<T: Serialize + DeserializeOwned> JsonLines<T> {
     /// Opens `path` for appending, creating it and its folder when missing.
     pub fn open(path: &Path) -> Result<Self, JsonLinesError> {
         let io = |source| JsonLinesError::Io {
@@ -51,11 +59,18 @@ impl JsonLines {
         Ok(Self {
             path: path.to_owned(),
             file,
+            _record: PhantomData,
         })
     }
 
+    /// Opens `path` for appending and reads every record it already holds.
+    pub fn open_and_read(path: &Path) -> Result<(Self, Vec<T>), JsonLinesError> {
+        let records = Self::read(path)?;
+        Ok((Self::open(path)?, records))
+    }
+
     /// Appends one record and syncs it, so a crash right after loses nothing.
-    pub fn append<T: Serialize>(&mut self, record: &T) -> Result<(), JsonLinesError> {
+    pub fn append(&mut self, record: &T) -> Result<(), JsonLinesError> {
         let mut text = serde_json::to_string(record).map_err(|e| JsonLinesError::Format {
             path: self.path.clone(),
             line: 0,
@@ -74,10 +89,14 @@ impl JsonLines {
     pub fn path(&self) -> &Path {
         &self.path
     }
+
+    /// Every record of `path` (none when the file is missing).
+    pub fn read(path: &Path) -> Result<Vec<T>, JsonLinesError> {
+        read(path)
+    }
 }
 
-/// Every record of `path` (none when the file is missing).
-pub fn read<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, JsonLinesError> {
+fn read<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, JsonLinesError> {
     let io = |source| JsonLinesError::Io {
         path: path.to_owned(),
         source,
@@ -118,7 +137,7 @@ mod tests {
     fn appends_and_reads_back_skipping_a_torn_tail() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("sub").join("log.jsonl");
-        let mut log = JsonLines::open(&path).unwrap();
+        let mut log = JsonLines::<[f64; 2]>::open(&path).unwrap();
         log.append(&[1.0, 2.0]).unwrap();
         log.append(&[3.0, 4.0]).unwrap();
         std::fs::OpenOptions::new()
@@ -128,14 +147,14 @@ mod tests {
             .write_all(b"[5.0, ")
             .unwrap();
         assert_eq!(
-            read::<[f64; 2]>(&path).unwrap(),
+            JsonLines::<[f64; 2]>::read(&path).unwrap(),
             vec![[1.0, 2.0], [3.0, 4.0]]
         );
         std::fs::write(&path, "nonsense\n[1.0, 2.0]\n").unwrap();
-        let e = read::<[f64; 2]>(&path).unwrap_err().to_string();
+        let e = JsonLines::<[f64; 2]>::read(&path).unwrap_err().to_string();
         assert!(e.contains("log.jsonl:1"), "{e}");
         assert!(
-            read::<[f64; 2]>(&dir.path().join("none"))
+            JsonLines::<[f64; 2]>::read(&dir.path().join("none"))
                 .unwrap()
                 .is_empty()
         );

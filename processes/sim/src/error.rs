@@ -1,7 +1,5 @@
 //! What can go wrong building or driving the simulated world.
 
-use std::path::PathBuf;
-
 use thiserror::Error;
 
 #[derive(Debug, Error)]
@@ -10,8 +8,8 @@ pub enum SimError {
         "unknown object '{name}': known objects are {known}, or give a mesh in [objects.{name}]"
     )]
     UnknownObject { name: String, known: String },
-    #[error("{}: {reason}", path.display())]
-    Mesh { path: PathBuf, reason: String },
+    #[error(transparent)]
+    Mesh(#[from] glance_mesh::ObjError),
     #[error("object '{object}': {reason}")]
     Shape { object: String, reason: String },
     #[error("config {field} = {value}: {reason}")]

@@ -145,77 +145,12 @@ impl Mesh {
 
     /// All shapes of an OBJ file as one mesh, in the file's units (metres expected).
     pub fn load_obj(path: &Path) -> Result<Mesh, SimError> {
-        let options = tobj::LoadOptions {
-            triangulate: true,
-            single_index: true,
-            ..Default::default()
-        };
-        let (models, _) = tobj::load_obj(path, &options).map_err(|e| SimError::Mesh {
-            path: path.to_owned(),
-            reason: e.to_string(),
-        })?;
-        let mut mesh = Mesh::default();
-        for model in &models {
-            let m = &model.mesh;
-            let part = Mesh {
-                vertices: m
-                    .positions
-                    .chunks_exact(3)
-                    .map(|p| Vector::new(p[0], p[1], p[2]))
-                    .collect(),
-                triangles: m
-                    .indices
-                    .chunks_exact(3)
-                    .map(|t| [t[0], t[1], t[2]])
-                    .collect(),
-            };
-            mesh.append(&part);
-        }
-        let bad = |reason: String| SimError::Mesh {
-            path: path.to_owned(),
-            reason,
-        };
-        if mesh.triangles.is_empty() {
-            return Err(bad("no triangles".into()));
-        }
-        if mesh.vertices.iter().any(|v| !v.is_finite()) {
-            // The loader renumbers vertices: name the line of the file instead.
-            let at = std::fs::read_to_string(path)
-                .ok()
-                .and_then(|text| first_non_finite_vertex(&text));
-            return Err(bad(match at {
-                Some((line, k, text)) => {
-                    format!("line {line}: vertex {k} is not finite: '{text}'")
-                }
-                None => "a vertex is not finite".into(),
-            }));
-        }
-        let n = mesh.vertices.len() as u32;
-        if let Some(t) = mesh
-            .triangles
-            .iter()
-            .position(|t| t.iter().any(|&i| i >= n))
-        {
-            return Err(bad(format!("triangle {t} indexes a missing vertex")));
-        }
-        Ok(mesh)
-    }
-}
-
-/// The first `v` line of OBJ text with a coordinate that is not a finite number: its line
-/// number and vertex number (both from 1, as in the file) and the line.
-fn first_non_finite_vertex(text: &str) -> Option<(usize, usize, String)> {
-    text.lines()
-        .enumerate()
-        .filter(|(_, l)| l.trim_start().starts_with("v "))
-        .enumerate()
-        .find(|(_, (_, l))| {
-            l.split_whitespace()
-                .skip(1)
-                .take(3)
-                .any(|c| !c.parse::<f32>().is_ok_and(f32::is_finite))
+        let obj = glance_mesh::load_obj(path)?;
+        Ok(Mesh {
+            vertices: obj.vertices.into_iter().map(Vector::from).collect(),
+            triangles: obj.triangles,
         })
-        .map(|(k, (line, l))| (line + 1, k + 1, l.trim().to_owned()))
+    }
 }
 
 #[cfg(test)]
@@ -247,23 +182,5 @@ mod tests {
             "{}",
             volume(&ball)
         );
-    }
-
-    #[test]
-    fn bad_obj_files_are_named() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("broken.obj");
-        std::fs::write(&path, "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
-        let err = Mesh::load_obj(&path).unwrap_err().to_string();
-        assert!(err.contains("broken.obj"), "{err}");
-        std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
-        assert_eq!(Mesh::load_obj(&path).unwrap().triangles.len(), 1);
-        std::fs::write(
-            &path,
-            "# two triangles\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 nan\nf 1 2 3\nf 1 2 4\n",
-        )
-        .unwrap();
-        let err = Mesh::load_obj(&path).unwrap_err().to_string();
-        assert!(err.contains("line 5: vertex 4"), "{err}");
     }
 }

@@ -102,10 +102,10 @@ impl ObjectModel {
     /// dynamic body is a convex decomposition of the mesh.
     pub fn from_obj(name: &str, path: &Path, mass_kg: f32) -> Result<Self, SimError> {
         if !(mass_kg.is_finite() && mass_kg > 0.0) {
-            return Err(SimError::Mesh {
+            return Err(SimError::Mesh(glance_mesh::ObjError {
                 path: path.to_owned(),
                 reason: format!("mass {mass_kg} kg must be a positive number"),
-            });
+            }));
         }
         let mesh = Mesh::load_obj(path)?;
         Ok(Self {

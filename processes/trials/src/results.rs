@@ -2,7 +2,7 @@
 //! and synced as it arrives, and read back by the reports and by a resumed experiment.
 
 use glance_runtime::RunFolder;
-use glance_runtime::json_lines::{self, JsonLines, JsonLinesError};
+use glance_runtime::json_lines::{JsonLines, JsonLinesError};
 use serde::{Deserialize, Serialize};
 use shared_types::{Method, QUERY_DIM, ResultKind};
 
@@ -96,17 +96,17 @@ impl ResultLine {
 }
 
 /// The append end of a run's results file.
-pub type ResultsFile = JsonLines;
+pub type ResultsFile = JsonLines<ResultLine>;
 
 /// Opens the results file of `folder` for appending (created if missing).
 pub fn open(folder: &RunFolder) -> Result<ResultsFile, JsonLinesError> {
-    JsonLines::open(&folder.results())
+    ResultsFile::open(&folder.results())
 }
 
 /// Every line of the results file of `folder` (none when the file is missing); a torn last
 /// line (a crash mid-write) is skipped, any other bad line is an error naming it.
 pub fn read(folder: &RunFolder) -> Result<Vec<ResultLine>, JsonLinesError> {
-    json_lines::read(&folder.results())
+    ResultsFile::read(&folder.results())
 }
 
 #[cfg(test)]

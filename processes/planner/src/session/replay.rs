@@ -6,7 +6,7 @@ use std::path::Path;
 use tracing::{info, warn};
 
 use super::state::Trial;
-use crate::journal::{Entry, Journal};
+use crate::journal::{self, Entry, Journal};
 use crate::records::Outbox;
 
 /// The trial's journal in `dir` and what it already holds (empty for a new trial).
@@ -14,7 +14,7 @@ pub(crate) fn open_journal(dir: Option<&Path>, trial: u32) -> (Option<Journal>, 
     let Some(dir) = dir else {
         return (None, Vec::new());
     };
-    match Journal::open(dir, trial) {
+    match journal::open(dir, trial) {
         Ok((journal, entries)) => {
             if !entries.is_empty() {
                 info!(
