@@ -49,7 +49,10 @@ pub struct StageStamp {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::Header")]
 pub struct Header {
-    /// Per-publisher sequence number, starting at 0.
+    /// The request tag a reply is matched by: the driver numbers each tactile frame of a close
+    /// (attempt << 32 | frame), the tactile process's contact set carries its frame's, and
+    /// `hand/state` names the set a command ended on by it (`contacts_seq`). 0 on payloads
+    /// nothing answers.
     pub seq: u64,
     pub trial: u32,
     pub attempt: u32,

@@ -3,20 +3,26 @@
 //! file and, for a bad vertex, its line. The simulator loads its objects with it and the report
 //! the true surfaces the driver left.
 
+#![warn(missing_docs)]
+
 use std::path::{Path, PathBuf};
 
 /// Why an OBJ file gives no usable mesh.
 #[derive(Debug, thiserror::Error)]
 #[error("{}: {reason}", path.display())]
 pub struct ObjError {
+    /// The file.
     pub path: PathBuf,
+    /// What is wrong with it.
     pub reason: String,
 }
 
 /// Vertices (in the file's units) and triangles (indices into them).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ObjMesh {
+    /// Vertex positions, in the file's units.
     pub vertices: Vec<[f32; 3]>,
+    /// Triangles as indices into `vertices`.
     pub triangles: Vec<[u32; 3]>,
 }
 

@@ -104,8 +104,7 @@ struct Panel {
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     panel: &Panel,
-) -> Result<(), String> {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| format!("{e:?}");
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (cx, cy, span) = window(&[&panel.model, &panel.truth], &panel.contacts);
     let h = span / 2.0;
     let mut chart = ChartBuilder::on(area)
@@ -113,15 +112,13 @@ fn draw_panel<DB: DrawingBackend>(
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(48)
-        .build_cartesian_2d((cx - h)..(cx + h), (cy - h)..(cy + h))
-        .map_err(e)?;
+        .build_cartesian_2d((cx - h)..(cx + h), (cy - h)..(cy + h))?;
     chart
         .configure_mesh()
         .x_desc(panel.labels.0)
         .y_desc(panel.labels.1)
         .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(e)?;
+        .draw()?;
     let (lo, hi) = panel.range;
     let span_v = if hi > lo { hi - lo } else { 1.0 };
     chart
@@ -130,16 +127,14 @@ fn draw_panel<DB: DrawingBackend>(
                 .truth
                 .iter()
                 .map(|s| PathElement::new(vec![mm(s.a), mm(s.b)], BLACK.stroke_width(1))),
-        )
-        .map_err(e)?
+        )?
         .label("true surface")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
     chart
         .draw_series(panel.model.iter().map(|s| {
             let [r, g, b] = colour((s.value - lo) / span_v);
             PathElement::new(vec![mm(s.a), mm(s.b)], RGBColor(r, g, b).stroke_width(3))
-        }))
-        .map_err(e)?
+        }))?
         .label("model surface (variance: blue low, red high)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(128, 0, 128)));
     chart
@@ -148,8 +143,7 @@ fn draw_panel<DB: DrawingBackend>(
                 .contacts
                 .iter()
                 .map(|&p| Circle::new(mm(p), 4, RGBColor(0, 160, 0).filled())),
-        )
-        .map_err(e)?
+        )?
         .label("contacts so far, within 20 mm of the section")
         .legend(|(x, y)| Circle::new((x + 9, y), 4, RGBColor(0, 160, 0).filled()));
     chart
@@ -158,8 +152,7 @@ fn draw_panel<DB: DrawingBackend>(
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(e)?;
+        .draw()?;
     Ok(())
 }
 
@@ -222,20 +215,20 @@ pub fn write(
             ("x (mm)", "z (mm)"),
         ),
     ];
-    let plot = |detail: String| ReportError::Plot {
+    // plotters' errors are generic over the backend: the message is what is kept.
+    let plot = |e: DrawingAreaErrorKind<_>| ReportError::Plot {
         path: path.to_owned(),
-        detail,
+        detail: format!("{e:?}"),
     };
     let root = BitMapBackend::new(path, (1200, 640)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| plot(format!("{e:?}")))?;
+    root.fill(&WHITE).map_err(plot)?;
     let (head, body) = root.split_vertically(40);
-    head.titled(title, ("sans-serif", 22))
-        .map_err(|e| plot(format!("{e:?}")))?;
+    head.titled(title, ("sans-serif", 22)).map_err(plot)?;
     let areas = body.split_evenly((1, 2));
     for (area, panel) in areas.iter().zip(&panels) {
         draw_panel(area, panel).map_err(plot)?;
     }
-    root.present().map_err(|e| plot(format!("{e:?}")))
+    root.present().map_err(plot)
 }
 
 #[cfg(test)]

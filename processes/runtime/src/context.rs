@@ -17,6 +17,29 @@ use crate::instance::Instance;
 use crate::metrics::Metrics;
 
 /// One process's node, channels factory and metrics. Dropping it writes a final metrics dump.
+///
+/// A process opens its ports from it, publishes with a closure that fills the payload in
+/// place in shared memory, and takes validated payloads from its subscribers:
+///
+/// ```
+/// use glance_runtime::{Instance, ProcessContext};
+/// use shared_types::{Stage, topics};
+///
+/// # fn main() -> Result<(), glance_runtime::RuntimeError> {
+/// let instance = Instance::new(&format!("doc{}-context", std::process::id()))?;
+/// // A probe may open any port; a pipeline role only those of shared_types::topics::ROUTES.
+/// let ctx = ProcessContext::new("doc", Stage::Probe, instance.clone())?;
+/// let contacts_in = ctx.subscriber(&topics::TACTILE_CONTACTS)?;
+/// let contacts_out = ctx.publisher(&topics::TACTILE_CONTACTS)?;
+/// contacts_out.publish(|set| set.header.trial = 7)?;
+/// let mut trials = Vec::new();
+/// contacts_in.drain(|m| trials.push(m.payload.header.trial))?;
+/// assert_eq!(trials, [7]);
+/// drop((contacts_in, contacts_out, ctx));
+/// assert!(glance_runtime::remove_instance_files(&instance)?, "nothing is left");
+/// # Ok(())
+/// # }
+/// ```
 pub struct ProcessContext {
     name: String,
     stage: Stage,

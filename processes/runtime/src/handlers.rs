@@ -21,21 +21,40 @@ struct Entry<'a, S> {
 /// The handlers of a process over its state `S`: one per subscriber (with an optional
 /// deadline), and one for the loop's tick.
 ///
-/// ```no_run
-/// use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext};
+/// ```
+/// use std::time::Duration;
+///
+/// use glance_runtime::{EventLoop, Flow, Handlers, Instance, ProcessContext};
 /// use shared_types::{Stage, topics};
 ///
 /// # fn main() -> Result<(), glance_runtime::RuntimeError> {
-/// let ctx = ProcessContext::from_env("counter", Stage::Planner)?;
-/// let control = ctx.subscriber(&topics::TRIAL_CONTROL)?;
-/// let mut seen = 0u32;
+/// let instance = Instance::new(&format!("doc{}-handlers", std::process::id()))?;
+/// let ctx = ProcessContext::new("doc", Stage::Probe, instance.clone())?;
+/// let contacts = ctx.subscriber(&topics::TACTILE_CONTACTS)?;
+/// let publisher = ctx.publisher(&topics::TACTILE_CONTACTS)?;
+/// publisher.publish(|set| set.header.attempt = 3)?;
+/// /// The process's state: what its handlers change.
+/// #[derive(Default)]
+/// struct Seen {
+///     attempts: Vec<u32>,
+///     ticks: u32,
+/// }
 /// let handlers = Handlers::new()
-///     .on(&control, |seen: &mut u32, _| {
-///         *seen += 1;
+///     .on(&contacts, |seen: &mut Seen, m| {
+///         seen.attempts.push(m.payload.header.attempt);
 ///         Ok(Flow::Continue)
 ///     })
-///     .on_tick(|_| ctx.dump_metrics().map(|_| Flow::Continue));
-/// EventLoop::new().tick(std::time::Duration::from_secs(1)).serve(&mut seen, handlers)?;
+///     .on_tick(|seen| {
+///         seen.ticks += 1;
+///         Ok(if seen.attempts.is_empty() && seen.ticks < 100 { Flow::Continue } else { Flow::Stop })
+///     });
+/// let mut seen = Seen::default();
+/// EventLoop::new()
+///     .tick(Duration::from_millis(10))
+///     .serve(&mut seen, handlers)?;
+/// assert_eq!(seen.attempts, [3]);
+/// drop((contacts, publisher, ctx));
+/// glance_runtime::remove_instance_files(&instance)?;
 /// # Ok(())
 /// # }
 /// ```

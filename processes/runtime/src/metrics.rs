@@ -169,18 +169,30 @@ impl MetricsDump {
     }
 
     /// Decodes the histogram stored under `name`.
-    pub fn histogram(&self, name: &str) -> Result<Option<Histogram<u64>>, String> {
+    pub fn histogram(&self, name: &str) -> Result<Option<Histogram<u64>>, HistogramError> {
         let Some(text) = self.histograms.get(name) else {
             return Ok(None);
         };
-        let bytes = BASE64
-            .decode(text)
-            .map_err(|e| format!("histogram '{name}' of {}: {e}", self.process))?;
+        let bad = |detail: String| HistogramError {
+            name: name.to_owned(),
+            process: self.process.clone(),
+            detail,
+        };
+        let bytes = BASE64.decode(text).map_err(|e| bad(e.to_string()))?;
         Deserializer::new()
             .deserialize(&mut bytes.as_slice())
             .map(Some)
-            .map_err(|e| format!("histogram '{name}' of {}: {e:?}", self.process))
+            .map_err(|e| bad(format!("{e:?}")))
     }
+}
+
+/// A histogram of a dump that does not decode.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("histogram '{name}' of {process}: {detail}")]
+pub struct HistogramError {
+    pub name: String,
+    pub process: String,
+    pub detail: String,
 }
 
 /// Stage-name prefix of the transport benchmark's measurements.

@@ -17,8 +17,10 @@ use crate::text_table::{Align, TextTable};
 pub enum LatencyError {
     #[error(transparent)]
     Load(#[from] glance_runtime::RuntimeError),
-    #[error("histogram '{name}' of {process}: {detail}")]
-    Histogram {
+    #[error(transparent)]
+    Histogram(#[from] glance_runtime::metrics::HistogramError),
+    #[error("merging histogram '{name}' of {process}: {detail}")]
+    Merge {
         name: String,
         process: String,
         detail: String,
@@ -53,21 +55,17 @@ impl Latency {
         let dumps = MetricsDump::load_dir(metrics_dir)?;
         let mut out = Self::default();
         for dump in &dumps {
-            let problem = |name: &str, detail: String| LatencyError::Histogram {
-                name: name.to_owned(),
-                process: dump.process.clone(),
-                detail,
-            };
             for name in dump.histograms.keys() {
-                let h = dump
-                    .histogram(name)
-                    .map_err(|e| problem(name, e))?
-                    .expect("key taken from the dump");
+                let h = dump.histogram(name)?.expect("key taken from the dump");
                 out.histograms
                     .entry(name.clone())
                     .or_insert_with(new_histogram)
                     .add(&h)
-                    .map_err(|e| problem(name, format!("merging: {e:?}")))?;
+                    .map_err(|e| LatencyError::Merge {
+                        name: name.clone(),
+                        process: dump.process.clone(),
+                        detail: format!("{e:?}"),
+                    })?;
             }
             for (name, usage) in &dump.cpu {
                 out.cpu.entry(name.clone()).or_default().push(*usage);

@@ -25,13 +25,16 @@ impl Default for TactileConfig {
 /// A setting outside its range.
 #[derive(Debug, Error, PartialEq)]
 pub enum ConfigError {
+    /// `noise_floor` at or above the 12-bit taxel full scale.
     #[error("noise_floor = {0}: must be below the 12-bit full scale 4095")]
     NoiseFloor(u16),
+    /// `contact_force_n` not a positive finite number.
     #[error("contact_force_n = {0}: must be a positive number of newtons")]
     ContactForce(f64),
 }
 
 impl TactileConfig {
+    /// The first setting out of range.
     pub fn check(&self) -> Result<(), ConfigError> {
         if self.noise_floor >= shared_types::TAXEL_MAX {
             return Err(ConfigError::NoiseFloor(self.noise_floor));

@@ -14,7 +14,9 @@ use crate::config::TactileConfig;
 /// What one pad reads: force in newtons and the centroid in surface coordinates `(s, t)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PadReading {
+    /// Summed pad force, newtons.
     pub force_n: f64,
+    /// Force-weighted centroid in the pad's surface coordinates `(s, t)`.
     pub centroid: (f64, f64),
 }
 
@@ -26,6 +28,7 @@ pub struct Extractor {
 }
 
 impl Extractor {
+    /// An extractor of `hand`'s pads with `config`'s thresholds.
     pub fn new(config: TactileConfig, hand: &HandModel) -> Self {
         Self {
             config,

@@ -3,6 +3,8 @@
 //! ([`glance_kinematics::pad`]) and nothing of who filled the frame, so the simulator and a
 //! hardware driver feed it alike.
 
+#![warn(missing_docs)]
+
 pub mod config;
 pub mod extract;
 

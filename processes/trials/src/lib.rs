@@ -2,6 +2,8 @@
 //! plan and queue of trials, announcing each on `trial/control`, recording every
 //! `trial/result` and `trial/fault` in `results.jsonl`, and resuming a run folder.
 
+#![warn(missing_docs)]
+
 pub mod results;
 pub mod run;
 pub mod runner;

@@ -10,28 +10,43 @@ use shared_types::{Method, QUERY_DIM, ResultKind};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ResultLine {
+    /// The trial's number in the run's plan.
     pub trial: u32,
+    /// The object explored.
     pub object: String,
+    /// The method that chose the grasps.
     pub method: Method,
     /// The trial's seed and N_STOP, so a line alone says which trial it belongs to.
     pub seed: u64,
+    /// N_STOP: the attempts the method had.
     pub n_stop: u32,
     /// `attempt`, `hold` or `summary`.
     pub kind: ResultKind,
+    /// The attempt's number in the trial (the summary: the attempts made).
     pub attempt: u32,
+    /// Probability of force closure of the attempt (summary: the best).
     pub pfc: f64,
+    /// The objective y of the attempt (summary: the best).
     pub y: f64,
+    /// Grasps with PFC above the stable threshold so far.
     pub stable_grasps: u32,
+    /// Attempts scored so far.
     pub attempts: u32,
+    /// The grasp query.
     pub query: [f64; QUERY_DIM],
     /// Hold records: 1/0; summary: counts over the tested grasps.
     pub hold_tests: u32,
+    /// Lift tests passed.
     pub lift_passed: u32,
+    /// Shake tests passed.
     pub shake_passed: u32,
+    /// How far the object moved in the hand during the lift, metres.
     pub lift_displacement: f64,
+    /// How far the object moved in the hand during the shake, metres.
     pub shake_displacement: f64,
     /// Per finger: whether it touched, and the contact point.
     pub touched: [bool; 3],
+    /// Each finger's contact point (world frame, metres).
     pub contacts: [[f64; 3]; 3],
     /// A failed trial: why (the message of the process that could not go on).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -84,12 +99,15 @@ impl ResultLine {
         }
     }
 
+    /// A scored grasp attempt.
     pub fn is_attempt(&self) -> bool {
         self.kind == ResultKind::Attempt
     }
+    /// A trial's summary.
     pub fn is_summary(&self) -> bool {
         self.kind == ResultKind::Summary
     }
+    /// A trial that could not go on.
     pub fn is_failure(&self) -> bool {
         self.kind == ResultKind::Failed
     }

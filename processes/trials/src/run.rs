@@ -20,22 +20,31 @@ use crate::summary::{TrialFailure, TrialSummary};
 #[derive(Debug, thiserror::Error)]
 pub enum TrialsError {
     #[error(transparent)]
+    /// The pipeline could not start or record its run.
     Run(#[from] RunError),
     #[error(
         "{}: it holds the results of another config (its trial {trial} is {found}, this \
          config plans {planned}); give another --out folder",
         dir.display()
     )]
+    /// The run folder holds results of another plan of trials.
     OtherRun {
+        /// The run folder.
         dir: PathBuf,
+        /// The first trial that differs.
         trial: u32,
+        /// That trial as the folder holds it.
         found: String,
+        /// That trial as this config plans it.
         planned: String,
     },
     #[error("{}: {source}", dir.display())]
+    /// The results file cannot be read.
     Results {
+        /// The run folder.
         dir: PathBuf,
         #[source]
+        /// Why.
         source: JsonLinesError,
     },
 }
@@ -43,10 +52,13 @@ pub enum TrialsError {
 /// What a run of trials leaves behind.
 #[derive(Debug)]
 pub struct TrialsOutcome {
+    /// How the pipeline ended.
     pub ending: Ending,
     /// The run folder (absolute).
     pub folder: RunFolder,
+    /// The latency of this session.
     pub latency: Latency,
+    /// The finished trials, in the order they finished.
     pub summaries: Vec<TrialSummary>,
     /// Trials that could not go on, with the reason.
     pub failures: Vec<TrialFailure>,

@@ -9,8 +9,10 @@ use shared_types::Method;
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrialsSection {
+    /// Objects to explore (built-in names or `[objects.NAME]` of the simulator's settings).
     pub objects: Vec<String>,
     #[serde(default = "default_methods")]
+    /// Methods to run on each object.
     pub methods: Vec<Method>,
     /// Trials per object and method.
     #[serde(default = "default_trials")]

@@ -13,10 +13,15 @@ use crate::section::TrialsSection;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrialSpec {
+    /// The trial's number, from 1.
     pub trial: u32,
+    /// The object explored.
     pub object: String,
+    /// The method that chooses the grasps.
     pub method: Method,
+    /// The seed every random draw of the trial derives from.
     pub seed: u64,
+    /// N_STOP: the attempts of the method.
     pub attempts: u32,
 }
 
@@ -46,6 +51,7 @@ pub fn plan(section: &TrialsSection) -> Vec<TrialSpec> {
 pub struct TrialQueue(Arc<Mutex<VecDeque<TrialSpec>>>);
 
 impl TrialQueue {
+    /// A queue of `trials`, first first.
     pub fn new(trials: impl IntoIterator<Item = TrialSpec>) -> Self {
         Self(Arc::new(Mutex::new(trials.into_iter().collect())))
     }
@@ -64,6 +70,7 @@ impl TrialQueue {
         self.0.lock().expect("no holder panics").len()
     }
 
+    /// No trial is waiting.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

@@ -8,18 +8,29 @@ use crate::results::ResultLine;
 /// One finished trial, as `summary.json` lists it.
 #[derive(Debug, Clone, Serialize)]
 pub struct TrialSummary {
+    /// The trial's number.
     pub trial: u32,
+    /// The object explored.
     pub object: String,
+    /// The method that chose the grasps.
     pub method: Method,
+    /// The trial's seed.
     pub seed: u64,
+    /// N_STOP: the attempts the method had.
     pub n_stop: u32,
+    /// Attempts scored.
     pub attempts: u32,
+    /// The best PFC found.
     pub best_pfc: f64,
+    /// The best objective y found.
     pub best_y: f64,
+    /// Grasps with PFC above the stable threshold.
     pub stable_grasps: u32,
     /// Stable grasps tested with lift and shake, and how many passed each.
     pub hold_tests: u32,
+    /// Lift tests passed.
     pub lift_passed: u32,
+    /// Shake tests passed.
     pub shake_passed: u32,
     /// How the shape model changed from the first to the last attempt (the report fills it).
     pub shape: Option<Evolution>,
@@ -49,9 +60,13 @@ impl From<&ResultLine> for TrialSummary {
 /// A trial that could not go on, and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrialFailure {
+    /// The trial's number.
     pub trial: u32,
+    /// The object.
     pub object: String,
+    /// The method.
     pub method: Method,
+    /// Why it could not go on.
     pub reason: String,
 }
 
@@ -68,14 +83,19 @@ impl std::fmt::Display for TrialFailure {
 /// The paper's GPIS evolution of one trial: first and last attempt compared.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Evolution {
+    /// The attempt of the first snapshot.
     pub first_attempt: u32,
+    /// The attempt of the last snapshot.
     pub last_attempt: u32,
     /// Hausdorff distance to the true surface, metres (none without a true mesh).
     pub hausdorff_first_m: Option<f64>,
+    /// Hausdorff distance after the last attempt, metres.
     pub hausdorff_last_m: Option<f64>,
     /// (first - last) / first, percent: positive when touch brought the model closer.
     pub hausdorff_improvement_pct: Option<f64>,
+    /// Mean surface variance after the first attempt.
     pub mean_variance_first: f64,
+    /// Mean surface variance after the last attempt.
     pub mean_variance_last: f64,
     /// (first - last) / first, percent.
     pub variance_drop_pct: f64,
