@@ -5,10 +5,10 @@
 pub mod error;
 pub mod finger;
 pub mod hand;
-pub mod ik;
 pub mod pad;
 pub mod pose;
-pub mod query;
+
+pub use hand::{ik, query};
 
 pub use error::KinematicsError;
 pub use finger::{Finger, FingerChain};

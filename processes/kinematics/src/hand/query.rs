@@ -16,9 +16,9 @@ use std::ops::Range;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
+use super::HandModel;
+use super::ik::{EndPoint, HandSolution};
 use crate::finger::Finger;
-use crate::hand::HandModel;
-use crate::ik::{EndPoint, HandSolution};
 
 /// Query dimension: the one of the `trial/result` payload.
 pub use shared_types::QUERY_DIM as DIM;

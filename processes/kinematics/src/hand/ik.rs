@@ -5,8 +5,8 @@
 
 use nalgebra::Point3;
 
+use super::{HandModel, JointAngles};
 use crate::finger::{Finger, FingerChain};
-use crate::hand::{HandModel, JointAngles};
 
 /// Which point of a finger an IK target is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,6 +1,9 @@
 //! The hand model built from a URDF: one chain per finger, the coupled knuckle, and forward
 //! kinematics of fingertips and tactile pads.
 
+pub mod ik;
+pub mod query;
+
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use urdf_rs::{Joint, JointType, Robot};
 
