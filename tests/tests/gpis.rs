@@ -76,8 +76,7 @@ fn the_model_grows_with_touches_and_survives_a_restart() {
     let instance = unique_instance("gpis");
     let pipeline = start(&instance);
     let first = gpis_pid(&pipeline, None);
-    let ctx =
-        ProcessContext::new("test", Stage::Supervisor, Instance::new(&instance).unwrap()).unwrap();
+    let ctx = ProcessContext::new("test", Stage::Probe, Instance::new(&instance).unwrap()).unwrap();
     let models = ctx.subscriber(&topics::GPIS_MODEL).unwrap();
     let control = ctx.publisher(&topics::TRIAL_CONTROL).unwrap();
     let clouds = ctx.publisher(&topics::CAMERA_CLOUD).unwrap();

@@ -60,7 +60,7 @@ impl Drop for Peer {
 }
 
 fn context(instance: &str) -> ProcessContext {
-    ProcessContext::new("test", Stage::Supervisor, Instance::new(instance).unwrap()).unwrap()
+    ProcessContext::new("test", Stage::Probe, Instance::new(instance).unwrap()).unwrap()
 }
 
 fn fill_cloud(cloud: &mut PointCloud, seq: u64, count: usize) {
@@ -110,7 +110,7 @@ fn point_cloud_crosses_processes_intact() {
     assert_eq!(
         events,
         vec![
-            (Stage::Supervisor.as_u32(), StageEvent::Publish.as_u32()),
+            (Stage::Probe.as_u32(), StageEvent::Publish.as_u32()),
             (Stage::Probe.as_u32(), StageEvent::Receive.as_u32()),
             (Stage::Probe.as_u32(), StageEvent::Publish.as_u32()),
         ]

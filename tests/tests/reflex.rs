@@ -95,7 +95,7 @@ fn a_lock_step_close_across_processes_touches_and_repeats_exactly() {
     pipeline.wait_running(2, TIMEOUT);
     // Only now: the supervisor refuses an instance that already has live nodes.
     let ctx =
-        ProcessContext::new("planner", Stage::Planner, Instance::new(&instance).unwrap()).unwrap();
+        ProcessContext::new("planner", Stage::Probe, Instance::new(&instance).unwrap()).unwrap();
     let planner = Planner {
         control: ctx.publisher(&topics::TRIAL_CONTROL).unwrap(),
         commands: ctx.publisher(&topics::HAND_COMMAND).unwrap(),

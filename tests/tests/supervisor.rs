@@ -179,7 +179,7 @@ fn a_killed_child_is_restarted_and_the_pipeline_goes_on() {
     let first = setup.running_pid("echo", None);
     let ctx = ProcessContext::new(
         "test",
-        Stage::Supervisor,
+        Stage::Probe,
         Instance::new(&setup.instance).unwrap(),
     )
     .unwrap();

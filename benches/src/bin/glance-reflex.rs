@@ -30,7 +30,7 @@ struct Cli {
 fn main() -> Result<()> {
     glance_runtime::logging::init();
     let cli = Cli::parse();
-    let ctx = ProcessContext::from_env("reflex", Stage::Planner)?;
+    let ctx = ProcessContext::from_env("reflex", Stage::Probe)?;
     let control = ctx.publisher(&topics::TRIAL_CONTROL)?;
     let commands = ctx.publisher(&topics::HAND_COMMAND)?;
     let clouds = ctx.subscriber(&topics::CAMERA_CLOUD)?;
