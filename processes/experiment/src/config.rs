@@ -24,6 +24,7 @@ struct ConfigFile {
 /// A checked config.
 #[derive(Debug, Clone)]
 pub struct Config {
+    /// The processes and how to run them.
     pub pipeline: Pipeline,
     /// The trials to run, if the pipeline explores.
     pub trials: Option<TrialsSection>,
@@ -78,13 +79,18 @@ pub struct ExperimentSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TenGraspsSection {
+    /// The object of the study.
     pub object: String,
+    /// Runs per method.
     #[serde(default = "default_runs")]
     pub runs: u32,
+    /// Attempts each run has at most.
     #[serde(default = "default_cap")]
     pub cap: u32,
+    /// N, the grasps to find.
     #[serde(default = "default_grasps")]
     pub grasps: u32,
+    /// A grasp counts when its PFC is above this.
     #[serde(default = "default_grasp_pfc")]
     pub pfc: f64,
 }

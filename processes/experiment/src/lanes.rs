@@ -23,17 +23,24 @@ use crate::{table, ten_grasps};
 /// Why an experiment stopped or could not report.
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
+    /// The plan cannot be made or resumed.
     #[error(transparent)]
     Plan(#[from] PlanError),
+    /// A lane could not run.
     #[error(transparent)]
     Run(#[from] RunError),
+    /// The tables or figures cannot be written.
     #[error(transparent)]
     Report(#[from] ReportError),
+    /// A lane's results cannot be read.
     #[error(transparent)]
     Results(#[from] glance_runtime::json_lines::JsonLinesError),
+    /// A file of the experiment folder cannot be written.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// Why.
         #[source]
         source: std::io::Error,
     },
@@ -49,7 +56,9 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ExperimentError + '_ {
 /// A finished trial: its summary line and the lane folder that holds its logs.
 #[derive(Debug, Clone)]
 pub struct Finished {
+    /// Its summary line.
     pub summary: ResultLine,
+    /// The lane folder that holds its logs.
     pub run_dir: PathBuf,
 }
 
@@ -174,13 +183,17 @@ fn run_lanes(
 /// What an experiment leaves behind.
 #[derive(Debug)]
 pub struct ExperimentOutcome {
+    /// The experiment folder.
     pub dir: PathBuf,
     /// Trials of the plan, and how many have finished.
     pub planned: usize,
+    /// Trials of the plan that have finished (now or before).
     pub finished: usize,
     /// Set when a lane was interrupted or failed.
     pub stopped: Option<Ending>,
+    /// Table I as Markdown.
     pub table: String,
+    /// The attempts-to-N-grasps table as Markdown, when the plan has the study.
     pub ten_grasps: Option<String>,
     /// Trials that failed and have not finished since: "trial N (object, method): reason".
     pub failed: Vec<String>,

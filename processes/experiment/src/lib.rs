@@ -2,6 +2,8 @@
 //! one run with its report, the paper's protocol on lanes side by side with its tables, and the
 //! soak test that kills processes while runs go on.
 
+#![warn(missing_docs)]
+
 pub mod config;
 pub mod lanes;
 pub mod plan;

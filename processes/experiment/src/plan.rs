@@ -42,7 +42,9 @@ pub struct Shrink {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TenGraspsPlan {
+    /// The study's settings.
     pub study: TenGraspsSection,
+    /// Its trials, numbered after Table I's.
     pub trials: Vec<TrialSpec>,
 }
 
@@ -50,34 +52,63 @@ pub struct TenGraspsPlan {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentPlan {
+    /// The pipeline's name.
     pub name: String,
+    /// Pipelines side by side.
     pub lanes: u32,
+    /// The objects of Table I.
     pub objects: Vec<String>,
+    /// The methods compared.
     pub methods: Vec<Method>,
+    /// Table I's trials.
     pub table: Vec<TrialSpec>,
+    /// The attempts-to-N-grasps study, if any.
     pub ten_grasps: Option<TenGraspsPlan>,
 }
 
 /// Why an experiment cannot be planned or resumed.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
+    /// The config (named) has no `[trials]` table.
     #[error("{0}: the config has no [trials] table, so there is nothing to run")]
     NoTrials(String),
+    /// A command-line flag with a value it cannot take.
     #[error("--{flag} {value}: {problem}")]
     Flag {
+        /// The flag, without its dashes.
         flag: &'static str,
+        /// The value given.
         value: String,
+        /// What is wrong with it.
         problem: String,
     },
+    /// The experiment the flags make is not a valid one.
     #[error("{key}: {problem}")]
-    Invalid { key: String, problem: String },
+    Invalid {
+        /// The config key.
+        key: String,
+        /// What is wrong with its value.
+        problem: String,
+    },
+    /// `experiment.json` cannot be read or written.
     #[error("{path}: {detail}")]
-    File { path: String, detail: String },
+    File {
+        /// The file.
+        path: String,
+        /// Why.
+        detail: String,
+    },
+    /// The folder holds another experiment's plan.
     #[error(
         "{path} holds another experiment ({detail}); resume it with the same config and flags, \
          or pass another --out"
     )]
-    Different { path: String, detail: String },
+    Different {
+        /// The plan file found.
+        path: String,
+        /// How the plans differ.
+        detail: String,
+    },
 }
 
 impl ExperimentPlan {

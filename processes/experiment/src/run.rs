@@ -19,14 +19,19 @@ use crate::config::Config;
 /// Errors that prevent a run from starting or reporting.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
+    /// The pipeline could not start or record its run.
     #[error(transparent)]
     Run(#[from] glance_supervisor::run::RunError),
+    /// The trials could not start, or the folder holds another plan's.
     #[error(transparent)]
     Trials(#[from] TrialsError),
+    /// The instance is not usable.
     #[error(transparent)]
     Runtime(#[from] glance_runtime::RuntimeError),
+    /// The latency of the folder cannot be merged.
     #[error("collecting metrics: {0}")]
     Metrics(#[from] LatencyError),
+    /// The report cannot be written.
     #[error("writing the report: {0}")]
     Report(#[from] ReportError),
 }
@@ -49,9 +54,13 @@ pub struct RunOptions {
 /// What a finished run leaves behind.
 #[derive(Debug)]
 pub struct RunOutcome {
+    /// How the pipeline ended.
     pub ending: Ending,
+    /// The run folder.
     pub run_dir: PathBuf,
+    /// The latency of this session.
     pub latency: Latency,
+    /// The finished trials.
     pub trials: Vec<TrialSummary>,
     /// Trials that could not go on, with the reason.
     pub failures: Vec<TrialFailure>,

@@ -22,10 +22,13 @@ use crate::config::Config;
 /// What the soak found.
 #[derive(Debug, Default)]
 pub struct SoakReport {
+    /// Runs with kills.
     pub runs: u32,
     /// Kills by process name ("supervisor" for `glance` itself).
     pub kills: BTreeMap<String, u32>,
+    /// Runs whose results.jsonl is the reference's, byte for byte.
     pub identical: u32,
+    /// The folders of the runs that differ.
     pub different: Vec<PathBuf>,
 }
 
@@ -47,12 +50,15 @@ impl std::fmt::Display for SoakReport {
 /// How a soak runs.
 #[derive(Debug, Clone)]
 pub struct SoakOptions {
+    /// Runs with kills.
     pub runs: u32,
     /// Seeds the choice of victims and moments (the pipeline's own seeds stay its config's).
     pub seed: u64,
     /// Kills per run at most.
     pub kills: u32,
+    /// The soak folder (the reference run and one folder per run).
     pub out: PathBuf,
+    /// The instance the runs use.
     pub instance: String,
     /// How long one run may take, restarts included.
     pub timeout: Duration,

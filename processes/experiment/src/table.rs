@@ -25,16 +25,23 @@ pub fn mean_std(values: &[f64]) -> (f64, f64) {
 /// One object and method.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cell {
+    /// Trials.
     pub trials: usize,
+    /// Best PFC, mean and std over the trials.
     pub best_pfc: (f64, f64),
+    /// Stable grasps over all trials.
     pub stable_total: u32,
+    /// Stable grasps per trial, mean and std.
     pub stable: (f64, f64),
     /// Mean over the trials that have them, percent.
     pub hausdorff_improvement_pct: Option<f64>,
+    /// Drop of the mean surface variance, percent (mean over the trials that have it).
     pub variance_drop_pct: Option<f64>,
     /// Passed over tested, percent; none when no grasp was tested.
     pub lift_pct: Option<f64>,
+    /// Shake tests passed over tested, percent.
     pub shake_pct: Option<f64>,
+    /// Grasps tested with lift and shake.
     pub hold_tests: u32,
 }
 
@@ -44,6 +51,7 @@ fn mean_of(values: impl Iterator<Item = f64>) -> Option<f64> {
 }
 
 impl Cell {
+    /// The cell of `trials`; none without trials.
     pub fn of(trials: &[&TrialSummary]) -> Option<Self> {
         if trials.is_empty() {
             return None;
@@ -77,8 +85,11 @@ impl Cell {
 /// One object: BO and the baseline side by side.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
+    /// The object.
     pub object: String,
+    /// BO's cell.
     pub bo: Option<Cell>,
+    /// The baseline's cell.
     pub baseline: Option<Cell>,
 }
 

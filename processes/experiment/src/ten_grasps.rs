@@ -14,10 +14,13 @@ use crate::table::mean_std;
 /// One run of the study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
+    /// The trial of the run.
     pub trial: u32,
+    /// Its method.
     pub method: Method,
     /// The attempt of the N-th good grasp; none when the cap came first.
     pub needed: Option<u32>,
+    /// The attempts it made.
     pub attempts: u32,
     /// Good grasps found up to each attempt.
     pub curve: Vec<(u32, u32)>,
@@ -50,8 +53,11 @@ pub fn run_of(lines: &[ResultLine], spec: &TrialSpec, study: &TenGraspsSection) 
 /// One method's line of the study's table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MethodRow {
+    /// The method.
     pub method: Method,
+    /// Its runs.
     pub runs: usize,
+    /// Runs that found N grasps.
     pub reached: usize,
     /// Over the runs that reached N grasps.
     pub needed: (f64, f64),
@@ -59,6 +65,7 @@ pub struct MethodRow {
     pub needed_capped: (f64, f64),
 }
 
+/// One row per method of `methods`, runs short of N counted as `cap`.
 pub fn rows(methods: &[Method], runs: &[Run], cap: u32) -> Vec<MethodRow> {
     methods
         .iter()

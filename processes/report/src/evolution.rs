@@ -13,8 +13,11 @@ use super::ReportError;
 
 /// The true surface of the trial's object, when the driver left one.
 pub struct Truth {
+    /// The OBJ file.
     pub path: PathBuf,
+    /// Vertices, metres, world frame.
     pub vertices: Vec<[f64; 3]>,
+    /// Triangles as indices into `vertices`.
     pub triangles: Vec<[u32; 3]>,
     mesh: TriMesh,
 }
@@ -50,7 +53,9 @@ impl Truth {
 
 /// The model after one attempt.
 pub struct Snapshot {
+    /// The attempt the model is taken after.
     pub attempt: u32,
+    /// The model's zero level set, with variance per vertex.
     pub mesh: SurfaceMesh,
     /// Against the true surface, when known.
     pub distance: Option<SurfaceDistance>,

@@ -10,6 +10,7 @@ use crate::plots::Figure;
 /// What the plot shows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GraspCurves {
+    /// The object of the study.
     pub object: String,
     /// A grasp counts when its PFC is above this.
     pub pfc: f64,

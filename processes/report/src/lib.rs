@@ -3,6 +3,8 @@
 //! the first, middle and last attempt, the GPIS evolution in the summary, and `report.md`
 //! that links them all.
 
+#![warn(missing_docs)]
+
 pub mod evolution;
 pub mod grasp_curves;
 pub mod markdown;
@@ -24,24 +26,48 @@ use glance_trials::{ResultLine, TrialSummary, results};
 /// Why a part of the report could not be made, naming the file.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
+    /// A file of the report cannot be written.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// Why.
         #[source]
         source: std::io::Error,
     },
+    /// `results.jsonl` cannot be read.
     #[error(transparent)]
     Results(#[from] glance_runtime::json_lines::JsonLinesError),
+    /// A model's mesh and the true surface cannot be compared.
     #[error(transparent)]
     Mesh(#[from] glance_gpis::metrics::MeshError),
+    /// The shape model's settings of the run cannot be read.
     #[error(transparent)]
     Settings(#[from] glance_runtime::RuntimeError),
+    /// The true surface the driver left does not load.
     #[error("{path}: the true mesh: {detail}")]
-    Truth { path: PathBuf, detail: String },
+    Truth {
+        /// The OBJ file.
+        path: PathBuf,
+        /// Why.
+        detail: String,
+    },
+    /// A trial log does not replay.
     #[error("{path}: rebuilding the model: {detail}")]
-    Model { path: PathBuf, detail: String },
+    Model {
+        /// The trial log.
+        path: PathBuf,
+        /// Why.
+        detail: String,
+    },
+    /// A plot or picture cannot be drawn.
     #[error("{path}: drawing: {detail}")]
-    Plot { path: PathBuf, detail: String },
+    Plot {
+        /// The image file.
+        path: PathBuf,
+        /// plotters' message.
+        detail: String,
+    },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
@@ -54,19 +80,26 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
 /// One snapshot's files, relative to the run folder.
 #[derive(Debug, Clone)]
 pub struct SnapshotFiles {
+    /// The attempt of the snapshot.
     pub attempt: u32,
+    /// Its mesh (PLY).
     pub mesh: PathBuf,
+    /// Its picture (PNG).
     pub picture: PathBuf,
+    /// Hausdorff distance to the true surface, metres, when known.
     pub hausdorff_m: Option<f64>,
+    /// Mean variance over the mesh.
     pub mean_variance: f64,
 }
 
 /// One trial's files, relative to the run folder.
 #[derive(Debug, Clone)]
 pub struct TrialFiles {
+    /// The trial.
     pub trial: u32,
     /// The plot, without extension (`.png` and `.svg` exist).
     pub plot: PathBuf,
+    /// Its snapshots, first to last.
     pub snapshots: Vec<SnapshotFiles>,
     /// Set when the driver left no true surface to compare with.
     pub no_truth: bool,

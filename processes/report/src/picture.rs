@@ -17,17 +17,24 @@ const NEAR_SECTION_M: f64 = 0.02;
 /// A segment of a section, in the section plane's two coordinates, with its variance.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
+    /// One end.
     pub a: (f64, f64),
+    /// The other end.
     pub b: (f64, f64),
+    /// The variance there.
     pub value: f64,
 }
 
 /// The plane `p[axis] = offset`, seen along `axis` with coordinates `(u, v)`.
 #[derive(Debug, Clone, Copy)]
 pub struct Plane {
+    /// The axis the plane is normal to.
     pub axis: usize,
+    /// Where it cuts that axis, metres.
     pub offset: f64,
+    /// The axis drawn across.
     pub u: usize,
+    /// The axis drawn up.
     pub v: usize,
 }
 

@@ -12,8 +12,11 @@ use glance_trials::ResultLine;
 /// One attempt on the plot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Point {
+    /// The attempt.
     pub attempt: u32,
+    /// Its PFC.
     pub pfc: f64,
+    /// Its objective y.
     pub y: f64,
 }
 
@@ -116,6 +119,7 @@ fn draw<DB: DrawingBackend>(
 pub trait Figure {
     /// Pixel size of the PNG (and the SVG's view box).
     const SIZE: (u32, u32);
+    /// Draws the figure on `root`.
     fn draw<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
@@ -140,7 +144,9 @@ pub fn write_png_and_svg<F: Figure>(stem: &Path, figure: &F) -> Result<(), Repor
 
 /// The trial plot: PFC per attempt with the best so far, and y.
 pub struct TrialPlot<'a> {
+    /// The plot's title.
     pub title: &'a str,
+    /// One point per attempt.
     pub points: &'a [Point],
 }
 

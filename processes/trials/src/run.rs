@@ -19,8 +19,8 @@ use crate::summary::{TrialFailure, TrialSummary};
 /// Why a run of trials could not start or record how it went.
 #[derive(Debug, thiserror::Error)]
 pub enum TrialsError {
-    #[error(transparent)]
     /// The pipeline could not start or record its run.
+    #[error(transparent)]
     Run(#[from] RunError),
     #[error(
         "{}: it holds the results of another config (its trial {trial} is {found}, this \
@@ -38,13 +38,13 @@ pub enum TrialsError {
         /// That trial as this config plans it.
         planned: String,
     },
-    #[error("{}: {source}", dir.display())]
     /// The results file cannot be read.
+    #[error("{}: {source}", dir.display())]
     Results {
         /// The run folder.
         dir: PathBuf,
-        #[source]
         /// Why.
+        #[source]
         source: JsonLinesError,
     },
 }

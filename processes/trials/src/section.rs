@@ -11,8 +11,8 @@ use shared_types::Method;
 pub struct TrialsSection {
     /// Objects to explore (built-in names or `[objects.NAME]` of the simulator's settings).
     pub objects: Vec<String>,
-    #[serde(default = "default_methods")]
     /// Methods to run on each object.
+    #[serde(default = "default_methods")]
     pub methods: Vec<Method>,
     /// Trials per object and method.
     #[serde(default = "default_trials")]
