@@ -14,17 +14,27 @@ pub const REFERENCE: &str = "uds";
 /// One transport in one scenario.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct BenchRow {
+    /// The scenario (a cloud hop, a tactile round trip).
     pub scenario: String,
+    /// The transport.
     pub transport: String,
+    /// Messages measured.
     pub count: u64,
+    /// Median latency, nanoseconds.
     pub p50_ns: u64,
+    /// 99th percentile, nanoseconds.
     pub p99_ns: u64,
+    /// 99.9th percentile, nanoseconds.
     pub p999_ns: u64,
+    /// Largest, nanoseconds.
     pub max_ns: u64,
+    /// CPU time per message, when measured.
     pub cpu_ns_per_msg: Option<f64>,
     /// p50 of this transport / p50 of the reference (below 1: faster).
     pub p50_ratio: Option<f64>,
+    /// p99 of this transport / p99 of the reference.
     pub p99_ratio: Option<f64>,
+    /// CPU per message of this transport / the reference's.
     pub cpu_ratio: Option<f64>,
 }
 

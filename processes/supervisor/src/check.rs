@@ -23,7 +23,9 @@ pub enum Verdict {
 /// The verdict of one process.
 #[derive(Debug, Clone)]
 pub struct ProcessCheck {
+    /// The process.
     pub name: String,
+    /// What it said.
     pub verdict: Verdict,
 }
 

@@ -16,6 +16,7 @@ use crate::config::ProcessSpec;
 /// What every child of one run shares.
 #[derive(Debug, Clone)]
 pub struct RunPaths {
+    /// The iceoryx2 instance every child joins.
     pub instance: String,
     /// The run folder (absolute).
     pub folder: RunFolder,
@@ -46,10 +47,12 @@ impl RunPaths {
         Ok(paths)
     }
 
+    /// The run folder's path.
     pub fn run_dir(&self) -> &Path {
         self.folder.dir()
     }
 
+    /// The log file of process `name`.
     pub fn log_file(&self, name: &str) -> PathBuf {
         self.folder.log(name)
     }
@@ -86,7 +89,9 @@ pub fn latest_metrics_dir(folder: &RunFolder) -> PathBuf {
 /// A running child and the readiness file it will create.
 #[derive(Debug)]
 pub struct RunningChild {
+    /// The process.
     pub child: Child,
+    /// The file whose existence says it is ready.
     pub ready_file: PathBuf,
 }
 
@@ -135,10 +140,12 @@ impl RunningChild {
         Ok(Self { child, ready_file })
     }
 
+    /// Its process id.
     pub fn pid(&self) -> u32 {
         self.child.id()
     }
 
+    /// Whether it has said it is ready.
     pub fn is_ready(&self) -> bool {
         self.ready_file.exists()
     }
@@ -149,6 +156,7 @@ impl RunningChild {
         let _ = killpg(Pid::from_raw(self.child.id() as i32), signal);
     }
 
+    /// Its exit status, once it has exited.
     pub fn try_wait(&mut self) -> Option<ExitStatus> {
         self.child.try_wait().ok().flatten()
     }

@@ -12,18 +12,31 @@ use crate::exec::resolve_executable;
 /// A config problem, naming the file and the key.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
+    /// The config file cannot be read.
     #[error("{path}: cannot read: {source}")]
     Read {
+        /// The file.
         path: PathBuf,
+        /// Why.
         #[source]
         source: std::io::Error,
     },
+    /// The config is not valid TOML for its tables.
     #[error("{path}: {message}")]
-    Parse { path: PathBuf, message: String },
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// toml's message, with the line and column.
+        message: String,
+    },
+    /// A value is out of range or refers to nothing.
     #[error("{path}: {key}: {problem}")]
     Invalid {
+        /// The file.
         path: PathBuf,
+        /// The key.
         key: String,
+        /// What is wrong.
         problem: String,
     },
 }
@@ -31,11 +44,14 @@ pub enum ConfigError {
 /// The key and the problem of a bad value, before the file is known.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Invalid {
+    /// The key, e.g. `process[2] 'gpis'.after`.
     pub key: String,
+    /// What is wrong with its value.
     pub problem: String,
 }
 
 impl Invalid {
+    /// The problem `problem` of `key`.
     pub fn new(key: impl Into<String>, problem: impl Into<String>) -> Self {
         Self {
             key: key.into(),
@@ -99,6 +115,7 @@ pub enum Role {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RestartPolicy {
+    /// Never again.
     Never,
     /// After a non-zero exit or a death by signal.
     OnFailure,
@@ -110,6 +127,7 @@ pub enum RestartPolicy {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Restart {
+    /// When to restart.
     #[serde(default = "default_policy")]
     pub policy: RestartPolicy,
     /// Restarts allowed within `window_ms`; one more failure within it is final (systemd's
@@ -237,28 +255,40 @@ pub fn config_folder(path: &Path) -> &Path {
 /// A process ready to be spawned: executable resolved, dependencies as indices.
 #[derive(Debug, Clone)]
 pub struct ProcessSpec {
+    /// The process's name (unique in the pipeline).
     pub name: String,
+    /// Its executable, resolved.
     pub exec: PathBuf,
+    /// Its arguments.
     pub args: Vec<String>,
+    /// Variables added to its environment.
     pub env: BTreeMap<String, String>,
     /// Indices of the processes that must be ready first.
     pub after: Vec<usize>,
+    /// When it counts as ready.
     pub ready: Readiness,
+    /// How long it may take to be ready.
     pub ready_timeout: std::time::Duration,
+    /// Service or job.
     pub role: Role,
+    /// Whether its failure for good fails the run.
     pub required: bool,
+    /// How it is restarted.
     pub restart: Restart,
 }
 
 /// A checked pipeline.
 #[derive(Debug, Clone)]
 pub struct Pipeline {
+    /// The config file (or the built-in config's name).
     pub source: PathBuf,
     /// The config's folder (absolute): relative executables resolve against it, and every
     /// process runs in it, so a relative path in its `args` means what it means beside the
     /// config.
     pub base: PathBuf,
+    /// The `[pipeline]` table.
     pub section: PipelineSection,
+    /// The processes, in config order.
     pub processes: Vec<ProcessSpec>,
     /// Indices in an order where every process comes after its dependencies.
     pub start_order: Vec<usize>,

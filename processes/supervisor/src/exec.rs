@@ -13,15 +13,23 @@ fn is_executable(path: &Path) -> bool {
 /// Why an executable could not be resolved.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ExecError {
+    /// The exec key is empty.
     #[error("is empty")]
     Empty,
+    /// A path that is not an executable file.
     #[error("'{}' does not exist or is not executable", .0.display())]
     NotExecutable(PathBuf),
     #[error(
         "'{exec}' was not found next to glance or on PATH (searched {searched}); build it with \
          `cargo build --release --workspace`"
     )]
-    NotFound { exec: String, searched: String },
+    /// A bare name found nowhere.
+    NotFound {
+        /// The name.
+        exec: String,
+        /// The folders searched.
+        searched: String,
+    },
 }
 
 /// Resolves `exec`, or says where it looked.

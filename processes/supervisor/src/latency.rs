@@ -15,14 +15,20 @@ use crate::text_table::{Align, TextTable};
 /// Why the histograms of a run could not be merged.
 #[derive(Debug, thiserror::Error)]
 pub enum LatencyError {
+    /// The metrics folder cannot be read.
     #[error(transparent)]
     Load(#[from] glance_runtime::RuntimeError),
+    /// A histogram does not decode.
     #[error(transparent)]
     Histogram(#[from] glance_runtime::metrics::HistogramError),
+    /// Two processes' histograms of one stage do not merge.
     #[error("merging histogram '{name}' of {process}: {detail}")]
     Merge {
+        /// The stage.
         name: String,
+        /// The process.
         process: String,
+        /// hdrhistogram's message.
         detail: String,
     },
 }
@@ -30,12 +36,19 @@ pub enum LatencyError {
 /// One stage's latency summary, nanoseconds.
 #[derive(Debug, Clone, Serialize)]
 pub struct StageRow {
+    /// The stage's name.
     pub stage: String,
+    /// Samples.
     pub count: u64,
+    /// Median, nanoseconds.
     pub p50_ns: u64,
+    /// 90th percentile, nanoseconds.
     pub p90_ns: u64,
+    /// 99th percentile, nanoseconds.
     pub p99_ns: u64,
+    /// 99.9th percentile, nanoseconds.
     pub p999_ns: u64,
+    /// Largest, nanoseconds.
     pub max_ns: u64,
     /// CPU time per message, when the stage measured it.
     pub cpu_ns_per_msg: Option<f64>,
@@ -44,8 +57,11 @@ pub struct StageRow {
 /// Histograms and CPU usage of every stage, merged over processes (and restarts).
 #[derive(Debug, Default)]
 pub struct Latency {
+    /// Latency per stage.
     pub histograms: BTreeMap<String, Histogram<u64>>,
+    /// CPU use per stage, one entry per process.
     pub cpu: BTreeMap<String, Vec<CpuUsage>>,
+    /// Rejected payloads per topic.
     pub rejected: BTreeMap<String, u64>,
 }
 
@@ -84,6 +100,7 @@ impl Latency {
         (!per.is_empty()).then(|| per.iter().sum())
     }
 
+    /// One row per stage, by name.
     pub fn rows(&self) -> Vec<StageRow> {
         self.histograms
             .iter()

@@ -3,6 +3,8 @@
 //! latency merged from every process. It knows processes, not trials: a trial protocol plugs
 //! in as a [`supervise::Protocol`].
 
+#![warn(missing_docs)]
+
 pub mod bench;
 pub mod check;
 pub mod child;

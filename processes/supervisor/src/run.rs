@@ -17,21 +17,33 @@ use crate::supervise::{Ending, Protocol, Supervisor};
 /// Errors that prevent a run from starting or from recording how it went.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
+    /// A node or an instance cannot be made.
     #[error(transparent)]
     Runtime(#[from] glance_runtime::RuntimeError),
+    /// The instance is held by another run.
     #[error(transparent)]
     Lock(#[from] glance_runtime::LockError),
     #[error(
         "instance '{instance}' has live node(s) of a process outside any pipeline: {nodes}. \
          Stop them, or pass --instance NAME to run beside them"
     )]
-    InstanceBusy { instance: String, nodes: String },
+    /// Nodes of the instance are alive outside any pipeline.
+    InstanceBusy {
+        /// The instance.
+        instance: String,
+        /// The live nodes, with their pids.
+        nodes: String,
+    },
+    /// A file of the run folder cannot be written.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// Why.
         #[source]
         source: std::io::Error,
     },
+    /// The latency cannot be merged.
     #[error("collecting metrics: {0}")]
     Metrics(#[from] LatencyError),
 }
@@ -47,11 +59,17 @@ pub fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 /// `run.json`: what ran, where, when, and how it ended.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
+    /// The pipeline's name.
     pub pipeline: String,
+    /// Its config file.
     pub config: PathBuf,
+    /// The instance it ran under.
     pub instance: String,
+    /// When it started (RFC 3339).
     pub started: String,
+    /// When it finished (RFC 3339).
     pub finished: String,
+    /// How it ended.
     pub ending: String,
     /// Rejected payloads per topic.
     pub rejected: BTreeMap<String, u64>,
@@ -160,6 +178,7 @@ impl<'a> Run<'a> {
         })
     }
 
+    /// The instance the run holds.
     pub fn instance(&self) -> &Instance {
         &self.instance
     }

@@ -26,7 +26,12 @@ pub enum Ending {
     /// Stopped by SIGINT or SIGTERM (the signal number).
     Interrupted(i32),
     /// A required process failed for good.
-    Failed { process: String, reason: String },
+    Failed {
+        /// The process.
+        process: String,
+        /// Why it failed, with its restarts.
+        reason: String,
+    },
 }
 
 enum State {
@@ -71,6 +76,7 @@ struct ProcessStatus<'a> {
 /// What a run does besides keeping its processes alive (a trial protocol, say): polled on
 /// every tick of the supervision loop, told once when the pipeline stops.
 pub trait Protocol {
+    /// What a failed tick says.
     type Error: std::fmt::Display;
 
     /// One tick; `services_ready` says every service has started and reported ready.

@@ -6,7 +6,9 @@ use std::fmt::Write as _;
 /// How a column lines up.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Align {
+    /// Flush left.
     Left,
+    /// Flush right.
     Right,
 }
 
@@ -18,6 +20,7 @@ pub struct TextTable {
 }
 
 impl TextTable {
+    /// A table of these columns (title, alignment).
     pub fn new(columns: &[(&str, Align)]) -> Self {
         Self {
             columns: columns.iter().map(|(n, a)| ((*n).to_owned(), *a)).collect(),

@@ -9,10 +9,15 @@ use crate::text_table::{Align, TextTable};
 /// One topic: who publishes it, who subscribes it (by role), and when.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct TopicLine {
+    /// The topic's name.
     pub topic: String,
+    /// Its payload's type.
     pub payload: String,
+    /// The roles that publish it.
     pub publishers: Vec<String>,
+    /// The roles that subscribe it.
     pub subscribers: Vec<String>,
+    /// When it is published.
     pub when: String,
 }
 
