@@ -139,6 +139,7 @@ impl<T: Payload> Publisher<T> {
         })
     }
 
+    /// The topic published on.
     pub fn topic(&self) -> &'static str {
         self.topic
     }
@@ -186,6 +187,7 @@ impl<T: Payload> Publisher<T> {
 
 /// A validated payload taken from shared memory, with the time it was taken.
 pub struct Received<'a, T> {
+    /// The payload, validated, in shared memory.
     pub payload: &'a T,
     /// CLOCK_MONOTONIC nanoseconds when it was taken and validated.
     pub received_ns: u64,
@@ -237,6 +239,7 @@ impl<T: Payload> Subscriber<T> {
         })
     }
 
+    /// The topic subscribed.
     pub fn topic(&self) -> &'static str {
         self.topic
     }

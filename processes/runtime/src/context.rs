@@ -105,10 +105,12 @@ impl ProcessContext {
         self
     }
 
+    /// The node's name.
     pub fn name(&self) -> &str {
         &self.name
     }
 
+    /// The instance the node lives under.
     pub fn instance(&self) -> &Instance {
         &self.instance
     }
@@ -139,10 +141,12 @@ impl ProcessContext {
         }
     }
 
+    /// The role the process plays (stamped on what it publishes).
     pub fn stage(&self) -> Stage {
         self.stage
     }
 
+    /// Its latency histograms and counters.
     pub fn metrics(&self) -> RefMut<'_, Metrics> {
         self.metrics.borrow_mut()
     }

@@ -15,7 +15,9 @@ use crate::error::RuntimeError;
 
 /// Something the loop can wait on: a listener to block on and a cheap check for data.
 pub trait Wakeable {
+    /// The listener to block on.
     fn listener(&self) -> &Listener<ipc::Service>;
+    /// Whether data is waiting (for the spin).
     fn has_data(&self) -> bool;
 }
 
@@ -33,11 +35,14 @@ impl<T: Payload> Wakeable for Subscriber<T> {
 /// reports [`Wake::Missed`].
 #[derive(Clone)]
 pub struct Source<'a> {
+    /// What is waited on.
     pub wakeable: &'a dyn Wakeable,
+    /// The longest silence before [`Wake::Missed`].
     pub deadline: Option<Duration>,
 }
 
 impl<'a> Source<'a> {
+    /// A source without a deadline.
     pub fn new(wakeable: &'a dyn Wakeable) -> Self {
         Self {
             wakeable,
@@ -45,6 +50,7 @@ impl<'a> Source<'a> {
         }
     }
 
+    /// A source whose silence longer than `deadline` is reported.
     pub fn with_deadline(wakeable: &'a dyn Wakeable, deadline: Duration) -> Self {
         Self {
             wakeable,
@@ -67,7 +73,9 @@ pub enum Wake {
 /// What the callback wants next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Flow {
+    /// Go on waiting.
     Continue,
+    /// Leave the loop.
     Stop,
 }
 

@@ -90,6 +90,7 @@ fn drainer<'a, S, T: Payload>(
 }
 
 impl<'a, S> Handlers<'a, S> {
+    /// No handlers yet.
     pub fn new() -> Self {
         Self::default()
     }

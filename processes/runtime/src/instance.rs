@@ -51,6 +51,7 @@ impl Instance {
         }
     }
 
+    /// The instance's name (the shared-memory prefix).
     pub fn name(&self) -> &str {
         &self.name
     }

@@ -14,16 +14,23 @@ use serde::de::DeserializeOwned;
 /// Problems with a JSON-lines file, naming it and the line.
 #[derive(Debug, thiserror::Error)]
 pub enum JsonLinesError {
+    /// The file cannot be opened, read or written.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// Why.
         #[source]
         source: std::io::Error,
     },
+    /// A line does not parse (or a record does not serialise).
     #[error("{path}:{line}: {detail}")]
     Format {
+        /// The file.
         path: PathBuf,
+        /// The line, from 1 (0: a record being written).
         line: usize,
+        /// serde_json's message.
         detail: String,
     },
 }
@@ -86,6 +93,7 @@ impl<T: Serialize + DeserializeOwned> JsonLines<T> {
             })
     }
 
+    /// The file.
     pub fn path(&self) -> &Path {
         &self.path
     }

@@ -3,6 +3,8 @@
 //! deadlines, stage clocks, latency histograms that the supervisor collects, readiness and
 //! signal handling.
 
+#![warn(missing_docs)]
+
 pub mod channel;
 pub mod cleanup;
 pub mod clock;

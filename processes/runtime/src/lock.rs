@@ -17,14 +17,21 @@ pub enum LockError {
          --instance NAME to run beside it",
         path.display()
     )]
+    /// Another live process holds the instance.
     Busy {
+        /// The instance.
         instance: String,
+        /// The holder, as it described itself (pid and command).
         holder: String,
+        /// The lock file.
         path: PathBuf,
     },
+    /// The lock file cannot be made or locked.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The lock file.
         path: PathBuf,
+        /// Why.
         #[source]
         source: std::io::Error,
     },

@@ -29,7 +29,9 @@ pub fn new_histogram() -> Histogram<u64> {
 /// CPU time spent on a number of messages.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CpuUsage {
+    /// CPU nanoseconds spent.
     pub cpu_ns: u64,
+    /// Messages handled with it.
     pub messages: u64,
 }
 
@@ -50,6 +52,7 @@ pub struct Metrics {
 }
 
 impl Metrics {
+    /// Empty metrics of the process `process`.
     pub fn new(process: &str) -> Self {
         Self {
             process: process.to_owned(),
@@ -81,10 +84,12 @@ impl Metrics {
         *self.rejected.entry(topic.to_owned()).or_default() += 1;
     }
 
+    /// The histogram of stage `name`, if recorded.
     pub fn histogram(&self, name: &str) -> Option<&Histogram<u64>> {
         self.histograms.get(name)
     }
 
+    /// Payloads rejected on `topic`.
     pub fn rejected(&self, topic: &str) -> u64 {
         self.rejected.get(topic).copied().unwrap_or(0)
     }
@@ -134,14 +139,20 @@ impl Metrics {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetricsDump {
+    /// The process that wrote the dump.
     pub process: String,
+    /// Its pid.
     pub pid: u32,
+    /// Histograms by stage, serialised (hdrhistogram V2, base64).
     pub histograms: BTreeMap<String, String>,
+    /// CPU use by stage.
     pub cpu: BTreeMap<String, CpuUsage>,
+    /// Rejected payloads by topic.
     pub rejected: BTreeMap<String, u64>,
 }
 
 impl MetricsDump {
+    /// Reads the dump at `path`.
     pub fn load(path: &Path) -> Result<Self, RuntimeError> {
         let text = fs::read(path).map_err(|e| RuntimeError::io(path, e))?;
         serde_json::from_slice(&text).map_err(|e| RuntimeError::MetricsFormat {
@@ -190,8 +201,11 @@ impl MetricsDump {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("histogram '{name}' of {process}: {detail}")]
 pub struct HistogramError {
+    /// The stage.
     pub name: String,
+    /// The process that recorded it.
     pub process: String,
+    /// Why it does not decode.
     pub detail: String,
 }
 

@@ -10,6 +10,7 @@ pub struct RunFolder {
 }
 
 impl RunFolder {
+    /// The run folder at `dir`.
     pub fn new(dir: impl Into<PathBuf>) -> Self {
         Self { dir: dir.into() }
     }
@@ -19,6 +20,7 @@ impl RunFolder {
         std::env::var_os(crate::env::RUN_DIR).map(Self::new)
     }
 
+    /// The folder.
     pub fn dir(&self) -> &Path {
         &self.dir
     }
@@ -48,6 +50,7 @@ impl RunFolder {
         self.dir.join("latency.csv")
     }
 
+    /// The per-stage latency as JSON.
     pub fn latency_json(&self) -> PathBuf {
         self.dir.join("latency.json")
     }
@@ -57,6 +60,7 @@ impl RunFolder {
         self.dir.join("bench.md")
     }
 
+    /// The transport comparison as JSON.
     pub fn bench_json(&self) -> PathBuf {
         self.dir.join("bench.json")
     }
@@ -71,6 +75,7 @@ impl RunFolder {
         self.dir.join("logs")
     }
 
+    /// The log of process `process`.
     pub fn log(&self, process: &str) -> PathBuf {
         self.logs().join(format!("{process}.log"))
     }
@@ -85,6 +90,7 @@ impl RunFolder {
         self.dir.join("metrics")
     }
 
+    /// The metrics of session `k` (from 1).
     pub fn metrics_session(&self, k: usize) -> PathBuf {
         self.metrics().join(format!("session-{k}"))
     }
@@ -116,10 +122,12 @@ impl RunFolder {
         Path::new("plots")
     }
 
+    /// The GPIS meshes (PLY).
     pub fn meshes() -> &'static Path {
         Path::new("meshes")
     }
 
+    /// The pictures of the models (PNG).
     pub fn pictures() -> &'static Path {
         Path::new("pictures")
     }

@@ -8,6 +8,7 @@ use crate::error::RuntimeError;
 
 /// Settings a process loads from `--config FILE` (or takes as defaults without one).
 pub trait Settings: DeserializeOwned + Default {
+    /// Why settings are refused.
     type Error: std::fmt::Display;
     /// Refuses values outside their ranges, naming the field.
     fn check(&self) -> Result<(), Self::Error>;
