@@ -15,6 +15,7 @@ use crate::payload::Payload;
 pub struct FingerContact {
     /// 1 when the finger touches; the point, normal and force are meaningful only then.
     pub valid: u32,
+    /// Padding (keeps the layout 8-byte aligned).
     pub _reserved: u32,
     /// Contact point, metres.
     pub point: [f64; 3],
@@ -45,7 +46,9 @@ impl FingerContact {
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::ContactSet")]
 pub struct ContactSet {
+    /// The common header: request tag, trial, attempt, stage stamps.
     pub header: Header,
+    /// One estimate per finger: finger 1, the thumb, finger 3.
     pub fingers: [FingerContact; FINGERS],
 }
 

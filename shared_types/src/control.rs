@@ -21,7 +21,9 @@ checked_enum! {
 checked_enum! {
     /// Where the trial is in its life.
     pub enum Phase {
+        /// A trial starts.
         Start = 1 => "start",
+        /// The trial is over.
         End = 2 => "end",
         /// The pipeline is stopping; processes finish their work and exit.
         Shutdown = 3 => "shutdown",
@@ -33,6 +35,7 @@ checked_enum! {
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::TrialControl")]
 pub struct TrialControl {
+    /// The common header: request tag, trial, attempt, stage stamps.
     pub header: Header,
     /// Object name, NUL-padded UTF-8.
     pub object: [u8; NAME_CAPACITY],
@@ -44,6 +47,7 @@ pub struct TrialControl {
     pub phase: u32,
     /// Number of attempts after which the trial stops (N_STOP).
     pub n_stop: u32,
+    /// Padding (keeps the layout 8-byte aligned).
     pub _reserved: u32,
 }
 

@@ -5,7 +5,9 @@ use core::fmt;
 /// A field of a payload, with the element index where the field is an array.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Field {
+    /// The field's name.
     pub name: &'static str,
+    /// The element, for an array field.
     pub index: Option<usize>,
 }
 
@@ -36,16 +38,44 @@ impl fmt::Display for Field {
 /// What is wrong with a field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Problem {
+    /// A count above the payload's capacity.
     #[error("count {count} exceeds the capacity {capacity}")]
-    CountOverCapacity { count: u64, capacity: u64 },
+    CountOverCapacity {
+        /// The count carried.
+        count: u64,
+        /// The capacity of the array it counts.
+        capacity: u64,
+    },
+    /// A NaN or an infinity.
     #[error("value {0} is not a finite number")]
     NotFinite(f64),
+    /// A vector that should have length 1.
     #[error("vector has norm {norm}, expected a unit vector (tolerance {tolerance})")]
-    NotUnit { norm: f64, tolerance: f64 },
+    NotUnit {
+        /// Its length.
+        norm: f64,
+        /// How far from 1 is accepted.
+        tolerance: f64,
+    },
+    /// An integer that names no value of its enum.
     #[error("{value} is not a known {kind}")]
-    UnknownEnum { kind: &'static str, value: u64 },
+    UnknownEnum {
+        /// The enum, in words.
+        kind: &'static str,
+        /// The integer carried.
+        value: u64,
+    },
+    /// A number outside its range.
     #[error("value {value} is outside [{min}, {max}]")]
-    OutOfRange { value: f64, min: f64, max: f64 },
+    OutOfRange {
+        /// The number.
+        value: f64,
+        /// The smallest accepted.
+        min: f64,
+        /// The largest accepted.
+        max: f64,
+    },
+    /// Fields that contradict each other.
     #[error("{0}")]
     Inconsistent(&'static str),
 }
@@ -54,8 +84,11 @@ pub enum Problem {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("invalid {payload}: {field}: {problem}")]
 pub struct ValidationError {
+    /// The payload type.
     pub payload: &'static str,
+    /// The field.
     pub field: Field,
+    /// What is wrong with it.
     pub problem: Problem,
 }
 
@@ -69,6 +102,7 @@ pub struct Checker {
 pub const UNIT_TOLERANCE: f64 = 1e-4;
 
 impl Checker {
+    /// A checker of `payload`'s fields.
     pub const fn new(payload: &'static str) -> Self {
         Self { payload }
     }
@@ -82,6 +116,7 @@ impl Checker {
         }
     }
 
+    /// `count` within `capacity`; returns it as an index bound.
     pub fn count(
         &self,
         field: Field,
@@ -100,6 +135,7 @@ impl Checker {
         Ok(count as usize)
     }
 
+    /// Every value finite.
     pub fn finite(&self, field: Field, values: &[f64]) -> Result<(), ValidationError> {
         match values.iter().find(|v| !v.is_finite()) {
             Some(&v) => Err(self.error(field, Problem::NotFinite(v))),
@@ -107,6 +143,7 @@ impl Checker {
         }
     }
 
+    /// Every value finite (single precision).
     pub fn finite_f32(&self, field: Field, values: &[f32]) -> Result<(), ValidationError> {
         match values.iter().find(|v| !v.is_finite()) {
             Some(&v) => Err(self.error(field, Problem::NotFinite(f64::from(v)))),
@@ -130,6 +167,7 @@ impl Checker {
         Ok(())
     }
 
+    /// `value` within `[min, max]`.
     pub fn range(
         &self,
         field: Field,

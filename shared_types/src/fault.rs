@@ -17,6 +17,7 @@ pub const FAULT_MESSAGE_CAPACITY: usize = 512;
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::TrialFault")]
 pub struct TrialFault {
+    /// The common header: request tag, trial, attempt, stage stamps.
     pub header: Header,
     /// The [`Stage`] that reports, as an integer.
     pub stage: u32,

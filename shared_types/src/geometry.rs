@@ -10,7 +10,9 @@ use crate::error::{Checker, Field, ValidationError};
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::Pose")]
 pub struct Pose {
+    /// Position, metres.
     pub position: [f64; 3],
+    /// Orientation as a unit quaternion (x, y, z, w).
     pub orientation: [f64; 4],
 }
 

@@ -18,8 +18,11 @@ const SYMMETRY_TOLERANCE: f64 = 1e-9;
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::GpisModel")]
 pub struct GpisModel {
+    /// The common header: request tag, trial, attempt, stage stamps.
     pub header: Header,
+    /// Support points in use.
     pub count: u32,
+    /// Padding (keeps the layout 8-byte aligned).
     pub _reserved: u32,
     /// Thin-plate kernel radius R, metres (the largest distance in the scene box).
     pub kernel_radius: f64,
@@ -29,7 +32,9 @@ pub struct GpisModel {
     pub com_cov: [[f64; 3]; 3],
     /// Scene box corners, metres.
     pub bounds_min: [f64; 3],
+    /// The opposite corner.
     pub bounds_max: [f64; 3],
+    /// Support points, metres (`count` used).
     pub points: [[f64; 3]; GPIS_CAPACITY],
     /// GP weights alpha = K^-1 (y - prior), one per support point.
     pub weights: [f64; GPIS_CAPACITY],

@@ -23,6 +23,7 @@ checked_enum! {
         Lift = 4 => "lift",
         /// Rotate the wrist sinusoidally with the object free.
         Shake = 5 => "shake",
+        /// Open the fingers.
         Open = 6 => "open",
     }
 }
@@ -30,13 +31,17 @@ checked_enum! {
 checked_enum! {
     /// The driver's view of the last command.
     pub enum HandStatus {
+        /// No command yet.
         Idle = 1 => "idle",
+        /// Executing the command.
         Moving = 2 => "moving",
+        /// The command completed.
         Done = 3 => "done",
         /// Refused before execution (e.g. the palm would enter the table).
         Infeasible = 4 => "infeasible",
         /// A lift or shake lost the object.
         Dropped = 5 => "dropped",
+        /// The driver failed to execute it.
         Fault = 6 => "fault",
         /// The step acts on a grasp this driver did not make (it restarted since the step
         /// before): the sender starts the sequence again from its close.
@@ -52,8 +57,11 @@ checked_enum! {
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::HandCommand")]
 pub struct HandCommand {
+    /// The common header: request tag, trial, attempt, stage stamps.
     pub header: Header,
+    /// The wrist pose to reach, world frame.
     pub wrist: Pose,
+    /// Joint targets, radians, in the order of `glance_kinematics::JOINT_NAMES`.
     pub joint_targets: [f64; HAND_JOINTS],
     /// Holding force for squeeze, lift and shake, in newtons.
     pub holding_force: f64,
@@ -95,9 +103,13 @@ impl Payload for HandCommand {
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::HandState")]
 pub struct HandState {
+    /// The common header: request tag, trial, attempt, stage stamps.
     pub header: Header,
+    /// Joint angles, radians.
     pub joints: [f64; HAND_JOINTS],
+    /// The wrist pose, world frame.
     pub wrist: Pose,
+    /// Fingertip poses, world frame.
     pub fingertips: [Pose; FINGERS],
     /// [`HandStatus`] as an integer.
     pub status: u32,

@@ -12,10 +12,15 @@ pub const MAX_STAMPS: usize = 16;
 checked_enum! {
     /// The pipeline stage that stamped a payload.
     pub enum Stage {
+        /// The supervisor and its trial protocol.
         Supervisor = 1 => "supervisor",
+        /// The hand, arm and camera: the simulator or a hardware driver.
         Driver = 2 => "driver",
+        /// Tactile extraction.
         Tactile = 3 => "tactile",
+        /// The shape model.
         Gpis = 4 => "gpis",
+        /// The grasp search.
         Planner = 5 => "planner",
         /// A latency benchmark peer.
         Probe = 6 => "probe",
@@ -39,8 +44,11 @@ checked_enum! {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::StageStamp")]
 pub struct StageStamp {
+    /// [`Stage`] as an integer.
     pub stage: u32,
+    /// [`StageEvent`] as an integer.
     pub event: u32,
+    /// CLOCK_MONOTONIC nanoseconds.
     pub t_ns: u64,
 }
 
@@ -54,10 +62,15 @@ pub struct Header {
     /// `hand/state` names the set a command ended on by it (`contacts_seq`). 0 on payloads
     /// nothing answers.
     pub seq: u64,
+    /// The trial the payload belongs to.
     pub trial: u32,
+    /// The attempt within the trial (0: none).
     pub attempt: u32,
+    /// Stamps in use.
     pub stamp_count: u32,
+    /// Padding (keeps the layout 8-byte aligned).
     pub _reserved: u32,
+    /// The stamps of the stages passed, oldest first.
     pub stamps: [StageStamp; MAX_STAMPS],
 }
 

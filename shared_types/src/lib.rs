@@ -5,6 +5,8 @@
 //! `validate()` that a receiver runs before trusting it. This crate holds data and checks only;
 //! behaviour lives in the process crates.
 
+#![warn(missing_docs)]
+
 #[macro_use]
 mod checked_enum;
 

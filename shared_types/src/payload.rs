@@ -20,7 +20,9 @@ pub trait Payload: Pod + ZeroCopySend + Debug + Send + 'static {
     /// Name used in errors, logs and metrics.
     const NAME: &'static str;
 
+    /// The payload's header.
     fn header(&self) -> &Header;
+    /// The payload's header, to stamp it.
     fn header_mut(&mut self) -> &mut Header;
 
     /// Rejects a payload that a well-behaved peer could not have sent: count over capacity,

@@ -16,10 +16,15 @@ pub const CLOUD_CAPACITY: usize = 8192;
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::PointCloud")]
 pub struct PointCloud {
+    /// The common header: request tag, trial, attempt, stage stamps.
     pub header: Header,
+    /// The camera's pose, world frame.
     pub camera_pose: Pose,
+    /// Points in use.
     pub count: u32,
+    /// Padding (keeps the layout 8-byte aligned).
     pub _reserved: u32,
+    /// Points, world frame, metres (`count` used).
     pub points: [[f32; 3]; CLOUD_CAPACITY],
 }
 

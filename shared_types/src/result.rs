@@ -15,7 +15,9 @@ pub const QUERY_DIM: usize = 12;
 checked_enum! {
     /// Which of the two records a [`TrialResult`] is.
     pub enum ResultKind {
+        /// A scored grasp attempt.
         Attempt = 1 => "attempt",
+        /// The trial's summary.
         Summary = 2 => "summary",
         /// A lift and shake test of one of the trial's best grasps.
         Hold = 3 => "hold",
@@ -35,12 +37,15 @@ pub const STABLE_PFC: f64 = 0.5;
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::TrialResult")]
 pub struct TrialResult {
+    /// The common header: request tag, trial, attempt, stage stamps.
     pub header: Header,
     /// [`ResultKind`] as an integer.
     pub kind: u32,
     /// [`Method`] as an integer.
     pub method: u32,
+    /// The grasp query of the attempt (or of the tested grasp).
     pub query: [f64; QUERY_DIM],
+    /// The contacts the attempt ended on.
     pub contacts: [FingerContact; FINGERS],
     /// Probability of force closure of this attempt (attempt) or the best one (summary).
     pub pfc: f64,
@@ -54,10 +59,13 @@ pub struct TrialResult {
     pub hold_tests: u32,
     /// Hold records: 1 when the object stayed in the hand. Summary: how many passed.
     pub lift_passed: u32,
+    /// Hold records: 1 when the object was still held after the shake. Summary: how many passed.
     pub shake_passed: u32,
+    /// Padding (keeps the layout 8-byte aligned).
     pub _reserved: u32,
     /// Hold records: how far the object moved in the hand during lift and shake, metres.
     pub lift_displacement: f64,
+    /// Hold records: how far the object moved in the hand during the shake, metres.
     pub shake_displacement: f64,
 }
 

@@ -25,7 +25,9 @@ pub const TAXEL_MAX: u16 = 4095;
 checked_enum! {
     /// Which link of a finger a pad is on.
     pub enum PadKind {
+        /// On the proximal link.
         Proximal = 1 => "proximal",
+        /// On the distal link.
         Distal = 2 => "distal",
     }
 }
@@ -45,12 +47,15 @@ impl PadKind {
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::TactilePad")]
 pub struct TactilePad {
+    /// The pad's pose, world frame (z: the inward normal).
     pub pose: Pose,
     /// [`PadKind`] as an integer.
     pub kind: u32,
     /// Finger index, 0..FINGERS.
     pub finger: u32,
+    /// Taxel rows in use.
     pub rows: u32,
+    /// Taxel columns in use.
     pub cols: u32,
     /// Row-major pressures, `rows * cols` used, each at most [`TAXEL_MAX`].
     pub taxels: [u16; PAD_TAXELS],
@@ -86,7 +91,9 @@ impl TactilePad {
 #[derive(Debug, Clone, Copy, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::TactileFrame")]
 pub struct TactileFrame {
+    /// The common header: request tag, trial, attempt, stage stamps.
     pub header: Header,
+    /// The six pads: proximal and distal of each finger.
     pub pads: [TactilePad; PADS],
 }
 

@@ -6,8 +6,13 @@ pub const NAME_CAPACITY: usize = 64;
 /// A name did not fit or was not UTF-8.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum NameError {
+    /// Longer than the payload's name field.
     #[error("name is {len} bytes long, the limit is {NAME_CAPACITY}")]
-    TooLong { len: usize },
+    TooLong {
+        /// Its length in bytes.
+        len: usize,
+    },
+    /// Bytes that are not UTF-8.
     #[error("name bytes are not valid UTF-8")]
     NotUtf8,
 }

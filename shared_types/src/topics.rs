@@ -11,7 +11,9 @@ use crate::{
 /// Buffering of one pub-sub service.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct QoS {
+    /// Publishers the service admits.
     pub max_publishers: usize,
+    /// Subscribers the service admits.
     pub max_subscribers: usize,
     /// Samples a subscriber can hold before the oldest is overwritten (safe overflow).
     pub buffer: usize,
@@ -22,7 +24,9 @@ pub struct QoS {
 /// A named service carrying payloads of type `T`.
 #[derive(Debug)]
 pub struct Topic<T> {
+    /// The service name (under the instance prefix).
     pub name: &'static str,
+    /// Its buffering.
     pub qos: QoS,
     _payload: PhantomData<fn() -> T>,
 }
@@ -35,6 +39,7 @@ impl<T> Clone for Topic<T> {
 impl<T> Copy for Topic<T> {}
 
 impl<T> Topic<T> {
+    /// A topic named `name` with `qos`.
     pub const fn new(name: &'static str, qos: QoS) -> Self {
         Self {
             name,
@@ -61,6 +66,7 @@ const LARGE: QoS = QoS {
     history: 1,
 };
 
+/// Supervisor -> driver, gpis, planner: trial start, end and the shutdown.
 pub const TRIAL_CONTROL: Topic<TrialControl> = Topic::new(
     "trial/control",
     QoS {
@@ -70,7 +76,9 @@ pub const TRIAL_CONTROL: Topic<TrialControl> = Topic::new(
         history: 1,
     },
 );
+/// Driver -> gpis, planner: the camera's view of the object at the trial start.
 pub const CAMERA_CLOUD: Topic<PointCloud> = Topic::new("camera/cloud", LARGE);
+/// Planner -> driver: the next step of an attempt.
 pub const HAND_COMMAND: Topic<HandCommand> = Topic::new("hand/command", FREQUENT);
 /// The last reply is kept: a consumer restarted while the driver answered still gets it.
 pub const HAND_STATE: Topic<HandState> = Topic::new(
@@ -80,9 +88,13 @@ pub const HAND_STATE: Topic<HandState> = Topic::new(
         ..FREQUENT
     },
 );
+/// Driver -> tactile: the taxel frame of each control step of a close.
 pub const TACTILE_FRAME: Topic<TactileFrame> = Topic::new("tactile/frame", FREQUENT);
+/// Tactile -> driver: the contacts of each frame.
 pub const TACTILE_CONTACTS: Topic<ContactSet> = Topic::new("tactile/contacts", FREQUENT);
+/// Gpis -> planner: the shape model after each update.
 pub const GPIS_MODEL: Topic<GpisModel> = Topic::new("gpis/model", LARGE);
+/// Planner -> supervisor: each attempt, hold test and trial summary.
 pub const TRIAL_RESULT: Topic<TrialResult> = Topic::new(
     "trial/result",
     QoS {
@@ -106,10 +118,13 @@ pub const TRIAL_FAULT: Topic<TrialFault> = Topic::new(
 /// Who publishes and who subscribes one topic, by the role ([`Stage`]) a process plays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Route {
+    /// The topic's name.
     pub topic: &'static str,
     /// The payload's type name.
     pub payload: &'static str,
+    /// The roles that publish it.
     pub publishers: &'static [Stage],
+    /// The roles that subscribe it.
     pub subscribers: &'static [Stage],
     /// When it is published.
     pub when: &'static str,
