@@ -15,19 +15,24 @@ pub struct IncrementalCholesky {
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error("the kernel matrix lost positive definiteness at row {row} (pivot {pivot:e})")]
 pub struct NotPositiveDefinite {
+    /// The row whose pivot was not positive.
     pub row: usize,
+    /// The pivot found.
     pub pivot: f64,
 }
 
 impl IncrementalCholesky {
+    /// An empty factor.
     pub fn new() -> Self {
         Self::default()
     }
 
+    /// Rows factored.
     pub fn len(&self) -> usize {
         self.n
     }
 
+    /// No row yet.
     pub fn is_empty(&self) -> bool {
         self.n == 0
     }

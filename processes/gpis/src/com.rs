@@ -6,7 +6,9 @@ use crate::model::Gpis;
 /// Centre of mass and its covariance, metres and m^2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CentreOfMass {
+    /// Mean, metres.
     pub mean: [f64; 3],
+    /// Covariance, m^2, row-major.
     pub covariance: [[f64; 3]; 3],
     /// Grid cells with negative mean.
     pub inside_cells: usize,

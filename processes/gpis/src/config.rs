@@ -8,8 +8,11 @@ use crate::error::GpisError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Noise {
+    /// Noise variance of camera points.
     pub camera: f64,
+    /// Noise variance of tactile contacts.
     pub tactile: f64,
+    /// Noise variance of free-space points.
     pub free_space: f64,
     /// The +1 points on the scene box and the -1 centroid point.
     pub anchor: f64,
@@ -20,6 +23,7 @@ pub struct Noise {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GpisConfig {
+    /// Observation noise per kind of point.
     pub noise: Noise,
     /// Camera points kept after voxel downsampling, at most.
     pub voxel_budget: usize,
@@ -27,6 +31,7 @@ pub struct GpisConfig {
     /// `margin_ratio` times the cloud's largest horizontal extent (the hidden side lies behind
     /// the seen one and can be about as deep as the object is wide; its height is seen).
     pub margin_min_m: f64,
+    /// See `margin_min_m`.
     pub margin_ratio: f64,
     /// The box ends this far below the lowest camera point, metres: the object stands on a
     /// support there and nothing below it is the object, so the model must not put any there.

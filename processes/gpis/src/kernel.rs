@@ -13,6 +13,7 @@ impl ThinPlate {
         Self { radius }
     }
 
+    /// The radius R, metres.
     pub fn radius(&self) -> f64 {
         self.radius
     }

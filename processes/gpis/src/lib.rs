@@ -3,6 +3,8 @@
 //! (+1), the scene box is outside and the data's centroid inside, so the zero level set is a
 //! closed surface. Observations extend the Cholesky factor in O(n^2) each.
 
+#![warn(missing_docs)]
+
 pub mod cholesky;
 pub mod com;
 pub mod config;

@@ -12,8 +12,11 @@ use crate::model::Gpis;
 /// A triangle mesh with the model's variance at each vertex.
 #[derive(Debug, Clone, Default)]
 pub struct SurfaceMesh {
+    /// Vertices, metres.
     pub vertices: Vec<[f64; 3]>,
+    /// Triangles as indices into `vertices`, outward winding.
     pub triangles: Vec<[u32; 3]>,
+    /// Posterior variance at each vertex.
     pub variance: Vec<f64>,
 }
 

@@ -20,7 +20,9 @@ pub struct SurfaceDistance {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("cannot build a triangle mesh of {what}: {detail}")]
 pub struct MeshError {
+    /// Which mesh.
     pub what: &'static str,
+    /// parry's reason.
     pub detail: String,
 }
 

@@ -14,7 +14,9 @@ const BLOCK: usize = 64;
 /// Mean and variance of the implicit function at a point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Prediction {
+    /// Posterior mean of the implicit function (negative inside).
     pub mean: f64,
+    /// Posterior variance.
     pub variance: f64,
 }
 
@@ -118,30 +120,37 @@ impl Gpis {
         Ok(model)
     }
 
+    /// The scene box the camera cloud set.
     pub fn scene(&self) -> &SceneBox {
         &self.scene
     }
 
+    /// The kernel.
     pub fn kernel(&self) -> &ThinPlate {
         &self.kernel
     }
 
+    /// The settings it was built with.
     pub fn config(&self) -> &GpisConfig {
         &self.config
     }
 
+    /// Its support points, in the order added.
     pub fn observations(&self) -> &[Observation] {
         &self.observations
     }
 
+    /// The GP weights, one per support point.
     pub fn weights(&self) -> &[f64] {
         &self.weights
     }
 
+    /// Support points.
     pub fn len(&self) -> usize {
         self.observations.len()
     }
 
+    /// No support point.
     pub fn is_empty(&self) -> bool {
         self.observations.is_empty()
     }

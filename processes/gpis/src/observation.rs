@@ -31,6 +31,7 @@ impl Kind {
         }
     }
 
+    /// The noise variance of this kind of point under `noise`.
     pub fn noise(self, noise: &Noise) -> f64 {
         match self {
             Kind::Camera => noise.camera,
@@ -44,7 +45,9 @@ impl Kind {
 /// One support point of the model.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Observation {
+    /// Where, world frame, metres.
     pub point: [f64; 3],
+    /// What kind of point.
     pub kind: Kind,
 }
 

@@ -4,7 +4,9 @@
 /// Axis-aligned box, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SceneBox {
+    /// Lower corner, metres.
     pub min: [f64; 3],
+    /// Upper corner, metres.
     pub max: [f64; 3],
 }
 
@@ -26,6 +28,7 @@ impl SceneBox {
         Self { min, max }
     }
 
+    /// Size along each axis, metres.
     pub fn extent(&self) -> [f64; 3] {
         [
             self.max[0] - self.min[0],
@@ -40,6 +43,7 @@ impl SceneBox {
         (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
     }
 
+    /// Whether `p` lies inside (boundary included).
     pub fn contains(&self, p: &[f64; 3]) -> bool {
         (0..3).all(|a| p[a] >= self.min[a] && p[a] <= self.max[a])
     }

@@ -16,8 +16,10 @@ use crate::trial_log::{self, Entry, LogError, TrialLog};
 /// Why an input could not be applied.
 #[derive(Debug, thiserror::Error)]
 pub enum TrackError {
+    /// The model refused an input.
     #[error(transparent)]
     Model(#[from] GpisError),
+    /// The trial log cannot be read or written.
     #[error(transparent)]
     Log(#[from] LogError),
 }
@@ -52,10 +54,12 @@ impl Tracker {
         }
     }
 
+    /// The current model, once a camera cloud came.
     pub fn model(&self) -> Option<&Gpis> {
         self.model.as_ref()
     }
 
+    /// The trial being modelled.
     pub fn trial(&self) -> Option<u32> {
         self.trial
     }

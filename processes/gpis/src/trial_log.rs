@@ -11,11 +11,17 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Entry {
     /// The camera cloud the model was built from.
-    Camera { points: Vec<[f64; 3]> },
+    Camera {
+        /// Its points, world frame, metres.
+        points: Vec<[f64; 3]>,
+    },
     /// The touches of one attempt: surface contacts and free-space fingertips.
     Attempt {
+        /// The attempt.
         attempt: u32,
+        /// Points on the surface (fingers that touched).
         contacts: Vec<[f64; 3]>,
+        /// Points in free space (fingertips that closed without touching).
         free_space: Vec<[f64; 3]>,
     },
 }

@@ -6,12 +6,16 @@ use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 /// The three fingers, in the order of contact sets and queries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Finger {
+    /// The thumb (fixed base).
     Thumb,
+    /// Finger 1 (on the coupled knuckle).
     Finger1,
+    /// Finger 3 (on the coupled knuckle, mirrored).
     Finger3,
 }
 
 impl Finger {
+    /// Every finger, in the payloads' order.
     pub const ALL: [Finger; 3] = [Finger::Thumb, Finger::Finger1, Finger::Finger3];
 
     /// URDF name prefix.
@@ -36,17 +40,23 @@ impl Finger {
 /// A revolute joint: where it sits in its parent, its axis and limits.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Revolute {
+    /// Its frame in the parent link's.
     pub origin: Isometry3<f64>,
+    /// Its rotation axis, in that frame.
     pub axis: Unit<Vector3<f64>>,
+    /// Lower limit, radians.
     pub lower: f64,
+    /// Upper limit, radians.
     pub upper: f64,
 }
 
 impl Revolute {
+    /// The joint's transform at `angle`.
     pub fn transform(&self, angle: f64) -> Isometry3<f64> {
         self.origin * UnitQuaternion::from_axis_angle(&self.axis, angle)
     }
 
+    /// `angle` clamped to the limits.
     pub fn clamp(&self, angle: f64) -> f64 {
         angle.clamp(self.lower, self.upper)
     }
@@ -55,17 +65,21 @@ impl Revolute {
 /// The chain of one finger in the palm frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FingerChain {
+    /// Which finger.
     pub finger: Finger,
     /// Mount on the palm; rotates with the knuckle (multiplied by `knuckle_sign`) when present.
     pub mount: Revolute,
     /// 0 for the thumb (fixed), +1 for finger 1, -1 for finger 3 (the mimic).
     pub knuckle_sign: f64,
+    /// The proximal flexion joint.
     pub proximal: Revolute,
+    /// The distal flexion joint.
     pub distal: Revolute,
     /// Fingertip in the distal link frame.
     pub tip: Translation3<f64>,
     /// Lengths of the proximal and distal links, metres.
     pub proximal_length: f64,
+    /// Distal joint to fingertip, metres.
     pub distal_length: f64,
 }
 
@@ -74,8 +88,11 @@ pub struct FingerChain {
 pub struct FingerFrames {
     /// After the mount and knuckle: the frame the flexion plane lives in (x is its normal).
     pub base: Isometry3<f64>,
+    /// The proximal link's frame.
     pub proximal: Isometry3<f64>,
+    /// The distal link's frame.
     pub distal: Isometry3<f64>,
+    /// The fingertip.
     pub tip: Point3<f64>,
 }
 

@@ -2,6 +2,8 @@
 //! checked, forward kinematics of fingertips and tactile pads, and per-finger inverse
 //! kinematics that returns the closest reachable point and how far it is from the target.
 
+#![warn(missing_docs)]
+
 pub mod error;
 pub mod finger;
 pub mod hand;

@@ -21,16 +21,22 @@ pub enum EndPoint {
 /// target (0 when reachable).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FingerSolution {
+    /// Proximal flexion, radians.
     pub proximal: f64,
+    /// Distal flexion, radians.
     pub distal: f64,
+    /// The end point reached, palm frame.
     pub reached: Point3<f64>,
+    /// Its distance from the target, metres (0: reached).
     pub distance: f64,
 }
 
 /// The hand's solution for three fingertip targets.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HandSolution {
+    /// All seven joint angles.
     pub joints: JointAngles,
+    /// Per finger, in [`Finger::ALL`]'s order.
     pub fingers: [FingerSolution; 3],
 }
 

@@ -183,6 +183,7 @@ impl HandModel {
         Self::from_urdf(&text).map_err(|e| in_file(e.to_string()))
     }
 
+    /// The kinematic chain of `finger`.
     pub fn chain(&self, finger: Finger) -> &FingerChain {
         &self.chains[finger as usize]
     }
