@@ -25,6 +25,7 @@ pub struct GraspBaseline {
 pub struct NoCameraPoints;
 
 impl GraspBaseline {
+    /// The baseline over `domain`, its thumb near a point of `camera`; refuses an empty cloud.
     pub fn new(domain: Domain, camera: Vec<[f64; 3]>, seed: u64) -> Result<Self, NoCameraPoints> {
         if camera.is_empty() {
             return Err(NoCameraPoints);
@@ -86,6 +87,7 @@ const ANTIPODAL_SD: [f64; DIM] = [
 ];
 
 impl AntipodalSampler {
+    /// The antipodal sampler of BO's pre-exploration.
     pub fn new(
         domain: Domain,
         camera: Vec<[f64; 3]>,

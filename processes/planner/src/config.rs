@@ -13,8 +13,11 @@ use crate::search::BoConfig;
 pub struct PlannerConfig {
     /// Weight of PFC in y = lambda * PFC - sum f_IS^2 (dimensionless).
     pub lambda: f64,
+    /// Grasp quality.
     pub pfc: PfcConfig,
+    /// The Bayesian optimiser.
     pub bo: BoConfig,
+    /// The pre-exploration prior.
     pub prior: PriorConfig,
 }
 
@@ -33,8 +36,11 @@ impl Default for PlannerConfig {
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[error("{field} = {value}: {reason}")]
 pub struct ConfigError {
+    /// The setting.
     pub field: &'static str,
+    /// Its value.
     pub value: String,
+    /// Why it is refused.
     pub reason: String,
 }
 

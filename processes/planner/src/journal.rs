@@ -16,10 +16,15 @@ use crate::trial::Progress;
 /// A finger's contact as logged.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LoggedContact {
+    /// Whether the finger touched.
     pub valid: bool,
+    /// Contact point, metres.
     pub point: [f64; 3],
+    /// Contact normal (unit).
     pub normal: [f64; 3],
+    /// Contact force, newtons.
     pub force: f64,
+    /// Fingertip position, metres.
     pub fingertip: [f64; 3],
 }
 
@@ -55,28 +60,51 @@ pub enum Entry {
     /// What the trial's search was built from that a restart could not see again: the
     /// object's centre in the trial's first shape model (a restarted planner finds a later
     /// model, with touches, whose centre differs).
-    Plan { centre: [f64; 3] },
+    Plan {
+        /// The centre the search pinches through, metres.
+        centre: [f64; 3],
+    },
+    /// A scored attempt.
     Attempt {
+        /// The attempt.
         attempt: u32,
+        /// Its query.
         query: Vec<f64>,
+        /// Its PFC.
         pfc: f64,
+        /// Its objective y.
         y: f64,
+        /// The contacts it ended on.
         contacts: Vec<LoggedContact>,
     },
     /// An attempt the hand never answered (not told to the search).
-    NoAnswer { attempt: u32, query: Vec<f64> },
-    Hold {
+    NoAnswer {
+        /// The attempt.
         attempt: u32,
+        /// Its query.
         query: Vec<f64>,
+    },
+    /// A lift and shake test.
+    Hold {
+        /// The attempt that made the grasp again.
+        attempt: u32,
+        /// The grasp's query.
+        query: Vec<f64>,
+        /// The grasp's PFC.
         pfc: f64,
+        /// Whether the object came along in the lift.
         lift_held: bool,
+        /// How far it moved in the hand during the lift, metres.
         lift_displacement: f64,
+        /// Whether it was still held after the shake (none: lost in the lift).
         shake_held: Option<bool>,
+        /// How far it moved in the hand during the shake, metres.
         shake_displacement: f64,
     },
 }
 
 impl Entry {
+    /// The line of an attempt record (answered or not).
     pub fn attempt(r: &AttemptRecord) -> Self {
         if !r.answered {
             return Entry::NoAnswer {
@@ -93,6 +121,7 @@ impl Entry {
         }
     }
 
+    /// The line of a hold record.
     pub fn hold(h: &HoldRecord) -> Self {
         Entry::Hold {
             attempt: h.attempt,

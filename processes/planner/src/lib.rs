@@ -3,6 +3,8 @@
 //! Expected Improvement behind an ask/tell optimiser, the Gaussian-sampling baseline, priors
 //! from pre-exploration grasps, and the target y = lambda * PFC - sum f_IS^2.
 
+#![warn(missing_docs)]
+
 pub mod attempt;
 pub mod baseline;
 pub mod config;

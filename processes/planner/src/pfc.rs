@@ -25,6 +25,7 @@ pub enum NoiseModel {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PfcConfig {
+    /// How contacts, normals and friction are perturbed.
     pub model: NoiseModel,
     /// N_S.
     pub samples: usize,
@@ -32,6 +33,7 @@ pub struct PfcConfig {
     pub epsilon_threshold: f64,
     /// Mean finger-object friction (the simulator's), dimensionless.
     pub friction_mean: f64,
+    /// Its standard deviation.
     pub friction_sd: f64,
     /// Physical: tilt angle sd, radians. Literal: sd of each normal component.
     pub normal_sd: f64,
@@ -73,6 +75,7 @@ impl PfcConfig {
         }
     }
 
+    /// The friction cone of the wrench space.
     pub fn cone(&self) -> ConeModel {
         ConeModel {
             edges: self.cone_edges,
@@ -90,11 +93,14 @@ impl Default for PfcConfig {
 /// The centre-of-mass estimate: mean and covariance (m, m^2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ComEstimate {
+    /// Mean, metres.
     pub mean: [f64; 3],
+    /// Covariance, m^2.
     pub covariance: [[f64; 3]; 3],
 }
 
 impl ComEstimate {
+    /// A centre of mass known exactly.
     pub fn certain(mean: [f64; 3]) -> Self {
         Self {
             mean,

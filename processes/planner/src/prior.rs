@@ -6,7 +6,9 @@ use crate::search::Optimizer;
 /// What an attempt scored.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Evaluation {
+    /// Probability of force closure.
     pub pfc: f64,
+    /// The objective y.
     pub y: f64,
 }
 
@@ -35,8 +37,11 @@ impl Default for PriorConfig {
 /// The pre-exploration grasps, and whether enough were good.
 #[derive(Debug, Clone)]
 pub struct Prior {
+    /// Every pre-exploration grasp with its evaluation.
     pub grasps: Vec<(Vec<f64>, Evaluation)>,
+    /// Those with PFC above the prior's threshold.
     pub good: usize,
+    /// Enough good grasps were found.
     pub complete: bool,
 }
 

@@ -11,49 +11,72 @@ use crate::trial::Progress;
 /// A scored attempt, for `trial/result`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AttemptRecord {
+    /// The trial.
     pub trial: u32,
+    /// The attempt.
     pub attempt: u32,
     /// False when the hand never answered: no score, and the search learns nothing from it.
     pub answered: bool,
+    /// The method that chose it.
     pub method: Method,
+    /// Its query.
     pub query: [f64; DIM],
+    /// The contacts it ended on.
     pub contacts: [FingerContact; FINGERS],
+    /// Its score.
     pub evaluation: Evaluation,
+    /// The search's progress after it.
     pub progress: Progress,
 }
 
 /// The lift and shake test of one grasp.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HoldRecord {
+    /// The trial.
     pub trial: u32,
+    /// The attempt that made the grasp again.
     pub attempt: u32,
+    /// The method.
     pub method: Method,
+    /// The grasp's query.
     pub query: [f64; DIM],
+    /// The grasp's PFC.
     pub pfc: f64,
+    /// Whether the object came along in the lift.
     pub lift_held: bool,
+    /// How far it moved in the hand during the lift, metres.
     pub lift_displacement: f64,
     /// `None` when the object was already lost in the lift.
     pub shake_held: Option<bool>,
+    /// How far it moved in the hand during the shake, metres.
     pub shake_displacement: f64,
 }
 
 /// A finished trial: its search progress and its hold tests.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrialSummary {
+    /// The trial.
     pub trial: u32,
+    /// The method.
     pub method: Method,
+    /// The search's final progress.
     pub progress: Progress,
+    /// Grasps tested with lift and shake.
     pub hold_tests: u32,
+    /// Lift tests passed.
     pub lift_passed: u32,
+    /// Shake tests passed.
     pub shake_passed: u32,
 }
 
 /// What the process should publish after an input.
 #[derive(Debug, Clone, Default)]
 pub struct Outbox {
+    /// The hand command to send next, if any.
     pub command: Option<HandCommand>,
     /// Scored attempts: one as it is scored, or all of a journal replayed after a restart.
     pub attempts: Vec<AttemptRecord>,
+    /// Hold tests to publish.
     pub holds: Vec<HoldRecord>,
     /// The trial finished.
     pub summary: Option<TrialSummary>,

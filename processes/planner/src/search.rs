@@ -55,9 +55,11 @@ fn ask_rng(seed: u64, told: usize) -> ChaCha8Rng {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BoConfig {
+    /// Hyperparameters of the surrogate.
     pub hyper: Hyper,
     /// Refit hyperparameters by marginal likelihood (every `refit_every` observations).
     pub fit_marginal_likelihood: bool,
+    /// See `fit_marginal_likelihood`.
     pub refit_every: usize,
     /// Uniform random EI candidates per ask, plus as many around the best observations.
     pub candidates: usize,
@@ -65,6 +67,7 @@ pub struct BoConfig {
     pub local_starts: usize,
     /// Initial and final step of the local compass search, unit-cube units.
     pub local_step: f64,
+    /// See `local_step`.
     pub local_tolerance: f64,
 }
 
@@ -96,6 +99,7 @@ pub struct BayesOpt {
 }
 
 impl BayesOpt {
+    /// BO over `domain` with `config`, its draws from `seed`.
     pub fn new(domain: Domain, config: BoConfig, seed: u64) -> Self {
         Self {
             surrogate: Surrogate::new(config.hyper),
@@ -115,6 +119,7 @@ impl BayesOpt {
         self
     }
 
+    /// The GP surrogate.
     pub fn surrogate(&self) -> &Surrogate {
         &self.surrogate
     }
@@ -255,6 +260,7 @@ impl GaussianSearch {
         self.domain.clamp(&x)
     }
 
+    /// The sampler's generator.
     pub fn rng(&mut self) -> &mut ChaCha8Rng {
         &mut self.rng
     }

@@ -6,13 +6,16 @@ use shared_types::GpisModel;
 
 /// Projects points onto a surface, giving the foot point and the outward unit normal there.
 pub trait Surface {
+    /// The nearest point of the surface to `p` and the outward normal there.
     fn project(&self, p: &[f64; 3]) -> Option<([f64; 3], [f64; 3])>;
 }
 
 /// An exact sphere (tests, benchmarks and sanity checks).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sphere {
+    /// Centre, metres.
     pub centre: [f64; 3],
+    /// Radius, metres.
     pub radius: f64,
 }
 

@@ -7,9 +7,11 @@ use glance_gpis::cholesky::IncrementalCholesky;
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Hyper {
+    /// Signal standard deviation.
     pub signal_sd: f64,
     /// Length scale on the unit cube.
     pub length: f64,
+    /// Observation noise standard deviation.
     pub noise_sd: f64,
 }
 
@@ -44,6 +46,7 @@ fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
 }
 
 impl Surrogate {
+    /// An empty GP with `hyper`.
     pub fn new(hyper: Hyper) -> Self {
         Self {
             hyper,
@@ -55,14 +58,17 @@ impl Surrogate {
         }
     }
 
+    /// Its hyperparameters.
     pub fn hyper(&self) -> Hyper {
         self.hyper
     }
 
+    /// Observations.
     pub fn len(&self) -> usize {
         self.inputs.len()
     }
 
+    /// No observation.
     pub fn is_empty(&self) -> bool {
         self.inputs.is_empty()
     }

@@ -6,6 +6,7 @@ use shared_types::GpisModel;
 
 /// Something that gives the implicit-surface mean at a point.
 pub trait ImplicitMean {
+    /// The implicit surface's mean at `p` (0 on the surface).
     fn mean_at(&self, p: &[f64; 3]) -> f64;
 }
 

@@ -69,15 +69,20 @@ pub enum Stage {
     Prior,
     /// The N_STOP attempts of the method.
     Search,
+    /// Done: the hold tests follow.
     Finished,
 }
 
 /// Best PFC, best y and stable grasps so far.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Progress {
+    /// Attempts scored.
     pub attempts: u32,
+    /// Best PFC.
     pub best_pfc: f64,
+    /// Best objective y.
     pub best_y: f64,
+    /// Grasps with PFC above the stable threshold.
     pub stable: u32,
 }
 
@@ -133,6 +138,7 @@ impl TrialPlanner {
         self
     }
 
+    /// Where the trial is.
     pub fn stage(&self) -> Stage {
         let prior = &self.config.prior;
         if self.method == Method::Bo
@@ -147,6 +153,7 @@ impl TrialPlanner {
         }
     }
 
+    /// Its progress.
     pub fn progress(&self) -> Progress {
         self.progress
     }

@@ -5,7 +5,9 @@
 /// A point contact on the object: position and unit normal pointing out of the object.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
+    /// Contact point, metres.
     pub point: [f64; 3],
+    /// Unit normal, pointing out of the object.
     pub normal: [f64; 3],
 }
 

@@ -14,10 +14,15 @@ use crate::error::SimError;
 pub struct SimConfig {
     /// Seeds the sensor noise; a trial's seed is mixed in, so trials differ but repeat.
     pub seed: u64,
+    /// Physics step and contact settings.
     pub physics: PhysicsConfig,
+    /// The depth camera.
     pub camera: CameraConfig,
+    /// Tactile pads.
     pub taxels: TaxelConfig,
+    /// The guarded close.
     pub closing: ClosingConfig,
+    /// Squeeze, lift and shake.
     pub hold: HoldConfig,
     /// Extra objects from OBJ meshes, by name.
     pub objects: BTreeMap<String, MeshObject>,
@@ -29,6 +34,7 @@ pub struct SimConfig {
 pub struct PhysicsConfig {
     /// Physics and control step, seconds (1 kHz like the hand's controller).
     pub dt: f32,
+    /// Solver iterations per step.
     pub solver_iterations: usize,
     /// Friction coefficient of the pads and objects.
     pub friction: f32,
@@ -40,9 +46,13 @@ pub struct PhysicsConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraConfig {
+    /// Camera position, world frame, metres.
     pub position: [f32; 3],
+    /// The point it looks at.
     pub target: [f32; 3],
+    /// Image width, pixels.
     pub width: u32,
+    /// Image height, pixels.
     pub height: u32,
     /// Horizontal field of view, degrees.
     pub fov_deg: f32,
@@ -74,6 +84,7 @@ pub struct ClosingConfig {
     pub deadline_ms: u64,
     /// Position gain (N m/rad) and damping (N m s/rad) of the joint motors.
     pub stiffness: f32,
+    /// See `stiffness`.
     pub damping: f32,
 }
 
@@ -83,13 +94,19 @@ pub struct ClosingConfig {
 pub struct HoldConfig {
     /// Default holding force per finger, newtons (a command may give its own).
     pub holding_force: f64,
+    /// Squeeze duration, seconds.
     pub squeeze_s: f32,
+    /// Lift height, metres.
     pub lift_height: f32,
+    /// Lift speed, m/s.
     pub lift_speed: f32,
+    /// Settling time after a lift, seconds.
     pub settle_s: f32,
+    /// Shake frequency, hertz.
     pub shake_frequency: f32,
     /// Peak angular speed of the shake, rad/s.
     pub shake_peak: f32,
+    /// Shake cycles.
     pub shake_cycles: f32,
     /// The object counts as held while it moved less than this in the hand, metres.
     pub max_displacement: f32,
@@ -99,7 +116,9 @@ pub struct HoldConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeshObject {
+    /// The OBJ file (relative: to the settings file's folder).
     pub mesh: PathBuf,
+    /// The object's mass, kilograms.
     pub mass_kg: f32,
 }
 

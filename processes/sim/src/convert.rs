@@ -3,6 +3,7 @@
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
 use rapier3d::math::{Pose, Rotation, Vector};
 
+/// A payload pose from an isometry.
 pub fn to_pose(iso: &Isometry3<f64>) -> Pose {
     let t = iso.translation.vector;
     let q = iso.rotation.quaternion();
@@ -12,6 +13,7 @@ pub fn to_pose(iso: &Isometry3<f64>) -> Pose {
     )
 }
 
+/// An isometry from a payload pose.
 pub fn to_isometry(pose: &Pose) -> Isometry3<f64> {
     let (t, q) = (pose.translation, pose.rotation);
     Isometry3::from_parts(
@@ -25,6 +27,7 @@ pub fn to_isometry(pose: &Pose) -> Isometry3<f64> {
     )
 }
 
+/// A rapier vector as a nalgebra point.
 pub fn to_point(v: Vector) -> Point3<f64> {
     Point3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
 }

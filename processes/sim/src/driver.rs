@@ -20,13 +20,19 @@ use crate::world::grasp::Reflex;
 pub struct Report {
     /// The command's mode name (for the stage histogram).
     pub mode: &'static str,
+    /// How it ended.
     pub status: HandStatus,
+    /// Joint angles at the end.
     pub joints: JointAngles,
+    /// Wrist pose at the end.
     pub wrist: Isometry3<f64>,
+    /// Fingertip poses at the end.
     pub fingertips: [Isometry3<f64>; FINGERS],
+    /// After a lift or shake: how far the object moved in the hand, metres.
     pub object_displacement: f64,
     /// The contact set the command ended on and its sequence number (0: none).
     pub contacts: [FingerContact; FINGERS],
+    /// See `contacts`.
     pub contacts_seq: u64,
 }
 
@@ -84,6 +90,7 @@ pub struct Driver {
 }
 
 impl Driver {
+    /// A driver of `hand` with `config`.
     pub fn new(config: SimConfig, hand: HandModel) -> Self {
         Self {
             config,

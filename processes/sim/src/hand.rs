@@ -33,8 +33,11 @@ struct Actuator {
 /// Handles of the hand's bodies, colliders and joints.
 #[derive(Debug, Clone)]
 pub struct SimHand {
+    /// The kinematic model.
     pub model: HandModel,
+    /// The kinematic wrist body.
     pub wrist: RigidBodyHandle,
+    /// The palm body.
     pub palm: RigidBodyHandle,
     /// Link bodies per finger: (proximal, distal).
     pub links: [(RigidBodyHandle, RigidBodyHandle); 3],

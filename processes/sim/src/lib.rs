@@ -2,6 +2,8 @@
 //! SDH2 hand on a kinematic wrist, a depth camera and tactile pads. Everything it reports is
 //! what a real hand and camera give (joint angles, taxel frames, a point cloud).
 
+#![warn(missing_docs)]
+
 pub mod config;
 pub mod convert;
 pub mod driver;

@@ -11,7 +11,9 @@ use crate::error::SimError;
 /// A triangle mesh: vertices in metres and counter-clockwise (outward) triangles.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Mesh {
+    /// Vertices, metres.
     pub vertices: Vec<Vector>,
+    /// Triangles as indices into `vertices`.
     pub triangles: Vec<[u32; 3]>,
 }
 

@@ -23,11 +23,13 @@ pub const BUILTIN: [&str; 7] = [
 /// One object: its parts (convex for the generated ones), whole mesh and mass.
 #[derive(Debug, Clone)]
 pub struct ObjectModel {
+    /// Its name.
     pub name: String,
     /// The exact surface: for camera rays and as ground truth.
     pub mesh: Mesh,
     /// Convex pieces for the dynamic body (the generated objects are unions of convex parts).
     parts: Vec<Mesh>,
+    /// Its mass, kilograms.
     pub mass_kg: f32,
 }
 

@@ -114,6 +114,7 @@ impl Session {
         }
     }
 
+    /// The trial's camera cloud (kept when it comes before the start).
     pub fn on_cloud(&mut self, trial: u32, points: &[[f32; 3]]) -> Outbox {
         let cloud: Vec<[f64; 3]> = points.iter().map(|p| p.map(f64::from)).collect();
         match self.current(trial) {
@@ -123,6 +124,7 @@ impl Session {
         self.act(search::advance)
     }
 
+    /// A shape model: it may complete the attempt that waits for it.
     pub fn on_model(&mut self, model: &GpisModel) -> Outbox {
         match self.current(model.header.trial) {
             Some(t) => t.model = Some(Box::new(*model)),
@@ -139,6 +141,7 @@ impl Session {
         self.act(search::advance)
     }
 
+    /// The hand's answer to a command.
     pub fn on_state(&mut self, state: &HandState) -> Outbox {
         let holding = self
             .current(state.header.trial)

@@ -20,6 +20,7 @@ pub struct CloseOutcome {
     pub missed: u32,
     /// The contact set of the last frame and its sequence number (0: no frame).
     pub contacts: [FingerContact; FINGERS],
+    /// See `contacts`.
     pub contacts_seq: u64,
     /// The reflex gave up because the process is stopping: the close did not finish.
     pub stopped: bool,
@@ -30,6 +31,7 @@ pub struct CloseOutcome {
 pub struct HoldOutcome {
     /// How far the object moved in the hand during the test, metres.
     pub displacement: f64,
+    /// Whether the object was still held.
     pub held: bool,
 }
 
@@ -37,8 +39,11 @@ pub struct HoldOutcome {
 /// deadlines missed while waiting for it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReflexAnswer {
+    /// The contact set's sequence number.
     pub seq: u64,
+    /// Its contacts.
     pub contacts: [FingerContact; FINGERS],
+    /// Deadlines missed waiting for it.
     pub missed: u32,
 }
 
@@ -46,6 +51,7 @@ pub struct ReflexAnswer {
 /// long as the contacts take (a late answer is counted, never replaced by "no contact"), so a
 /// close never depends on how fast the tactile process was.
 pub trait Reflex {
+    /// The contacts of `frame`, or none when the process is stopping.
     fn contacts(&mut self, frame: &TactileFrame) -> Option<ReflexAnswer>;
 }
 

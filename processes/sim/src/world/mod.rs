@@ -33,20 +33,29 @@ pub fn park_pose() -> Isometry3<f64> {
 /// Why a hand pose was refused.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Infeasible {
+    /// Why.
     pub reason: String,
 }
 
 /// The world and everything in it.
 pub struct SimWorld {
+    /// Its settings.
     pub config: SimConfig,
+    /// The rapier world.
     pub physics: PhysicsWorld,
+    /// The hand.
     pub hand: SimHand,
+    /// The object.
     pub object: ObjectModel,
+    /// The object's body.
     pub object_body: RigidBodyHandle,
+    /// Its convex collider (the physics).
     pub object_collider: ColliderHandle,
+    /// Its exact mesh collider (camera rays).
     pub object_mesh_collider: ColliderHandle,
     table_collider: ColliderHandle,
     object_home: Pose,
+    /// Sensor noise of the trial.
     pub rng: ChaCha8Rng,
     /// The trial's noise seed; each command draws from its own stream of it.
     seed: u64,

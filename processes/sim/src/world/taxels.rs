@@ -17,8 +17,11 @@ const LINE_SAMPLES: usize = 16;
 /// A touching point on a pad: where (pad frame surface coordinates) and how hard (newtons).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PadContact {
+    /// Surface coordinate along the pad, metres.
     pub s: f64,
+    /// Surface coordinate across the pad, metres.
     pub t: f64,
+    /// Force, newtons.
     pub force_n: f64,
 }
 
