@@ -14,9 +14,13 @@ use crate::scenario::{
 
 /// The four services of one iceoryx2 transport under test.
 pub struct Channels {
+    /// The 64 KiB cloud, driver to echo.
     pub cloud: Topic<PointCloud>,
+    /// The echo's ack of each cloud.
     pub ack: Topic<ContactSet>,
+    /// The tactile frame, driver to echo.
     pub frame: Topic<TactileFrame>,
+    /// The echo's contact set for each frame.
     pub contacts: Topic<ContactSet>,
 }
 

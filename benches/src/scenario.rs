@@ -21,6 +21,7 @@ pub enum Transport {
 }
 
 impl Transport {
+    /// The name used in stage names and tables.
     pub const fn label(self) -> &'static str {
         match self {
             Transport::Iceoryx2Event => "iceoryx2-event",
@@ -40,8 +41,10 @@ pub enum Scenario {
 }
 
 impl Scenario {
+    /// Both scenarios, in the order they run.
     pub const ALL: [Scenario; 2] = [Scenario::CloudHop, Scenario::TactileRtt];
 
+    /// The name used in stage names and tables.
     pub const fn label(self) -> &'static str {
         match self {
             Scenario::CloudHop => "cloud-hop",
@@ -49,6 +52,7 @@ impl Scenario {
         }
     }
 
+    /// The scenario carried in `header.trial`, if any.
     pub fn from_trial(trial: u32) -> Option<Self> {
         Self::ALL.into_iter().find(|s| *s as u32 == trial)
     }

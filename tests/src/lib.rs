@@ -1,6 +1,8 @@
 //! Helpers for the cross-process tests: finding the built binaries, unique instances, and
 //! waiting for conditions with a deadline.
 
+#![warn(missing_docs)]
+
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
@@ -125,6 +127,7 @@ fn spawn_glance(dir: &std::path::Path, instance: &str) -> std::process::Child {
 }
 
 impl Pipeline {
+    /// Writes `[pipeline] name` and `processes` as `DIR/pipeline.toml` and starts `glance run` on it; `logs` are the processes whose logs a failure shows.
     pub fn start(instance: &str, name: &str, processes: &str, logs: &[&str]) -> Pipeline {
         let dir = tempfile::tempdir().expect("temporary folder");
         let config = dir.path().join("pipeline.toml");
