@@ -155,12 +155,16 @@ mod tests {
             seed: 1,
             attempts: 10,
         };
+        let attempt = |trial, attempt, pfc| ResultLine {
+            pfc,
+            ..ResultLine::empty(&spec(trial), shared_types::ResultKind::Attempt, attempt)
+        };
         let lines = vec![
-            ResultLine::sample(1, 1, 0.9),
-            ResultLine::sample(1, 2, 0.8),
-            ResultLine::sample(1, 3, 0.95),
-            ResultLine::sample(1, 4, 1.0),
-            ResultLine::sample(2, 1, 0.1),
+            attempt(1, 1, 0.9),
+            attempt(1, 2, 0.8),
+            attempt(1, 3, 0.95),
+            attempt(1, 4, 1.0),
+            attempt(2, 1, 0.1),
         ];
         let a = run_of(&lines, &spec(1), &study);
         assert_eq!(a.needed, Some(3), "0.8 itself is not above the threshold");

@@ -8,6 +8,7 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use glance_gpis::tracker::Tracker;
+use glance_gpis::trial_log::TrialLog;
 use glance_gpis::{GpisConfig, centre_of_mass_or_stop, extract, ply, snapshot};
 use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{
@@ -61,9 +62,10 @@ fn main() -> Result<()> {
 }
 
 fn export(config: GpisConfig, log: &Path, out: &Path) -> Result<()> {
+    let entries = TrialLog::read(log)?;
     let mut tracker = Tracker::new(config, None);
     tracker
-        .replay_log(log, |_, _, _| {})
+        .replay_entries(&entries, |_, _, _| {})
         .with_context(|| format!("replaying {}", log.display()))?;
     let model = tracker
         .model()

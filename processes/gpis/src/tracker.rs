@@ -3,7 +3,7 @@
 //! with the contact set it ended on). Every input is logged before it is applied.
 
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use shared_types::{HandState, HandStatus, Phase, TrialControl};
 
@@ -120,7 +120,7 @@ impl Tracker {
         };
         let path = trial_log::path_for(&dir, trial);
         let entries = TrialLog::read(&path)?;
-        self.replay_entries(&entries)?;
+        self.replay_entries(&entries, |_, _, _| {})?;
         self.log = Some(TrialLog::open(&path)?);
         let current = dir.join(CURRENT_TRIAL);
         std::fs::write(&current, trial.to_string()).map_err(|source| LogError::Io {
@@ -138,31 +138,26 @@ impl Tracker {
         Ok(self.model.is_some())
     }
 
-    /// Rebuilds the model from the trial log at `path`, entry by entry as a restarted process
+    /// Applies logged entries in order (without logging them again), as a restarted process
     /// does, calling `after_attempt` with the model, each attempt's number and every contact
     /// taken in so far, once the model has taken that attempt in.
-    pub fn replay_log(
+    pub fn replay_entries(
         &mut self,
-        path: &Path,
+        entries: &[Entry],
         mut after_attempt: impl FnMut(&Self, u32, &[[f64; 3]]),
-    ) -> Result<(), TrackError> {
+    ) -> Result<(), GpisError> {
         let mut touched = Vec::new();
-        for entry in TrialLog::read(path)? {
-            self.apply(&entry)?;
+        for entry in entries {
+            self.apply(entry)?;
             if let Entry::Attempt {
                 attempt, contacts, ..
-            } = &entry
+            } = entry
             {
                 touched.extend_from_slice(contacts);
                 after_attempt(self, *attempt, &touched);
             }
         }
         Ok(())
-    }
-
-    /// Applies logged entries in order (without logging them again).
-    fn replay_entries(&mut self, entries: &[Entry]) -> Result<(), GpisError> {
-        entries.iter().try_for_each(|e| self.apply(e))
     }
 
     fn apply(&mut self, entry: &Entry) -> Result<(), GpisError> {

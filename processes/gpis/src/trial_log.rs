@@ -37,15 +37,15 @@ pub fn path_for(dir: &Path, trial: u32) -> PathBuf {
     json_lines::trial_file(dir, trial)
 }
 
-/// The attempts the log at `path` holds, in order.
-pub fn logged_attempts(path: &Path) -> Result<Vec<u32>, LogError> {
-    Ok(TrialLog::read(path)?
+/// The attempts a log's `entries` hold, in order.
+pub fn logged_attempts(entries: &[Entry]) -> Vec<u32> {
+    entries
         .iter()
         .filter_map(|e| match e {
             Entry::Attempt { attempt, .. } => Some(*attempt),
             Entry::Camera { .. } => None,
         })
-        .collect())
+        .collect()
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use glance_gpis::trial_log;
+use glance_gpis::trial_log::{self, TrialLog};
 use glance_gpis::{GpisConfig, SurfaceDistance, SurfaceMesh, Tracker, extract, surface_distance};
 use glance_runtime::RunFolder;
 use glance_trials::summary::Evolution;
@@ -106,7 +106,8 @@ pub fn snapshots(
     pick: Pick,
 ) -> Result<Vec<Snapshot>, ReportError> {
     let path = trial_log::path_for(&folder.gpis(), trial);
-    let logged: Vec<u32> = trial_log::logged_attempts(&path)?
+    let entries = TrialLog::read(&path)?;
+    let logged: Vec<u32> = trial_log::logged_attempts(&entries)
         .into_iter()
         .filter(|&a| a <= attempts)
         .collect();
@@ -114,7 +115,7 @@ pub fn snapshots(
     let mut out: Vec<Snapshot> = Vec::new();
     let mut failed = None;
     let mut tracker = Tracker::new(config, None);
-    let replayed = tracker.replay_log(&path, |tracker, attempt, contacts| {
+    let replayed = tracker.replay_entries(&entries, |tracker, attempt, contacts| {
         if failed.is_some()
             || !wanted.contains(&attempt)
             || out.iter().any(|s| s.attempt == attempt)

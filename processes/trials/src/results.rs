@@ -80,25 +80,6 @@ impl ResultLine {
         }
     }
 
-    /// An attempt line of the softball with BO, for tests and examples.
-    pub fn sample(trial: u32, attempt: u32, pfc: f64) -> Self {
-        let spec = crate::spec::TrialSpec {
-            trial,
-            object: "softball".into(),
-            method: Method::Bo,
-            seed: 2,
-            attempts: 60,
-        };
-        Self {
-            pfc,
-            y: pfc,
-            attempts: attempt,
-            touched: [true, false, true],
-            contacts: [[0.0, 0.0, 0.05]; 3],
-            ..Self::empty(&spec, ResultKind::Attempt, attempt)
-        }
-    }
-
     /// A scored grasp attempt.
     pub fn is_attempt(&self) -> bool {
         self.kind == ResultKind::Attempt
@@ -131,8 +112,23 @@ pub fn read(folder: &RunFolder) -> Result<Vec<ResultLine>, JsonLinesError> {
 mod tests {
     use super::*;
 
+    /// An attempt line of trial 1 (the softball with BO).
     fn line(attempt: u32) -> ResultLine {
-        ResultLine::sample(1, attempt, 0.5)
+        let spec = crate::spec::TrialSpec {
+            trial: 1,
+            object: "softball".into(),
+            method: Method::Bo,
+            seed: 2,
+            attempts: 60,
+        };
+        ResultLine {
+            pfc: 0.5,
+            y: 0.5,
+            attempts: attempt,
+            touched: [true, false, true],
+            contacts: [[0.0, 0.0, 0.05]; 3],
+            ..ResultLine::empty(&spec, ResultKind::Attempt, attempt)
+        }
     }
 
     #[test]
