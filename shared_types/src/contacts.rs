@@ -48,7 +48,7 @@ impl FingerContact {
 pub struct ContactSet {
     /// The common header: request tag, trial, attempt, stage stamps.
     pub header: Header,
-    /// One estimate per finger: finger 1, the thumb, finger 3.
+    /// One estimate per finger: the thumb, finger 1, finger 3.
     pub fingers: [FingerContact; FINGERS],
 }
 

@@ -7,6 +7,7 @@ use crate::contacts::FingerContact;
 use crate::error::{Checker, Field, ValidationError};
 use crate::geometry::Pose;
 use crate::header::Header;
+use crate::hold::{HoldFields, HoldLoads};
 use crate::payload::Payload;
 use crate::{FINGERS, HAND_JOINTS};
 
@@ -122,6 +123,8 @@ pub struct HandState {
     pub contacts_seq: u64,
     /// That contact set: per finger whether it touches, where, the fingertip.
     pub contacts: [FingerContact; FINGERS],
+    /// After a squeeze, lift or shake: what the fingers did to the object (zeros otherwise).
+    pub loads: HoldLoads,
 }
 
 impl Payload for HandState {
@@ -154,6 +157,6 @@ impl Payload for HandState {
         for (i, c) in self.contacts.iter().enumerate() {
             c.validate(&check, i)?;
         }
-        Ok(())
+        self.loads.validate(&check, &HoldFields::STATE)
     }
 }

@@ -6,6 +6,7 @@ use iceoryx2::prelude::ZeroCopySend;
 use crate::contacts::FingerContact;
 use crate::error::{Checker, Field, ValidationError};
 use crate::header::Header;
+use crate::hold::HoldSteps;
 use crate::payload::Payload;
 use crate::{FINGERS, Method};
 
@@ -67,6 +68,8 @@ pub struct TrialResult {
     pub lift_displacement: f64,
     /// Hold records: how far the object moved in the hand during the shake, metres.
     pub shake_displacement: f64,
+    /// Hold records: what the fingers did to the object in the squeeze, lift and shake.
+    pub hold: HoldSteps,
 }
 
 impl Payload for TrialResult {
@@ -89,6 +92,7 @@ impl Payload for TrialResult {
         ] {
             check.range(Field::new(name), v, 0.0, f64::MAX)?;
         }
+        self.hold.validate(&check)?;
         check.finite(Field::new("y"), &[self.y])
     }
 }

@@ -230,6 +230,7 @@ mod tests {
             lift_passed: lifted,
             shake_passed: 0,
             shape: None,
+            hold_failures: Vec::new(),
         }
     }
 

@@ -4,14 +4,15 @@
 //! forward kinematics, as in the paper.
 
 use rand::Rng;
-use shared_types::{FINGERS, FingerContact, GpisModel};
+use shared_types::{FINGERS, FingerContact, GpisModel, HoldLoads};
 
 use crate::config::PlannerConfig;
-use crate::pfc::{ComEstimate, probability_of_force_closure};
+use crate::pfc::{ComEstimate, PfcConfig, probability_of_force_closure};
 use crate::prior::Evaluation;
+use crate::quality::ferrari_canny;
 use crate::surface::Surface;
 use crate::target::target;
-use crate::wrench::Contact;
+use crate::wrench::{Contact, grasp_wrenches};
 
 /// The contacts of a grasp, when every finger touched.
 pub fn full_contacts(fingers: &[FingerContact; FINGERS]) -> Option<Vec<Contact>> {
@@ -48,6 +49,37 @@ fn torque_length(contacts: &[Contact], com: &[f64; 3]) -> f64 {
             (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
         })
         .fold(1e-3, f64::max)
+}
+
+/// The Ferrari-Canny epsilon of the contacts a hold step made (the driver's measured points
+/// and normals, its friction coefficient, torques about `com`): 0 with fewer than two.
+pub fn held_epsilon(loads: &HoldLoads, com: &[f64; 3], config: &PfcConfig) -> f64 {
+    let contacts: Vec<Contact> = loads
+        .fingers
+        .iter()
+        .filter(|f| f.contact_time > 0.0 && f.normal != [0.0; 3])
+        .map(|f| Contact {
+            point: f.point,
+            normal: f.normal,
+        })
+        .collect();
+    if contacts.len() < 2 {
+        return 0.0;
+    }
+    let mu = if loads.friction > 0.0 {
+        loads.friction
+    } else {
+        config.friction_mean
+    };
+    let friction = vec![mu; contacts.len()];
+    let length = torque_length(&contacts, com);
+    ferrari_canny(&grasp_wrenches(
+        &contacts,
+        &friction,
+        com,
+        length,
+        &config.cone(),
+    ))
 }
 
 /// PFC and y of an attempt whose hand ended with `fingers`.

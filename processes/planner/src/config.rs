@@ -100,7 +100,7 @@ impl PlannerConfig {
             ("pfc.contact_sd_m", p.contact_sd_m, NonNegative),
             // Fewer than 3 edges is no cone: the wrench space cannot reach 6 dimensions.
             ("pfc.cone_edges", p.cone_edges as f64, AtLeast(3)),
-            ("pfc.torsion_m", p.torsion_m.unwrap_or(0.0), NonNegative),
+            ("pfc.torsion_m", p.torsion_m, NonNegative),
             ("bo.hyper.signal_sd", h.signal_sd, Positive),
             ("bo.hyper.length", h.length, Positive),
             ("bo.hyper.noise_sd", h.noise_sd, Positive),

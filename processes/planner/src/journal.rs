@@ -7,7 +7,7 @@ use std::path::Path;
 
 use glance_runtime::json_lines::{self, JsonLines, JsonLinesError};
 use serde::{Deserialize, Serialize};
-use shared_types::{FINGERS, FingerContact, Method};
+use shared_types::{FINGERS, FingerContact, HoldSteps, Method};
 
 use crate::prior::Evaluation;
 use crate::records::{AttemptRecord, HoldRecord};
@@ -100,6 +100,9 @@ pub enum Entry {
         shake_held: Option<bool>,
         /// How far it moved in the hand during the shake, metres.
         shake_displacement: f64,
+        /// The loads of the squeeze, lift and shake (absent in journals from before them).
+        #[serde(default)]
+        loads: Box<HoldSteps>,
     },
 }
 
@@ -131,6 +134,7 @@ impl Entry {
             lift_displacement: h.lift_displacement,
             shake_held: h.shake_held,
             shake_displacement: h.shake_displacement,
+            loads: Box::new(h.loads),
         }
     }
 
@@ -177,6 +181,7 @@ impl Entry {
             lift_displacement,
             shake_held,
             shake_displacement,
+            loads,
         } = self
         else {
             return None;
@@ -191,6 +196,7 @@ impl Entry {
             lift_displacement: *lift_displacement,
             shake_held: *shake_held,
             shake_displacement: *shake_displacement,
+            loads: **loads,
         })
     }
 }

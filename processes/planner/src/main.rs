@@ -80,6 +80,7 @@ fn publish(
             r.shake_passed = u32::from(h.shake_held == Some(true));
             r.lift_displacement = h.lift_displacement;
             r.shake_displacement = h.shake_displacement;
+            r.hold = h.loads;
         })?;
     }
     if let Some(s) = out.summary {

@@ -41,24 +41,24 @@ pub struct PfcConfig {
     pub contact_sd_m: f64,
     /// Friction cone edges.
     pub cone_edges: usize,
-    /// Soft-finger torsion (friction x patch radius), metres; None: point contacts.
-    pub torsion_m: Option<f64>,
+    /// Soft-finger torsion (friction x patch radius), metres; 0: point contacts.
+    pub torsion_m: f64,
 }
 
 impl PfcConfig {
     /// Defaults that score an ideal grasp near 1: contact sd 5 mm, normal tilt sd 0.1 rad,
-    /// friction 0.8 +- 0.1.
+    /// friction 1.0 +- 0.1 and soft fingers with 5 mm of torsion, as the simulator applies.
     pub const fn physical() -> Self {
         Self {
             model: NoiseModel::Physical,
             samples: 10,
             epsilon_threshold: 0.01,
-            friction_mean: 0.8,
+            friction_mean: 1.0,
             friction_sd: 0.1,
             normal_sd: 0.1,
             contact_sd_m: 0.005,
             cone_edges: 8,
-            torsion_m: None,
+            torsion_m: 0.005,
         }
     }
 
@@ -71,6 +71,7 @@ impl PfcConfig {
             friction_sd: 0.125f64.sqrt(),
             normal_sd: (std::f64::consts::PI / 8.0).sqrt(),
             contact_sd_m: 0.0025f64.sqrt(),
+            torsion_m: 0.0,
             ..Self::physical()
         }
     }

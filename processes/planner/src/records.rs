@@ -1,7 +1,7 @@
 //! What the planner publishes: the record of each attempt, each hold test and each trial, and
 //! the outbox one input fills with them (and with the next hand command).
 
-use shared_types::{FINGERS, FingerContact, HandCommand, Method};
+use shared_types::{FINGERS, FingerContact, HandCommand, HoldSteps, Method};
 use tracing::warn;
 
 use crate::prior::Evaluation;
@@ -50,6 +50,9 @@ pub struct HoldRecord {
     pub shake_held: Option<bool>,
     /// How far it moved in the hand during the shake, metres.
     pub shake_displacement: f64,
+    /// What the fingers did to the object in the squeeze, lift and shake, each step with
+    /// the Ferrari-Canny epsilon of the contacts it made.
+    pub loads: HoldSteps,
 }
 
 /// A finished trial: its search progress and its hold tests.

@@ -17,8 +17,9 @@ pub struct ConeModel {
     /// Edges per friction cone.
     pub edges: usize,
     /// Soft-finger contacts: torsional friction torque per unit normal force, metres
-    /// (friction times contact patch radius); None for point contacts.
-    pub torsion_m: Option<f64>,
+    /// (friction times contact patch radius, as the simulator's `physics.torsion_m`); 0 for
+    /// point contacts.
+    pub torsion_m: f64,
 }
 
 fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
@@ -82,12 +83,13 @@ pub fn grasp_wrenches(
             let f = [0, 1, 2].map(|i| inward[i] + mu * (co * t1[i] + s * t2[i]));
             out.push(wrench(&f, &c.point, com, length));
         }
-        if let Some(torsion) = cone.torsion_m {
+        if cone.torsion_m > 0.0 {
+            let torsion = cone.torsion_m;
             let base = wrench(&inward, &c.point, com, length);
             for sign in [1.0, -1.0] {
                 let mut w = base;
                 for i in 0..3 {
-                    w[3 + i] += sign * mu * torsion * inward[i] / length;
+                    w[3 + i] += sign * torsion * inward[i] / length;
                 }
                 out.push(w);
             }

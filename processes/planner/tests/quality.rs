@@ -73,10 +73,13 @@ fn three_fingers_at_120_degrees_are_force_closure_with_high_pfc() {
 #[test]
 fn an_antipodal_pinch_needs_soft_fingers() {
     let pinch = [on_sphere(0.0, 0.0), on_sphere(std::f64::consts::PI, 0.0)];
-    let point = PfcConfig::physical();
+    let point = PfcConfig {
+        torsion_m: 0.0,
+        ..PfcConfig::physical()
+    };
     assert_eq!(nominal_epsilon(&pinch, &[0.0; 3], R, &point), 0.0);
     let soft = PfcConfig {
-        torsion_m: Some(0.01),
+        torsion_m: 0.01,
         ..point
     };
     assert!(nominal_epsilon(&pinch, &[0.0; 3], R, &soft) > 0.0);
@@ -189,7 +192,7 @@ fn random_grasp(seed: u64) -> Vec<[f64; 6]> {
         .collect();
     let cone = ConeModel {
         edges: 4,
-        torsion_m: None,
+        torsion_m: 0.0,
     };
     grasp_wrenches(&contacts, &[0.6; 3], &[0.0; 3], R, &cone)
 }

@@ -221,9 +221,18 @@ pub fn write_run_report(
     let mut files = Vec::with_capacity(summaries.len());
     for summary in summaries.iter_mut() {
         files.push(trial_files(folder, summary, &lines, config, &mut truths)?);
+        summary.hold_failures = lines
+            .iter()
+            .filter(|l| l.trial == summary.trial)
+            .filter_map(|l| Some(format!("attempt {}: {}", l.attempt, l.hold_failure()?)))
+            .collect();
     }
+    let holds: Vec<_> = lines
+        .iter()
+        .filter(|l| l.kind == shared_types::ResultKind::Hold)
+        .collect();
     let path = folder.report();
-    let text = markdown::render(pipeline, summaries, &files, latency);
+    let text = markdown::render(pipeline, summaries, &files, &holds, latency);
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(path)
 }

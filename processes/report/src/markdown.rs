@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use super::TrialFiles;
 use glance_supervisor::latency::{StageRow, table};
 use glance_supervisor::text_table::{Align, TextTable};
+use glance_trials::ResultLine;
 use glance_trials::TrialSummary;
 
 fn mm(m: Option<f64>) -> String {
@@ -98,11 +99,56 @@ fn trial_section(out: &mut String, summary: &TrialSummary, files: &TrialFiles) {
     }
 }
 
+/// The hold tests with what the fingers did: the force each delivered in the squeeze, the
+/// friction capacity against the weight in the lift, the epsilon of the contacts made, and
+/// why a failed test failed.
+fn holds_section(out: &mut String, holds: &[&ResultLine]) {
+    if holds.is_empty() {
+        return;
+    }
+    out.push_str(
+        "
+## Hold tests
+
+         Normal force of each finger in the squeeze (thumb, finger 1, finger 3), friction          capacity against the weight in the lift, and the Ferrari-Canny epsilon of the contacts          the fingers made in the lift.
+
+         | trial | object | attempt | PFC | squeeze N | lift capacity / weight (N) | epsilon | lift mm | shake mm | result |
+         |---:|---|---:|---:|---|---:|---:|---:|---:|---|
+",
+    );
+    for h in holds {
+        let Some(loads) = h.hold else { continue };
+        let forces: Vec<String> = loads
+            .squeeze
+            .fingers
+            .iter()
+            .map(|f| format!("{:.1}", f.normal_force))
+            .collect();
+        let result = h.hold_failure().unwrap_or_else(|| "held".into());
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {:.2} | {} | {:.1} / {:.1} | {:.3} | {:.1} | {:.1} | {} |",
+            h.trial,
+            h.object,
+            h.attempt,
+            h.pfc,
+            forces.join(", "),
+            loads.lift.friction_capacity,
+            loads.lift.weight,
+            loads.lift.epsilon,
+            h.lift_displacement * 1e3,
+            h.shake_displacement * 1e3,
+            result
+        );
+    }
+}
+
 /// The whole page.
 pub fn render(
     pipeline: &str,
     summaries: &[TrialSummary],
     files: &[TrialFiles],
+    holds: &[&ResultLine],
     latency: &[StageRow],
 ) -> String {
     let mut out = format!(
@@ -113,6 +159,7 @@ pub fn render(
         shared_types::STABLE_PFC
     );
     out.push_str(&trials_table(summaries).markdown());
+    holds_section(&mut out, holds);
     for (summary, f) in summaries.iter().zip(files) {
         trial_section(&mut out, summary, f);
     }

@@ -40,6 +40,13 @@ pub struct PhysicsConfig {
     pub friction: f32,
     /// A manifold point counts as touch at this separation or less, metres.
     pub touch_distance: f32,
+    /// Torsional friction of a pad (friction x contact patch radius), metres: the torque a
+    /// pad resists the object turning about the contact normal with, per newton of normal
+    /// force (soft fingers; 0: hard point contacts).
+    pub torsion_m: f32,
+    /// Natural frequency of the contact springs, hertz (rapier's contact softness): higher
+    /// is stiffer, so a pad sinks less far into the object under the holding force.
+    pub contact_frequency_hz: f32,
 }
 
 /// The fixed depth camera.
@@ -110,6 +117,9 @@ pub struct HoldConfig {
     pub shake_cycles: f32,
     /// The object counts as held while it moved less than this in the hand, metres.
     pub max_displacement: f32,
+    /// Position gain of a finger holding an object, N m/rad: how hard its servo resists
+    /// being pushed from where it pressed (its target lies the holding torque / this past).
+    pub stiffness: f32,
 }
 
 /// An object given as a mesh file.
@@ -143,6 +153,8 @@ impl Default for PhysicsConfig {
             solver_iterations: 8,
             friction: 1.0,
             touch_distance: 0.0005,
+            torsion_m: 0.005,
+            contact_frequency_hz: 120.0,
         }
     }
 }
@@ -194,6 +206,7 @@ impl Default for HoldConfig {
             shake_peak: 0.59,
             shake_cycles: 3.0,
             max_displacement: 0.02,
+            stiffness: 40.0,
         }
     }
 }
@@ -230,6 +243,11 @@ impl SimConfig {
         positive("physics.solver_iterations", p.solver_iterations as f64)?;
         non_negative("physics.friction", f64::from(p.friction))?;
         non_negative("physics.touch_distance", f64::from(p.touch_distance))?;
+        non_negative("physics.torsion_m", f64::from(p.torsion_m))?;
+        positive(
+            "physics.contact_frequency_hz",
+            f64::from(p.contact_frequency_hz),
+        )?;
         let c = &self.camera;
         positive("camera.width", f64::from(c.width))?;
         positive("camera.height", f64::from(c.height))?;
@@ -270,6 +288,7 @@ impl SimConfig {
         non_negative("hold.shake_peak", f64::from(h.shake_peak))?;
         non_negative("hold.shake_cycles", f64::from(h.shake_cycles))?;
         positive("hold.max_displacement", f64::from(h.max_displacement))?;
+        positive("hold.stiffness", f64::from(h.stiffness))?;
         Ok(())
     }
 }

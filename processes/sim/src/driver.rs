@@ -6,7 +6,9 @@ use glance_kinematics::{HandModel, JointAngles};
 use nalgebra::Isometry3;
 use std::collections::HashMap;
 
-use shared_types::{FINGERS, FingerContact, HandCommand, HandMode, HandState, HandStatus};
+use shared_types::{
+    FINGERS, FingerContact, HandCommand, HandMode, HandState, HandStatus, HoldLoads,
+};
 use tracing::{info, warn};
 
 use crate::config::SimConfig;
@@ -34,6 +36,8 @@ pub struct Report {
     pub contacts: [FingerContact; FINGERS],
     /// See `contacts`.
     pub contacts_seq: u64,
+    /// After a squeeze, lift or shake: what the fingers did to the object.
+    pub loads: HoldLoads,
 }
 
 impl Report {
@@ -50,6 +54,7 @@ impl Report {
         out.object_displacement = self.object_displacement;
         out.contacts = self.contacts;
         out.contacts_seq = self.contacts_seq;
+        out.loads = self.loads;
     }
 }
 
@@ -181,6 +186,7 @@ impl Driver {
             object_displacement: 0.0,
             contacts: [FingerContact::default(); FINGERS],
             contacts_seq: 0,
+            loads: HoldLoads::default(),
         };
         let Some(world) = self.world.as_mut() else {
             return no_grasp(HandStatus::Fault);
@@ -212,6 +218,7 @@ impl Driver {
             world.config.hold.holding_force
         };
         let mut displacement = 0.0;
+        let mut loads = HoldLoads::default();
         let status = match mode {
             HandMode::Move => match world.place(&wrist, &cmd.joint_targets) {
                 Ok(()) => HandStatus::Done,
@@ -236,7 +243,7 @@ impl Driver {
                 }
             }
             HandMode::Squeeze => {
-                world.squeeze(force);
+                loads = world.squeeze(force);
                 HandStatus::Done
             }
             HandMode::Lift | HandMode::Shake => {
@@ -246,6 +253,7 @@ impl Driver {
                     world.shake()
                 };
                 displacement = out.displacement;
+                loads = out.loads;
                 info!(
                     attempt = cmd.header.attempt,
                     held = out.held,
@@ -273,6 +281,7 @@ impl Driver {
             object_displacement: displacement,
             contacts: contacts.0,
             contacts_seq: contacts.1,
+            loads,
         }
     }
 }

@@ -58,6 +58,7 @@ fn link_collider(length: f64, mass: f32, friction: f32) -> ColliderBuilder {
         ))
         .mass(mass)
         .friction(friction)
+        .friction_combine_rule(CoefficientCombineRule::Average)
         .collision_groups(InteractionGroups::new(
             HAND_GROUP,
             Group::ALL ^ HAND_GROUP,
@@ -117,6 +118,7 @@ impl SimHand {
                 ))
                 .mass(PALM_MASS)
                 .friction(friction)
+                .friction_combine_rule(CoefficientCombineRule::Average)
                 .collision_groups(groups),
         );
         world.insert_impulse_joint(wrist_body, palm, FixedJointBuilder::new());
@@ -283,14 +285,22 @@ impl SimHand {
     /// Drives the joints towards `q` with the motor gains, the flexion joints with at most
     /// `torque_scale` of their effort limits (the knuckle always with all of it).
     pub fn set_targets(&self, world: &mut PhysicsWorld, q: &JointAngles, torque_scale: f32) {
-        let (stiffness, damping) = self.gains;
+        let mut limits = [torque_scale; 7];
+        limits[0] = 1.0;
+        self.drive(world, q, self.gains.0, &limits);
+    }
+
+    /// Drives the joints towards `q` with position gain `stiffness`, each of the 7 joints
+    /// with at most `limits[j]` of its effort (finger 3's knuckle follows the knuckle's).
+    fn drive(&self, world: &mut PhysicsWorld, q: &JointAngles, stiffness: f32, limits: &[f32; 7]) {
+        let damping = self.gains.1;
         for (i, (a, target)) in self
             .actuators
             .iter()
             .zip(Self::joint_targets(q))
             .enumerate()
         {
-            let scale = if i == 0 || i == 7 { 1.0 } else { torque_scale };
+            let scale = limits[if i == 7 { 0 } else { i }];
             if let Some((mb, link)) = world.multibody_joints.get_mut(a.handle)
                 && let Some(link) = mb.link_mut(link)
             {
@@ -300,6 +310,33 @@ impl SimHand {
                     .set_motor_max_force(JointAxis::AngX, a.max_torque * scale);
             }
         }
+    }
+
+    /// Holds the fingers where they are, pressing each distal pad's centre with `force`
+    /// newtons when the distal link is parallel to the palm normal: each flexion joint's
+    /// target lies its holding torque / `stiffness` past its angle, so the motor gives that
+    /// torque at rest and resists being pushed with `stiffness` (N m/rad) up to its effort,
+    /// a servo that does not saturate. The holding torques are J^T f of that posture: the
+    /// force at half the distal link for the distal joint, at the proximal link plus half
+    /// the distal one for the proximal joint.
+    pub fn hold_at_pads(&self, world: &mut PhysicsWorld, force: f64, stiffness: f32) {
+        let q = self.joint_angles(world);
+        let mut targets = q;
+        for f in Finger::ALL {
+            let chain = self.model.chain(f);
+            let (p, d) = f.flexion_joints();
+            let half = chain.distal_length / 2.0;
+            let torques = [
+                (p, force * (chain.proximal_length + half), PROXIMAL_EFFORT),
+                (d, force * half, DISTAL_EFFORT),
+            ];
+            for (joint, torque, effort) in torques {
+                let torque = torque.min(f64::from(effort));
+                targets[joint] = q[joint] + torque / f64::from(stiffness);
+            }
+        }
+        let targets = self.model.clamp(&targets);
+        self.drive(world, &targets, stiffness, &[1.0; 7]);
     }
 
     /// Current angles of the 7 actuated joints.

@@ -57,6 +57,11 @@ impl ObjectModel {
         }
     }
 
+    /// An object that is one convex mesh (a canonical test shape), with its mass.
+    pub fn convex(name: &str, mesh: Mesh, mass_kg: f32) -> Self {
+        Self::from_parts(name, vec![mesh], mass_kg)
+    }
+
     /// A built-in object by name (see [`BUILTIN`]).
     pub fn builtin(name: &str) -> Result<Self, SimError> {
         let parts = match name {

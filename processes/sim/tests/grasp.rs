@@ -1,6 +1,6 @@
 //! The simulated hand on real objects: guarded closing stops at first contact with accurate
-//! contacts, lift and shake pass for a good grasp and fail for a bad one, and the close is
-//! deterministic.
+//! contacts, lift and shake pass for a good grasp and fail for a bad one (whose loads say
+//! why), and the close is deterministic.
 
 mod common;
 
@@ -88,17 +88,22 @@ fn a_good_block_grasp_passes_lift_and_shake() {
 }
 
 #[test]
-fn a_grasp_with_one_finger_missing_fails_lift() {
+fn a_grasp_with_only_the_thumb_on_the_object_fails_lift_and_says_why() {
     let mut world = world("wood_block", 7);
     let (wrist, mut q) = block_grasp();
-    // Finger 3 opened wide: it closes on nothing.
-    q[5] = -1.5;
-    q[6] = 0.0;
+    // Fingers 1 and 3 opened wide: they close on nothing, the thumb alone cannot hold.
+    for j in [3, 5] {
+        q[j] = -1.5;
+        q[j + 1] = 0.0;
+    }
     let out = close(&mut world, &(wrist, q));
+    assert_eq!(out.first_contact[1], None, "{out:?}");
     assert_eq!(out.first_contact[2], None, "{out:?}");
-    assert_eq!(out.contacts[2].valid, 0);
-    world.squeeze(world.config.hold.holding_force);
+    let squeeze = world.squeeze(world.config.hold.holding_force);
     let lift = world.lift();
     println!("lift {lift:?}");
     assert!(!lift.held, "{lift:?}");
+    let reason = lift.loads.failure_reason(&squeeze);
+    println!("why: {reason}");
+    assert!(reason.contains("lost contact: thumb"), "{reason}");
 }

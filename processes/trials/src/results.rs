@@ -4,7 +4,7 @@
 use glance_runtime::RunFolder;
 use glance_runtime::json_lines::{JsonLines, JsonLinesError};
 use serde::{Deserialize, Serialize};
-use shared_types::{Method, QUERY_DIM, ResultKind};
+use shared_types::{HoldSteps, Method, QUERY_DIM, ResultKind};
 
 /// One line of `results.jsonl`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,6 +48,9 @@ pub struct ResultLine {
     pub touched: [bool; 3],
     /// Each finger's contact point (world frame, metres).
     pub contacts: [[f64; 3]; 3],
+    /// Hold records: what the fingers did to the object in the squeeze, lift and shake.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold: Option<HoldSteps>,
     /// A failed trial: why (the message of the process that could not go on).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reason: Option<String>,
@@ -76,6 +79,7 @@ impl ResultLine {
             shake_displacement: 0.0,
             touched: [false; 3],
             contacts: [[0.0; 3]; 3],
+            hold: None,
             reason: None,
         }
     }
@@ -91,6 +95,25 @@ impl ResultLine {
     /// A trial that could not go on.
     pub fn is_failure(&self) -> bool {
         self.kind == ResultKind::Failed
+    }
+
+    /// A hold test that the object did not survive: which step lost it and why, from the
+    /// fingers' loads (`None` for other lines and for tests passed).
+    pub fn hold_failure(&self) -> Option<String> {
+        let hold = self
+            .hold
+            .as_ref()
+            .filter(|_| self.kind == ResultKind::Hold)?;
+        if self.lift_passed == 0 {
+            Some(format!("lift: {}", hold.lift.failure_reason(&hold.squeeze)))
+        } else if self.shake_passed == 0 {
+            Some(format!(
+                "shake: {}",
+                hold.shake.failure_reason(&hold.squeeze)
+            ))
+        } else {
+            None
+        }
     }
 }
 

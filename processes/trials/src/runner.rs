@@ -172,6 +172,7 @@ impl TrialRunner {
             shake_displacement: r.shake_displacement,
             touched: r.contacts.map(|c| c.valid == 1),
             contacts: r.contacts.map(|c| c.point),
+            hold: (kind == ResultKind::Hold).then_some(r.hold),
             ..ResultLine::empty(&spec, kind, r.header.attempt)
         };
         self.results.append(&line)?;

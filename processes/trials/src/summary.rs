@@ -34,6 +34,9 @@ pub struct TrialSummary {
     pub shake_passed: u32,
     /// How the shape model changed from the first to the last attempt (the report fills it).
     pub shape: Option<Evolution>,
+    /// Each failed hold test: its attempt, the step that lost the object and why (the
+    /// report fills it from the hold lines).
+    pub hold_failures: Vec<String>,
 }
 
 impl From<&ResultLine> for TrialSummary {
@@ -53,6 +56,7 @@ impl From<&ResultLine> for TrialSummary {
             lift_passed: line.lift_passed,
             shake_passed: line.shake_passed,
             shape: None,
+            hold_failures: Vec::new(),
         }
     }
 }

@@ -125,18 +125,25 @@ impl HandModel {
         let wrap = |a: f64| {
             (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
         };
-        // phi and phi + pi both contain the target; take the one nearer the range.
-        [wrap(phi), wrap(phi + std::f64::consts::PI)]
-            .into_iter()
-            .map(|a| a.clamp(lo, hi))
-            .min_by(|a, b| {
-                let miss = |k: f64| {
-                    let p = chain.mount.transform(k).inverse() * target;
-                    p.x.abs()
-                };
-                miss(*a).total_cmp(&miss(*b))
-            })
-            .expect("two candidates")
+        // phi and phi + pi both contain the target, turned either way (the URDF's axis may
+        // be +z or -z); take the one that, clamped into the range, misses it least.
+        [
+            phi,
+            -phi,
+            phi + std::f64::consts::PI,
+            -phi - std::f64::consts::PI,
+        ]
+        .into_iter()
+        .map(wrap)
+        .map(|a| a.clamp(lo, hi))
+        .min_by(|a, b| {
+            let miss = |k: f64| {
+                let p = chain.mount.transform(k).inverse() * target;
+                p.x.abs()
+            };
+            miss(*a).total_cmp(&miss(*b))
+        })
+        .expect("two candidates")
     }
 
     /// IK of one fingertip for a palm-frame target with the knuckle at `knuckle`.

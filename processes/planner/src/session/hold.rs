@@ -6,6 +6,7 @@ use tracing::info;
 
 use super::commands::{close_command, hand_command};
 use super::state::{Context, HoldStep, HoldTest, Trial};
+use crate::attempt::held_epsilon;
 use crate::journal::Entry;
 use crate::records::{HoldRecord, Outbox, TrialSummary};
 
@@ -45,6 +46,7 @@ pub(crate) fn next_hold_test(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
         step: HoldStep::Close,
         number: 1,
         lift: None,
+        loads: Default::default(),
     });
     let target = ctx.hand.target_for(&query);
     info!(attempt, pfc, "lift and shake test of a stable grasp");
@@ -71,11 +73,23 @@ pub(crate) fn hold_step(t: &mut Trial, ctx: &Context, state: &HandState, out: &m
         h.step = HoldStep::Close;
         h.number += 1;
         h.lift = None;
+        h.loads = Default::default();
         let target = ctx.hand.target_for(&h.query);
         out.send(close_command(trial, h.attempt, h.number, &target));
         return;
     }
     let done = status == HandStatus::Done;
+    let com = t.model.as_ref().map(|m| m.com_mean);
+    let mut loads = state.loads;
+    if let Some(com) = com {
+        loads.epsilon = held_epsilon(&loads, &com, &ctx.config.pfc);
+    }
+    match h.step {
+        HoldStep::Squeeze => h.loads.squeeze = loads,
+        HoldStep::Lift => h.loads.lift = loads,
+        HoldStep::Shake => h.loads.shake = loads,
+        HoldStep::Close => {}
+    }
     let next = match (h.step, done) {
         (HoldStep::Close, true) => Some((HoldStep::Squeeze, HandMode::Squeeze)),
         (HoldStep::Squeeze, true) => Some((HoldStep::Lift, HandMode::Lift)),
@@ -113,6 +127,7 @@ pub(crate) fn hold_step(t: &mut Trial, ctx: &Context, state: &HandState, out: &m
         } else {
             0.0
         },
+        loads: h.loads,
     };
     info!(attempt = h.attempt, lift = lift_held, shake = ?record.shake_held, "hold test done");
     t.journal(&Entry::hold(&record));

@@ -1,7 +1,7 @@
 //! What the planner holds of the running trial, and what every part of it needs to act.
 
 use glance_kinematics::HandModel;
-use shared_types::{FINGERS, FingerContact, GpisModel, Method, TrialControl};
+use shared_types::{FINGERS, FingerContact, GpisModel, HoldSteps, Method, TrialControl};
 use tracing::warn;
 
 use crate::config::PlannerConfig;
@@ -36,6 +36,8 @@ pub(crate) struct HoldTest {
     /// counting, so the driver never takes a new command for one it answered).
     pub number: u32,
     pub lift: Option<(bool, f64)>,
+    /// The loads the hand reported for each step so far.
+    pub loads: HoldSteps,
 }
 
 /// The attempt in flight.

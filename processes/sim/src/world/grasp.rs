@@ -4,8 +4,9 @@
 use glance_kinematics::{Finger, JointAngles};
 use nalgebra::Isometry3;
 use rapier3d::math::Vector;
-use shared_types::{FINGERS, FingerContact, TactileFrame};
+use shared_types::{FINGERS, FingerContact, HoldLoads, TactileFrame};
 
+use super::contacts::LoadMeter;
 use super::{Infeasible, SimWorld, park_pose};
 use crate::convert::to_isometry;
 
@@ -33,6 +34,8 @@ pub struct HoldOutcome {
     pub displacement: f64,
     /// Whether the object was still held.
     pub held: bool,
+    /// What the fingers did to the object during the test.
+    pub loads: HoldLoads,
 }
 
 /// The reflex's answer to one frame: its contact set, the set's sequence number, and the
@@ -224,32 +227,45 @@ impl SimWorld {
         Ok(outcome)
     }
 
-    /// Closes every finger further with the holding force (N per finger) while the object is
-    /// still held in place.
-    pub fn squeeze(&mut self, holding_force: f64) {
-        let mut q = self.hand.joint_angles(&self.physics);
-        for f in Finger::ALL {
-            let (p, d) = f.flexion_joints();
-            q[p] += 0.3;
-            q[d] += 0.3;
-        }
-        let q = self.hand.model.clamp(&q);
-        // Torque for the force at a lever of about one proximal link plus half a distal one.
-        let scale = ((holding_force * 0.12) / 2.1).min(1.0) as f32;
-        self.hand.set_targets(&mut self.physics, &q, scale);
+    /// Grips with the holding force (N per finger) while the object stands free on the table,
+    /// as a real one would: the fingers' forces settle it into the grasp instead of resting
+    /// on a body that cannot move. Each finger holds where it touched, with the torques that
+    /// press its distal pad with the force, on a servo stiff enough to resist being pushed
+    /// (`hold.stiffness`) and never saturated. Returns the loads of the squeeze.
+    pub fn squeeze(&mut self, holding_force: f64) -> HoldLoads {
+        self.set_object_held(false);
+        self.hand
+            .hold_at_pads(&mut self.physics, holding_force, self.config.hold.stiffness);
+        let mut meter = LoadMeter::default();
         for _ in 0..self.steps_for(self.config.hold.squeeze_s) {
             if self.stopping() {
-                return;
+                break;
             }
             self.step();
+            meter.add(&self.finger_loads());
         }
+        self.finish_loads(&meter)
     }
 
-    fn object_in_hand(&self) -> Isometry3<f64> {
-        self.hand.palm_pose(&self.physics).inverse() * self.object_pose()
+    fn finish_loads(&self, meter: &LoadMeter) -> HoldLoads {
+        let weight = f64::from(self.object.mass_kg) * f64::from(self.physics.gravity.length());
+        meter.finish(self.pad_friction(), weight)
     }
 
-    fn drive_wrist(&mut self, seconds: f32, motion: impl Fn(f32) -> (Vector, Vector)) {
+    /// The object's centre of mass in the palm frame: what "moved in the hand" measures (its
+    /// body origin sits at its base, far from the fingers, where a slight tilt would count
+    /// as centimetres).
+    fn object_in_hand(&self) -> nalgebra::Point3<f64> {
+        let com = self.physics.bodies[self.object_body].center_of_mass();
+        self.hand.palm_pose(&self.physics).inverse() * crate::convert::to_point(com)
+    }
+
+    fn drive_wrist(
+        &mut self,
+        seconds: f32,
+        meter: &mut LoadMeter,
+        motion: impl Fn(f32) -> (Vector, Vector),
+    ) {
         let dt = self.config.physics.dt;
         for k in 0..self.steps_for(seconds) {
             if self.stopping() {
@@ -260,22 +276,25 @@ impl SimWorld {
             wrist.set_linvel(linvel, true);
             wrist.set_angvel(angvel, true);
             self.step();
+            meter.add(&self.finger_loads());
         }
         let wrist = &mut self.physics.bodies[self.hand.wrist];
         wrist.set_linvel(Vector::ZERO, true);
         wrist.set_angvel(Vector::ZERO, true);
     }
 
-    fn hold_test(&mut self, motion: impl FnOnce(&mut Self)) -> HoldOutcome {
+    fn hold_test(&mut self, motion: impl FnOnce(&mut Self, &mut LoadMeter)) -> HoldOutcome {
         let before = self.object_in_hand();
-        motion(self);
+        let mut meter = LoadMeter::default();
+        motion(self, &mut meter);
         let settle = self.config.hold.settle_s;
-        self.drive_wrist(settle, |_| (Vector::ZERO, Vector::ZERO));
+        self.drive_wrist(settle, &mut meter, |_| (Vector::ZERO, Vector::ZERO));
         let after = self.object_in_hand();
-        let displacement = (after.translation.vector - before.translation.vector).norm();
+        let displacement = (after - before).norm();
         HoldOutcome {
             displacement,
             held: displacement <= f64::from(self.config.hold.max_displacement),
+            loads: self.finish_loads(&meter),
         }
     }
 
@@ -283,9 +302,12 @@ impl SimWorld {
     pub fn lift(&mut self) -> HoldOutcome {
         self.set_object_held(false);
         let h = self.config.hold;
-        self.drive_wrist(h.settle_s, |_| (Vector::ZERO, Vector::ZERO));
-        self.hold_test(|world| {
-            world.drive_wrist(h.lift_height / h.lift_speed, |_| {
+        // The object settles into the hand before the test's reference pose is taken.
+        self.drive_wrist(h.settle_s, &mut LoadMeter::default(), |_| {
+            (Vector::ZERO, Vector::ZERO)
+        });
+        self.hold_test(|world, meter| {
+            world.drive_wrist(h.lift_height / h.lift_speed, meter, |_| {
                 (Vector::new(0.0, 0.0, h.lift_speed), Vector::ZERO)
             });
         })
@@ -298,8 +320,8 @@ impl SimWorld {
         let palm = to_isometry(self.physics.bodies[self.hand.wrist].position());
         let x = palm.rotation * nalgebra::Vector3::x();
         let axis = Vector::new(x.x as f32, x.y as f32, x.z as f32);
-        self.hold_test(|world| {
-            world.drive_wrist(h.shake_cycles / h.shake_frequency, |t| {
+        self.hold_test(|world, meter| {
+            world.drive_wrist(h.shake_cycles / h.shake_frequency, meter, |t| {
                 let w = h.shake_peak * (std::f32::consts::TAU * h.shake_frequency * t).sin();
                 (Vector::ZERO, axis * w)
             });

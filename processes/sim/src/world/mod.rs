@@ -2,8 +2,10 @@
 //! hand, and the sensor noise generator.
 
 pub mod camera;
+pub mod contacts;
 pub mod grasp;
 pub mod taxels;
+mod torsion;
 
 use glance_kinematics::{Finger, HandModel, JointAngles};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
@@ -63,6 +65,10 @@ pub struct SimWorld {
     start: SceneState,
     /// Whether the process is stopping: long loops look at it every physics step.
     stop: fn() -> bool,
+    /// Physics steps since the world was built (for speed figures).
+    steps: u32,
+    /// The torsional friction joint of each pad with the object, once it touched.
+    torsion_joints: [Option<ImpulseJointHandle>; 6],
 }
 
 /// Everything of a [`PhysicsWorld`] that a step changes (the pipelines are workspaces).
@@ -119,6 +125,7 @@ impl SimWorld {
         let p = &mut physics.integration_parameters;
         p.dt = config.physics.dt;
         p.num_solver_iterations = config.physics.solver_iterations;
+        p.contact_softness.natural_frequency = config.physics.contact_frequency_hz;
         // Grasp scale: 0.1 m, so slop and prediction distances stay sub-millimetre.
         p.length_unit = 0.1;
         // Recycled or clustered manifolds would hide the real touch points the pads need.
@@ -129,6 +136,7 @@ impl SimWorld {
             RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -0.02)),
             ColliderBuilder::cuboid(0.5, 0.5, 0.02)
                 .friction(friction)
+                .friction_combine_rule(CoefficientCombineRule::Average)
                 .collision_groups(InteractionGroups::new(
                     TABLE_GROUP,
                     Group::ALL,
@@ -141,6 +149,7 @@ impl SimWorld {
             ColliderBuilder::new(object.body_shape()?)
                 .mass(object.mass_kg)
                 .friction(friction)
+                .friction_combine_rule(CoefficientCombineRule::Average)
                 .collision_groups(InteractionGroups::new(
                     OBJECT_GROUP,
                     Group::ALL,
@@ -180,6 +189,8 @@ impl SimWorld {
             seed,
             start,
             stop: || false,
+            steps: 0,
+            torsion_joints: [None; 6],
         })
     }
 
@@ -199,6 +210,7 @@ impl SimWorld {
     /// whether this process made them (a restarted driver answers the same).
     pub fn reset(&mut self, stream: u64) {
         self.start.restore(&mut self.physics);
+        self.clear_torsion();
         self.reseed(stream);
     }
 
@@ -211,7 +223,14 @@ impl SimWorld {
 
     /// One physics step.
     pub fn step(&mut self) {
+        self.update_torsion();
         self.physics.step();
+        self.steps += 1;
+    }
+
+    /// Physics steps since the world was built.
+    pub fn steps_taken(&self) -> u32 {
+        self.steps
     }
 
     /// Holds the object at its place on the table (exploration) or frees it (lift, shake).
@@ -228,6 +247,14 @@ impl SimWorld {
             body.set_linvel(Vector::ZERO, true);
             body.set_angvel(Vector::ZERO, true);
         }
+    }
+
+    /// The friction coefficient of a pad on the object, as the solver combines the two
+    /// (rapier's average rule, set on every collider).
+    pub fn pad_friction(&self) -> f64 {
+        let pad = self.physics.colliders[self.hand.link_colliders[0]].friction();
+        let object = self.physics.colliders[self.object_collider].friction();
+        f64::from((pad + object) / 2.0)
     }
 
     /// The object's pose in the world.

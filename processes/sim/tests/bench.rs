@@ -1,0 +1,91 @@
+//! The grasp-physics bench's known answers: canonical grasps that Coulomb friction says hold
+//! (capacity at least twice the weight) pass lift and shake, those it says slip (capacity
+//! below the weight) drop, and the fingers deliver about the holding force they were given.
+//! `glance-grasp-bench` runs every case and prints the table.
+
+mod common;
+
+use glance_kinematics::HandModel;
+use glance_sim::SimConfig;
+use glance_sim::bench::{Case, CaseOutcome, Grip, Verdict};
+
+fn run(grip: Grip, mass_kg: f64, friction: f32) -> (Case, CaseOutcome) {
+    let case = Case {
+        grip,
+        mass_kg,
+        friction,
+        holding_force: SimConfig::default().hold.holding_force,
+    };
+    let ex = common::extractor();
+    let mut reflex = common::answer_with(&ex);
+    let out = case
+        .run(
+            &SimConfig::default(),
+            HandModel::sdh2().unwrap(),
+            &mut reflex,
+        )
+        .unwrap();
+    println!(
+        "{} {mass_kg} kg, friction {friction}: {:?}, lift {:.1} mm, shake {:.1} mm, squeeze {:?} N",
+        grip.name(),
+        case.verdict(),
+        out.lift.displacement * 1e3,
+        out.shake.displacement * 1e3,
+        out.squeeze.fingers.map(|f| f.normal_force.round())
+    );
+    (case, out)
+}
+
+#[test]
+fn coulomb_decides_at_twice_the_weight_and_below_it() {
+    let case = |mass_kg, friction| Case {
+        grip: Grip::Pinch,
+        mass_kg,
+        friction,
+        holding_force: 15.0,
+    };
+    // 2 x 0.5 x 15 N = 15 N of capacity.
+    assert_eq!(case(0.7, 0.5).verdict(), Verdict::Holds);
+    assert_eq!(case(1.0, 0.5).verdict(), Verdict::Marginal);
+    assert_eq!(case(1.6, 0.5).verdict(), Verdict::Slips);
+}
+
+#[test]
+fn a_pinch_that_coulomb_says_holds_survives_lift_and_shake_with_the_force_delivered() {
+    let (case, out) = run(Grip::Pinch, 0.5, 1.0);
+    assert_eq!(case.verdict(), Verdict::Holds);
+    assert!(out.held(), "{out:?}");
+    for finger in &out.squeeze.fingers[1..] {
+        let delivered = finger.normal_force / case.holding_force;
+        assert!((0.6..1.4).contains(&delivered), "{out:?}");
+    }
+    let expected = f64::from(case.friction) * 2.0 * case.holding_force;
+    assert!(
+        (out.lift.loads.friction_capacity / expected - 1.0).abs() < 0.4,
+        "{out:?}"
+    );
+}
+
+#[test]
+fn a_pinch_that_coulomb_says_slips_drops_and_says_why() {
+    let (case, out) = run(Grip::Pinch, 1.0, 0.3);
+    assert_eq!(case.verdict(), Verdict::Slips);
+    assert!(!out.lift.held, "{out:?}");
+    let reason = out.lift.loads.failure_reason(&out.squeeze);
+    println!("why: {reason}");
+    assert!(reason.contains("lost contact"), "{reason}");
+}
+
+#[test]
+fn a_tripod_that_coulomb_says_holds_survives_lift_and_shake() {
+    let (case, out) = run(Grip::Tripod, 1.0, 1.0);
+    assert_eq!(case.verdict(), Verdict::Holds);
+    assert!(out.held(), "{out:?}");
+}
+
+#[test]
+fn a_tripod_that_coulomb_says_slips_drops() {
+    let (case, out) = run(Grip::Tripod, 1.5, 0.3);
+    assert_eq!(case.verdict(), Verdict::Slips);
+    assert!(!out.lift.held, "{out:?}");
+}

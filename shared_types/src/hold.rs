@@ -1,0 +1,176 @@
+//! What the fingers did to the object during a squeeze, lift or shake, as the driver measured
+//! it: so a hold that failed says whether the force was missing, a finger lost its contact,
+//! or the object slid over the pads. A driver without a sensor for a field leaves it 0.
+
+use bytemuck::{Pod, Zeroable};
+use iceoryx2::prelude::ZeroCopySend;
+use serde::{Deserialize, Serialize};
+
+use crate::FINGERS;
+use crate::error::{Checker, Field, ValidationError};
+
+/// One finger's load on the object over a hold step.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Pod, Zeroable, ZeroCopySend, Serialize, Deserialize,
+)]
+#[type_name("glance::FingerLoad")]
+pub struct FingerLoad {
+    /// Fraction of the step's time the finger pushed on the object, 0 to 1.
+    pub contact_time: f64,
+    /// Mean normal force while it touched, newtons.
+    pub normal_force: f64,
+    /// Mean friction force over the pad while it touched, newtons.
+    pub tangential_force: f64,
+    /// Fastest sliding of the object over the pad, m/s.
+    pub slip_speed: f64,
+    /// Deepest overlap of finger and object, metres (a simulator's; 0 from hardware).
+    pub penetration: f64,
+    /// Mean contact point while it touched, world frame, metres.
+    pub point: [f64; 3],
+    /// Mean contact normal, pointing out of the object (zero when it never touched).
+    pub normal: [f64; 3],
+}
+
+/// The loads of one hold step and the grasp's friction capacity against the load.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Pod, Zeroable, ZeroCopySend, Serialize, Deserialize,
+)]
+#[type_name("glance::HoldLoads")]
+pub struct HoldLoads {
+    /// Per finger: thumb, finger 1, finger 3.
+    pub fingers: [FingerLoad; FINGERS],
+    /// Sum of friction coefficient x mean normal force over the fingers, newtons.
+    pub friction_capacity: f64,
+    /// The object's weight, newtons (0 when the driver does not know it).
+    pub weight: f64,
+    /// The friction coefficient the driver applied at the pads (0 when unknown).
+    pub friction: f64,
+    /// Ferrari-Canny epsilon of the contacts made (filled by whoever scores them; 0 unknown).
+    pub epsilon: f64,
+}
+
+/// The loads of the three steps of a hold test.
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Pod, Zeroable, ZeroCopySend, Serialize, Deserialize,
+)]
+#[type_name("glance::HoldSteps")]
+pub struct HoldSteps {
+    /// The squeeze (the object standing on the table).
+    pub squeeze: HoldLoads,
+    /// The lift.
+    pub lift: HoldLoads,
+    /// The shake (zeros when the lift lost the object).
+    pub shake: HoldLoads,
+}
+
+impl HoldSteps {
+    /// Checks the three steps' loads.
+    pub fn validate(&self, check: &Checker) -> Result<(), ValidationError> {
+        self.squeeze.validate(check, &HoldFields::SQUEEZE)?;
+        self.lift.validate(check, &HoldFields::LIFT)?;
+        self.shake.validate(check, &HoldFields::SHAKE)
+    }
+}
+
+/// The names a [`HoldLoads`] check gives its fields, one set per hold step.
+#[derive(Debug, Clone, Copy)]
+pub struct HoldFields {
+    contact_time: &'static str,
+    forces: &'static str,
+    point: &'static str,
+    normal: &'static str,
+    grasp: &'static str,
+}
+
+macro_rules! hold_fields {
+    ($step:literal) => {
+        HoldFields {
+            contact_time: concat!($step, ".fingers.contact_time"),
+            forces: concat!($step, ".fingers.forces"),
+            point: concat!($step, ".fingers.point"),
+            normal: concat!($step, ".fingers.normal"),
+            grasp: concat!($step, ".capacity"),
+        }
+    };
+}
+
+impl HoldFields {
+    /// Fields of the squeeze's loads.
+    pub const SQUEEZE: Self = hold_fields!("squeeze");
+    /// Fields of the lift's loads.
+    pub const LIFT: Self = hold_fields!("lift");
+    /// Fields of the shake's loads.
+    pub const SHAKE: Self = hold_fields!("shake");
+    /// Fields of a hand state's loads.
+    pub const STATE: Self = hold_fields!("loads");
+}
+
+impl HoldLoads {
+    /// Checks every field: fractions in 0..1, forces, speeds and depths finite and not
+    /// negative, points and normals finite.
+    pub fn validate(&self, check: &Checker, names: &HoldFields) -> Result<(), ValidationError> {
+        for (i, f) in self.fingers.iter().enumerate() {
+            check.range(Field::at(names.contact_time, i), f.contact_time, 0.0, 1.0)?;
+            for v in [
+                f.normal_force,
+                f.tangential_force,
+                f.slip_speed,
+                f.penetration,
+            ] {
+                check.range(Field::at(names.forces, i), v, 0.0, f64::MAX)?;
+            }
+            check.finite(Field::at(names.point, i), &f.point)?;
+            check.finite(Field::at(names.normal, i), &f.normal)?;
+        }
+        for v in [self.friction_capacity, self.weight, self.friction] {
+            check.range(Field::new(names.grasp), v, 0.0, f64::MAX)?;
+        }
+        check.finite(Field::new(names.grasp), &[self.epsilon])
+    }
+
+    /// Friction capacity over weight: at least 1 for the grasp to carry the object by
+    /// friction alone (infinite when the weight is unknown).
+    pub fn capacity_ratio(&self) -> f64 {
+        if self.weight > 0.0 {
+            self.friction_capacity / self.weight
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+impl HoldLoads {
+    /// Why this step (a lift or shake) failed, read from its loads and those of the squeeze
+    /// before it: fingers that held the object in the squeeze and lost it, else friction
+    /// capacity below the weight, else the finger whose pad the object slid over fastest.
+    pub fn failure_reason(&self, squeeze: &HoldLoads) -> String {
+        let names = ["thumb", "finger 1", "finger 3"];
+        let lost: Vec<&str> = self
+            .fingers
+            .iter()
+            .zip(&squeeze.fingers)
+            .zip(names)
+            .filter(|((now, before), _)| before.contact_time >= 0.5 && now.contact_time < 0.5)
+            .map(|(_, n)| n)
+            .collect();
+        if !lost.is_empty() {
+            return format!("lost contact: {}", lost.join(", "));
+        }
+        if self.capacity_ratio() < 1.0 {
+            return format!(
+                "friction capacity {:.1} N below the weight {:.1} N",
+                self.friction_capacity, self.weight
+            );
+        }
+        let (slip, name) = self
+            .fingers
+            .iter()
+            .zip(names)
+            .map(|(f, n)| (f.slip_speed, n))
+            .fold((0.0, "no finger"), |a, b| if b.0 > a.0 { b } else { a });
+        format!("slid over the pads ({name} at {:.0} mm/s)", slip * 1e3)
+    }
+}
