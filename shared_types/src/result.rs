@@ -62,8 +62,9 @@ pub struct TrialResult {
     pub lift_passed: u32,
     /// Hold records: 1 when the object was still held after the shake. Summary: how many passed.
     pub shake_passed: u32,
-    /// Padding (keeps the layout 8-byte aligned).
-    pub _reserved: u32,
+    /// Hold records: 1 when the grasp was drawn at random from the trial's attempts (to see
+    /// how PFC predicts holding), 0 when it is one of the best stable grasps.
+    pub hold_sampled: u32,
     /// Hold records: how far the object moved in the hand during lift and shake, metres.
     pub lift_displacement: f64,
     /// Hold records: how far the object moved in the hand during the shake, metres.
@@ -82,6 +83,7 @@ impl Payload for TrialResult {
         check.enumeration::<ResultKind>(Field::new("kind"), "result kind", self.kind)?;
         check.enumeration::<Method>(Field::new("method"), "method", self.method)?;
         check.finite(Field::new("query"), &self.query)?;
+        check.flag(Field::new("hold_sampled"), self.hold_sampled)?;
         for (i, c) in self.contacts.iter().enumerate() {
             c.validate(&check, i)?;
         }

@@ -25,12 +25,12 @@ struct Planner {
     contacts: Subscriber<ContactSet>,
 }
 
-/// One trial on the wood block: its cloud, the close's last contacts and the joint angles.
+/// One trial on the chips can: its cloud, the close's last contacts and the joint angles.
 fn trial(p: &Planner, trial: u32) -> (Vec<[f32; 3]>, [FingerContact; 3], [f64; 7]) {
     p.control
         .publish(|c| {
             c.header.trial = trial;
-            c.object[..10].copy_from_slice(b"wood_block");
+            c.object[..9].copy_from_slice(b"chips_can");
             c.seed = 5;
             c.method = Method::Bo.as_u32();
             c.phase = Phase::Start.as_u32();
@@ -45,11 +45,12 @@ fn trial(p: &Planner, trial: u32) -> (Vec<[f32; 3]>, [FingerContact; 3], [f64; 7
         (!cloud.is_empty()).then_some(())
     })
     .expect("no camera cloud");
+    // From the side at mid height, the fingers wrapping the can in a horizontal plane.
     let wrist = Isometry3::from_parts(
-        Translation3::new(0.0, 0.0, 0.31),
-        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+        Translation3::new(0.1365, 0.0, 0.12),
+        UnitQuaternion::from_basis_unchecked(&[Vector3::z(), Vector3::y(), -Vector3::x()]),
     );
-    let q = parallel_grasp(0.0, [-0.0309, -0.0500, -0.0500], 0.0865);
+    let q = parallel_grasp(0.0, [-0.0164, -0.03545, -0.03545], 0.0865);
     p.commands
         .publish(|c| {
             c.header.trial = trial;

@@ -165,10 +165,7 @@ fn replay(config: &SimConfig, run: &std::path::Path) -> Result<()> {
                 n + 1
             );
         };
-        let object_model = match config.objects.get(object) {
-            Some(mesh) => ObjectModel::from_obj(object, &mesh.mesh, mesh.mass_kg)?,
-            None => ObjectModel::builtin(object)?,
-        };
+        let object_model = ObjectModel::named(object, config)?;
         let mut world = SimWorld::new(config.clone(), model.clone(), object_model, 1)?;
         let target = model.target_for(&query);
         let mut frame: Box<TactileFrame> = bytemuck::zeroed_box();

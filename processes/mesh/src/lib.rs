@@ -28,6 +28,16 @@ pub struct ObjMesh {
 
 /// All shapes of the OBJ file at `path` as one mesh.
 pub fn load_obj(path: &Path) -> Result<ObjMesh, ObjError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ObjError {
+        path: path.to_owned(),
+        reason: e.to_string(),
+    })?;
+    parse_obj(path, &text)
+}
+
+/// All shapes of OBJ `text` as one mesh; `path` names it in errors (meshes built into a
+/// program have no file to read). Material libraries are not read: only the geometry counts.
+pub fn parse_obj(path: &Path, text: &str) -> Result<ObjMesh, ObjError> {
     let bad = |reason: String| ObjError {
         path: path.to_owned(),
         reason,
@@ -37,7 +47,10 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh, ObjError> {
         single_index: true,
         ..Default::default()
     };
-    let (models, _) = tobj::load_obj(path, &options).map_err(|e| bad(e.to_string()))?;
+    let (models, _) = tobj::load_obj_buf(&mut text.as_bytes(), &options, |_| {
+        Err(tobj::LoadError::OpenFileFailed)
+    })
+    .map_err(|e| bad(e.to_string()))?;
     let mut mesh = ObjMesh::default();
     for model in &models {
         let m = &model.mesh;
@@ -55,9 +68,7 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh, ObjError> {
     }
     if mesh.vertices.iter().flatten().any(|c| !c.is_finite()) {
         // The loader renumbers vertices: name the line of the file instead.
-        let at = std::fs::read_to_string(path)
-            .ok()
-            .and_then(|text| first_non_finite_vertex(&text));
+        let at = first_non_finite_vertex(text);
         return Err(bad(match at {
             Some((line, k, text)) => format!("line {line}: vertex {k} is not finite: '{text}'"),
             None => "a vertex is not finite".into(),

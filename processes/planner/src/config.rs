@@ -19,6 +19,28 @@ pub struct PlannerConfig {
     pub bo: BoConfig,
     /// The pre-exploration prior.
     pub prior: PriorConfig,
+    /// Which grasps the end of a trial tests with lift and shake.
+    pub holds: HoldsConfig,
+}
+
+/// Which grasps a trial tests with lift and shake at its end.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HoldsConfig {
+    /// The best stable grasps (PFC > 0.5), best first: what the trial's hold rates count.
+    pub best: usize,
+    /// Attempts with every finger touching, drawn at random (seeded by the trial's seed)
+    /// whatever their PFC, besides the best: hold tests that show how PFC predicts holding.
+    pub sampled: usize,
+}
+
+impl Default for HoldsConfig {
+    fn default() -> Self {
+        Self {
+            best: 3,
+            sampled: 0,
+        }
+    }
 }
 
 impl Default for PlannerConfig {
@@ -28,6 +50,7 @@ impl Default for PlannerConfig {
             pfc: PfcConfig::physical(),
             bo: BoConfig::default(),
             prior: PriorConfig::default(),
+            holds: HoldsConfig::default(),
         }
     }
 }

@@ -100,6 +100,9 @@ pub enum Entry {
         shake_held: Option<bool>,
         /// How far it moved in the hand during the shake, metres.
         shake_displacement: f64,
+        /// Drawn at random for calibration (absent in journals from before).
+        #[serde(default)]
+        sampled: bool,
         /// The loads of the squeeze, lift and shake (absent in journals from before them).
         #[serde(default)]
         loads: Box<HoldSteps>,
@@ -134,6 +137,7 @@ impl Entry {
             lift_displacement: h.lift_displacement,
             shake_held: h.shake_held,
             shake_displacement: h.shake_displacement,
+            sampled: h.sampled,
             loads: Box::new(h.loads),
         }
     }
@@ -181,6 +185,7 @@ impl Entry {
             lift_displacement,
             shake_held,
             shake_displacement,
+            sampled,
             loads,
         } = self
         else {
@@ -196,6 +201,7 @@ impl Entry {
             lift_displacement: *lift_displacement,
             shake_held: *shake_held,
             shake_displacement: *shake_displacement,
+            sampled: *sampled,
             loads: **loads,
         })
     }

@@ -50,6 +50,8 @@ pub struct HoldRecord {
     pub shake_held: Option<bool>,
     /// How far it moved in the hand during the shake, metres.
     pub shake_displacement: f64,
+    /// Drawn at random for calibration, not one of the trial's best stable grasps.
+    pub sampled: bool,
     /// What the fingers did to the object in the squeeze, lift and shake, each step with
     /// the Ferrari-Canny epsilon of the contacts it made.
     pub loads: HoldSteps,

@@ -72,12 +72,7 @@ fn draw<DB: DrawingBackend>(
         [(0, study.grasps), (study.cap + 1, study.grasps)],
         BLACK.mix(0.5),
     ))?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    crate::plots::legend(&mut chart)?;
     root.present()
 }
 

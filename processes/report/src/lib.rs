@@ -5,6 +5,7 @@
 
 #![warn(missing_docs)]
 
+pub mod calibration;
 pub mod evolution;
 pub mod grasp_curves;
 pub mod markdown;
@@ -231,8 +232,12 @@ pub fn write_run_report(
         .iter()
         .filter(|l| l.kind == shared_types::ResultKind::Hold)
         .collect();
+    let bins = calibration::bins(&lines);
+    if !holds.is_empty() {
+        calibration::write(folder.dir(), &bins)?;
+    }
     let path = folder.report();
-    let text = markdown::render(pipeline, summaries, &files, &holds, latency);
+    let text = markdown::render(pipeline, summaries, &files, &holds, &bins, latency);
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(path)
 }

@@ -127,10 +127,11 @@ fn holds_section(out: &mut String, holds: &[&ResultLine]) {
         let result = h.hold_failure().unwrap_or_else(|| "held".into());
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {:.2} | {} | {:.1} / {:.1} | {:.3} | {:.1} | {:.1} | {} |",
+            "| {} | {} | {} | {} | {:.2} | {} | {:.1} / {:.1} | {:.3} | {:.1} | {:.1} | {} |",
             h.trial,
             h.object,
             h.attempt,
+            if h.sampled { "drawn" } else { "best" },
             h.pfc,
             forces.join(", "),
             loads.lift.friction_capacity,
@@ -149,6 +150,7 @@ pub fn render(
     summaries: &[TrialSummary],
     files: &[TrialFiles],
     holds: &[&ResultLine],
+    calibration: &[crate::calibration::Bin],
     latency: &[StageRow],
 ) -> String {
     let mut out = format!(
@@ -160,6 +162,14 @@ pub fn render(
     );
     out.push_str(&trials_table(summaries).markdown());
     holds_section(&mut out, holds);
+    if !holds.is_empty() {
+        out.push_str(
+            "\n## Does PFC predict holding?\n\n\
+             Every hold test binned by the PFC of the tested grasp ([calibration.csv](calibration.csv)).\n\n",
+        );
+        out.push_str(&crate::calibration::markdown(calibration));
+        out.push_str("\n![hold success against PFC](plots/calibration.png)\n");
+    }
     for (summary, f) in summaries.iter().zip(files) {
         trial_section(&mut out, summary, f);
     }

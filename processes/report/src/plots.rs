@@ -115,6 +115,18 @@ fn draw<DB: DrawingBackend>(
     root.present()
 }
 
+/// The legend of a chart's labelled series, in its upper left corner.
+pub fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+}
+
 /// A chart drawn the same way on any plotters backend.
 pub trait Figure {
     /// Pixel size of the PNG (and the SVG's view box).

@@ -130,6 +130,32 @@ pub struct MeshObject {
     pub mesh: PathBuf,
     /// The object's mass, kilograms.
     pub mass_kg: f32,
+    /// Where the mesh goes: left out, it is centred on the table at the origin, resting on
+    /// it; given, the file's coordinates are moved by it.
+    #[serde(default)]
+    pub pose: Option<Placement>,
+}
+
+/// A rigid placement of a mesh: a translation and roll, pitch, yaw.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Placement {
+    /// Translation, metres.
+    pub position: [f64; 3],
+    /// Roll, pitch and yaw about the fixed x, y and z axes, degrees.
+    #[serde(default)]
+    pub rpy_deg: [f64; 3],
+}
+
+impl Placement {
+    /// The placement as an isometry.
+    pub fn isometry(&self) -> nalgebra::Isometry3<f64> {
+        let [r, p, y] = self.rpy_deg.map(f64::to_radians);
+        nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::from(nalgebra::Vector3::from(self.position)),
+            nalgebra::UnitQuaternion::from_euler_angles(r, p, y),
+        )
+    }
 }
 
 impl Default for SimConfig {

@@ -116,10 +116,7 @@ impl Driver {
 
     /// The object of that name: an OBJ mesh from the config, else a built-in one.
     pub fn object(&self, name: &str) -> Result<ObjectModel, SimError> {
-        match self.config.objects.get(name) {
-            Some(m) => ObjectModel::from_obj(name, &m.mesh, m.mass_kg),
-            None => ObjectModel::builtin(name),
-        }
+        ObjectModel::named(name, &self.config)
     }
 
     /// Builds the world for a trial and takes the camera cloud.

@@ -147,11 +147,33 @@ impl Mesh {
 
     /// All shapes of an OBJ file as one mesh, in the file's units (metres expected).
     pub fn load_obj(path: &Path) -> Result<Mesh, SimError> {
-        let obj = glance_mesh::load_obj(path)?;
-        Ok(Mesh {
+        Ok(Self::from_obj(glance_mesh::load_obj(path)?))
+    }
+
+    /// The mesh of parsed OBJ geometry.
+    pub fn from_obj(obj: glance_mesh::ObjMesh) -> Mesh {
+        Mesh {
             vertices: obj.vertices.into_iter().map(Vector::from).collect(),
             triangles: obj.triangles,
-        })
+        }
+    }
+
+    /// Moves the mesh so its bounding box is centred on the z axis and its lowest point
+    /// touches z = 0: standing on the table at the origin, whatever the file's coordinates.
+    pub fn place_on_table(&mut self) {
+        let (lo, hi) = self.bounds();
+        let shift = Vector::new(-(lo.x + hi.x) / 2.0, -(lo.y + hi.y) / 2.0, -lo.z);
+        for v in &mut self.vertices {
+            *v += shift;
+        }
+    }
+
+    /// Moves every vertex by `pose`.
+    pub fn transform(&mut self, pose: &Isometry3<f64>) {
+        for v in &mut self.vertices {
+            let p = pose * nalgebra::Point3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z));
+            *v = Vector::new(p.x as f32, p.y as f32, p.z as f32);
+        }
     }
 }
 

@@ -1,11 +1,14 @@
-//! The test objects (docs/design.md, section 4) as triangle meshes with masses, standing on the table
-//! at the origin (base at z = 0), plus any OBJ mesh loaded from a file.
+//! The test objects (docs/design.md, section 4) as triangle meshes with masses, standing on the
+//! table at the origin (base at z = 0): the four with YCB scans from those scans (built into
+//! the program, `configs/objects/ycb/`), the other three generated, plus any OBJ mesh loaded
+//! from a file.
 
 use std::path::Path;
 
 use rapier3d::math::Vector;
 use rapier3d::prelude::SharedShape;
 
+use crate::config::{Placement, SimConfig};
 use crate::error::SimError;
 use crate::mesh::Mesh;
 
@@ -35,6 +38,30 @@ pub struct ObjectModel {
 
 const SEGMENTS: u32 = 64;
 
+/// The built-in objects that are YCB scans: name, the OBJ text, the YCB mass (kg).
+const SCANS: [(&str, &str, f32); 4] = [
+    (
+        "pitcher",
+        include_str!("../../../configs/objects/ycb/pitcher_base.obj"),
+        0.178,
+    ),
+    (
+        "bleach_cleanser",
+        include_str!("../../../configs/objects/ycb/bleach_cleanser.obj"),
+        1.131,
+    ),
+    (
+        "wood_block",
+        include_str!("../../../configs/objects/ycb/wood_block.obj"),
+        0.729,
+    ),
+    (
+        "softball",
+        include_str!("../../../configs/objects/ycb/softball.obj"),
+        0.191,
+    ),
+];
+
 fn v(x: f32, y: f32, z: f32) -> Vector {
     Vector::new(x, y, z)
 }
@@ -62,20 +89,31 @@ impl ObjectModel {
         Self::from_parts(name, vec![mesh], mass_kg)
     }
 
+    /// The object of that name: an OBJ mesh of `config`'s objects, else a built-in one.
+    pub fn named(name: &str, config: &SimConfig) -> Result<Self, SimError> {
+        match config.objects.get(name) {
+            Some(m) => Self::from_obj(name, &m.mesh, m.mass_kg, m.pose.as_ref()),
+            None => Self::builtin(name),
+        }
+    }
+
     /// A built-in object by name (see [`BUILTIN`]).
     pub fn builtin(name: &str) -> Result<Self, SimError> {
+        if let Some((_, text, mass)) = SCANS.iter().find(|(n, _, _)| *n == name) {
+            let path = std::path::PathBuf::from(format!("configs/objects/ycb/{name}.obj"));
+            let mut mesh = Mesh::from_obj(glance_mesh::parse_obj(&path, text)?);
+            mesh.place_on_table();
+            return Ok(Self {
+                name: name.to_owned(),
+                mesh,
+                parts: Vec::new(),
+                mass_kg: *mass,
+            });
+        }
         let parts = match name {
             "chips_can" => vec![Mesh::cylinder(
                 0.0, 0.0, 0.0375, 0.0375, 0.0, 0.242, SEGMENTS,
             )],
-            // Body 115 mm across and a handle out to 149 mm in x.
-            "pitcher" => vec![
-                Mesh::cylinder(-0.017, 0.0, 0.0575, 0.0575, 0.0, 0.242, SEGMENTS),
-                Mesh::cuboid(v(0.0405, -0.01, 0.06), v(0.0745, 0.01, 0.20)),
-            ],
-            "bleach_cleanser" => vec![Mesh::cylinder(0.0, 0.0, 0.051, 0.034, 0.0, 0.251, SEGMENTS)],
-            "softball" => vec![Mesh::sphere(v(0.0, 0.0, 0.048), 0.048, 24)],
-            "wood_block" => vec![centred_box(0.104, 0.104, 0.0, 0.206)],
             "book" => vec![centred_box(0.155, 0.03, 0.0, 0.23)],
             // Legs, torso, head and arms: 120 x 80 x 200 mm.
             "toy_robot" => vec![
@@ -95,26 +133,32 @@ impl ObjectModel {
         };
         let mass = match name {
             "chips_can" => 0.205,
-            "pitcher" => 0.178,
-            "bleach_cleanser" => 1.131,
-            "softball" => 0.191,
-            "wood_block" => 0.729,
             "book" => 0.45,
             _ => 0.3,
         };
         Ok(Self::from_parts(name, parts, mass))
     }
 
-    /// An object from an OBJ file (metres, standing on z = 0) with the given mass; its
-    /// dynamic body is a convex decomposition of the mesh.
-    pub fn from_obj(name: &str, path: &Path, mass_kg: f32) -> Result<Self, SimError> {
+    /// An object from an OBJ file (metres, z up) with the given mass, placed centred on the
+    /// table at the origin and resting on it, or at `pose` (the file's coordinates moved by
+    /// it) when given; its dynamic body is a convex decomposition of the mesh.
+    pub fn from_obj(
+        name: &str,
+        path: &Path,
+        mass_kg: f32,
+        pose: Option<&Placement>,
+    ) -> Result<Self, SimError> {
         if !(mass_kg.is_finite() && mass_kg > 0.0) {
             return Err(SimError::Mesh(glance_mesh::ObjError {
                 path: path.to_owned(),
                 reason: format!("mass {mass_kg} kg must be a positive number"),
             }));
         }
-        let mesh = Mesh::load_obj(path)?;
+        let mut mesh = Mesh::load_obj(path)?;
+        match pose {
+            Some(p) => mesh.transform(&p.isometry()),
+            None => mesh.place_on_table(),
+        }
         Ok(Self {
             name: name.to_owned(),
             mesh,
@@ -167,14 +211,19 @@ mod tests {
             let (lo, hi) = ObjectModel::builtin(name).unwrap().mesh.bounds();
             let d = hi - lo;
             assert!(lo.z.abs() < 1e-6, "{name} stands on the table");
+            assert!(
+                (lo.x + hi.x).abs() < 1e-6 && (lo.y + hi.y).abs() < 1e-6,
+                "{name} centred"
+            );
             [d.x, d.y, d.z].map(|x| (x * 1000.0).round())
         };
         assert_eq!(size("chips_can"), [75.0, 75.0, 242.0]);
-        assert_eq!(size("wood_block"), [104.0, 104.0, 206.0]);
-        assert_eq!(size("softball"), [96.0, 96.0, 96.0]);
-        assert_eq!(size("bleach_cleanser"), [102.0, 68.0, 251.0]);
-        assert_eq!(size("pitcher")[0], 149.0);
         assert_eq!(size("toy_robot"), [120.0, 80.0, 200.0]);
+        // The scans, with the YCB list's sizes.
+        assert_eq!(size("wood_block"), [104.0, 103.0, 206.0]);
+        assert_eq!(size("softball"), [95.0, 96.0, 95.0]);
+        assert_eq!(size("bleach_cleanser"), [102.0, 68.0, 251.0]);
+        assert_eq!(size("pitcher"), [149.0, 145.0, 242.0]);
         for name in BUILTIN {
             let object = ObjectModel::builtin(name).unwrap();
             assert!(

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{answer_with, block_grasp, extractor};
+use common::{answer_with, can_grasp, extractor};
 use glance_kinematics::HandModel;
 use glance_kinematics::pose::from_isometry;
 use glance_sim::SimConfig;
@@ -14,12 +14,12 @@ use shared_types::{HandCommand, HandMode, HandStatus};
 
 fn driver() -> Driver {
     let mut d = Driver::new(SimConfig::default(), HandModel::sdh2().unwrap());
-    d.start_trial("wood_block", 3, 5).unwrap();
+    d.start_trial("chips_can", 3, 5).unwrap();
     d
 }
 
 fn command(attempt: u32, step: u32, mode: HandMode) -> HandCommand {
-    let (wrist, q) = block_grasp();
+    let (wrist, q) = can_grasp();
     let mut c: HandCommand = bytemuck::Zeroable::zeroed();
     c.header.trial = 3;
     c.header.attempt = attempt;

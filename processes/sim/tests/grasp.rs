@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{block_grasp, can_grasp, close, world};
+use common::{block_grasp, block_world, can_grasp, close, world};
 use nalgebra::{Point3, Vector3};
 use shared_types::{FINGERS, FingerContact};
 
@@ -60,7 +60,7 @@ fn a_close_after_another_senses_only_its_own_contacts() {
 
 #[test]
 fn closing_on_the_block_stops_each_finger_at_first_contact_on_the_surface() {
-    let mut world = world("wood_block", 7);
+    let mut world = block_world(7);
     let out = close(&mut world, &block_grasp());
     println!("{out:?}");
     assert!(out.first_contact.iter().all(Option::is_some), "{out:?}");
@@ -72,7 +72,7 @@ fn closing_on_the_block_stops_each_finger_at_first_contact_on_the_surface() {
 
 #[test]
 fn a_good_block_grasp_passes_lift_and_shake() {
-    let mut world = world("wood_block", 7);
+    let mut world = block_world(7);
     let out = close(&mut world, &block_grasp());
     assert!(out.first_contact.iter().all(Option::is_some), "{out:?}");
     world.squeeze(world.config.hold.holding_force);
@@ -89,7 +89,7 @@ fn a_good_block_grasp_passes_lift_and_shake() {
 
 #[test]
 fn a_grasp_with_only_the_thumb_on_the_object_fails_lift_and_says_why() {
-    let mut world = world("wood_block", 7);
+    let mut world = block_world(7);
     let (wrist, mut q) = block_grasp();
     // Fingers 1 and 3 opened wide: they close on nothing, the thumb alone cannot hold.
     for j in [3, 5] {
@@ -106,4 +106,33 @@ fn a_grasp_with_only_the_thumb_on_the_object_fails_lift_and_says_why() {
     let reason = lift.loads.failure_reason(&squeeze);
     println!("why: {reason}");
     assert!(reason.contains("lost contact: thumb"), "{reason}");
+}
+
+#[test]
+fn a_grasp_the_planner_found_on_the_scanned_softball_passes_lift_and_shake() {
+    // Trial 18 of the 7-object protocol run (BO, seed 1), its best stable grasp.
+    let query = [
+        0.016415389135297706,
+        -0.03817668836969834,
+        0.08598021499449743,
+        0.033483411949683364,
+        0.03610906977531875,
+        0.05771147903983638,
+        0.020055750017993507,
+        0.0040641474899482805,
+        0.01897825757908811,
+        -0.0829344004278465,
+        -0.20678643765346033,
+        0.013142535267045553,
+    ];
+    let mut world = world("softball", 7);
+    let target = world.hand.model.target_for(&query);
+    let out = close(&mut world, &(target.wrist, target.solution.joints));
+    assert!(out.first_contact.iter().all(Option::is_some), "{out:?}");
+    let squeeze = world.squeeze(world.config.hold.holding_force);
+    let lift = world.lift();
+    let shake = world.shake();
+    println!("squeeze {squeeze:?}\nlift {lift:?}\nshake {shake:?}");
+    assert!(lift.held, "{}", lift.loads.failure_reason(&squeeze));
+    assert!(shake.held, "{}", shake.loads.failure_reason(&squeeze));
 }

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{block_grasp, extractor, world};
+use common::{block_grasp, block_world, extractor, world};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use shared_types::TactileFrame;
 
@@ -47,7 +47,7 @@ fn the_camera_cloud_lies_on_the_near_side_of_the_can_within_the_noise() {
 }
 
 fn run(seed: u64) -> (Vec<[f32; 3]>, Vec<TactileFrame>, glance_sim::CloseOutcome) {
-    let mut world = world("wood_block", seed);
+    let mut world = block_world(seed);
     let (cloud, _) = world.capture();
     let ex = extractor();
     let mut frames = Vec::new();
@@ -81,7 +81,7 @@ fn the_same_seed_gives_the_same_clouds_frames_and_contacts() {
 
 #[test]
 fn a_palm_inside_the_table_or_object_is_refused_with_the_reason() {
-    let mut world = world("wood_block", 1);
+    let mut world = block_world(1);
     let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
     let mut frame: Box<TactileFrame> = bytemuck::zeroed_box();
     let mut reflex = |_: &TactileFrame| None;
@@ -108,26 +108,37 @@ fn a_palm_inside_the_table_or_object_is_refused_with_the_reason() {
 }
 
 #[test]
-fn an_obj_mesh_from_the_config_becomes_the_trials_object() {
+fn an_obj_mesh_from_the_config_becomes_the_trials_object_standing_at_the_origin() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("can.obj");
     let can = glance_sim::ObjectModel::builtin("chips_can").unwrap();
+    // The file's coordinates put the can off the origin and above the table, as scans do.
     let mut obj = String::new();
     for v in &can.mesh.vertices {
-        obj += &format!("v {} {} {}\n", v.x, v.y, v.z);
+        obj += &format!("v {} {} {}\n", v.x + 0.3, v.y - 0.1, v.z + 0.05);
     }
     for t in &can.mesh.triangles {
         obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
     }
     std::fs::write(&path, obj).unwrap();
     let mut config = glance_sim::SimConfig::default();
-    config.objects.insert(
-        "my_can".into(),
-        glance_sim::config::MeshObject {
-            mesh: path,
-            mass_kg: 0.2,
-        },
-    );
+    let mesh = |pose| glance_sim::config::MeshObject {
+        mesh: path.clone(),
+        mass_kg: 0.2,
+        pose,
+    };
+    config.objects.insert("my_can".into(), mesh(None));
+    let placed = glance_sim::ObjectModel::named("my_can", &config).unwrap();
+    let (lo, hi) = placed.mesh.bounds();
+    assert!(lo.z.abs() < 1e-6 && (lo.x + hi.x).abs() < 1e-6 && (lo.y + hi.y).abs() < 1e-6);
+    let pose = glance_sim::config::Placement {
+        position: [-0.3, 0.1, -0.05],
+        rpy_deg: [0.0; 3],
+    };
+    config.objects.insert("posed".into(), mesh(Some(pose)));
+    let posed = glance_sim::ObjectModel::named("posed", &config).unwrap();
+    let (lo, hi) = posed.mesh.bounds();
+    assert!(lo.z.abs() < 1e-6 && (hi.z - 0.242).abs() < 1e-5 && (hi.x - 0.0375).abs() < 1e-5);
     let hand = glance_kinematics::HandModel::sdh2().unwrap();
     let mut driver = glance_sim::driver::Driver::new(config, hand);
     let (points, _) = driver.start_trial("my_can", 1, 1).unwrap();

@@ -48,6 +48,9 @@ pub struct ResultLine {
     pub touched: [bool; 3],
     /// Each finger's contact point (world frame, metres).
     pub contacts: [[f64; 3]; 3],
+    /// Hold records: the grasp was drawn at random for calibration, not one of the best.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub sampled: bool,
     /// Hold records: what the fingers did to the object in the squeeze, lift and shake.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hold: Option<HoldSteps>,
@@ -79,6 +82,7 @@ impl ResultLine {
             shake_displacement: 0.0,
             touched: [false; 3],
             contacts: [[0.0; 3]; 3],
+            sampled: false,
             hold: None,
             reason: None,
         }

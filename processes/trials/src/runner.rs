@@ -173,6 +173,7 @@ impl TrialRunner {
             touched: r.contacts.map(|c| c.valid == 1),
             contacts: r.contacts.map(|c| c.point),
             hold: (kind == ResultKind::Hold).then_some(r.hold),
+            sampled: r.hold_sampled == 1,
             ..ResultLine::empty(&spec, kind, r.header.attempt)
         };
         self.results.append(&line)?;

@@ -1,38 +1,68 @@
 //! The end of a trial: its best stable grasps made again and tested with squeeze, lift and
 //! shake, one command per step, then the trial's summary.
 
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
 use shared_types::{HandMode, HandState, HandStatus};
 use tracing::info;
 
 use super::commands::{close_command, hand_command};
 use super::state::{Context, HoldStep, HoldTest, Trial};
 use crate::attempt::held_epsilon;
+use crate::config::HoldsConfig;
 use crate::journal::Entry;
+use crate::query::DIM;
 use crate::records::{HoldRecord, Outbox, TrialSummary};
 
-/// Grasps of a trial tested with lift and shake at its end: the best stable ones.
-pub const HOLD_TESTS: usize = 3;
+/// The grasps a trial tests, in order: its best stable ones, best first, then `sampled`
+/// attempts on which every finger touched, drawn without replacement by a generator seeded
+/// with the trial's seed (the same draw after a restart).
+fn hold_plan(
+    stable: &[(f64, [f64; DIM])],
+    touched: &[(f64, [f64; DIM])],
+    holds: HoldsConfig,
+    seed: u64,
+) -> Vec<(f64, [f64; DIM], bool)> {
+    let mut best = stable.to_vec();
+    best.sort_by(|a, b| b.0.total_cmp(&a.0));
+    best.truncate(holds.best);
+    let mut rest: Vec<_> = touched
+        .iter()
+        .filter(|(_, q)| !best.iter().any(|(_, b)| b == q))
+        .copied()
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x686f_6c64);
+    let (drawn, _) = rest.partial_shuffle(&mut rng, holds.sampled);
+    let drawn: Vec<_> = drawn.to_vec();
+    best.into_iter()
+        .map(|(p, q)| (p, q, false))
+        .chain(drawn.into_iter().map(|(p, q)| (p, q, true)))
+        .collect()
+}
 
 /// Starts the next lift and shake test, or puts the trial's summary out when none is left.
 pub(crate) fn next_hold_test(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
     let done = t.holds.len();
-    let stable = &t.stable;
+    let (stable, touched) = (&t.stable, &t.touched);
+    let holds = ctx.config.holds;
+    let seed = t.control.seed;
     let queue = t.hold_queue.get_or_insert_with(|| {
-        let mut best = stable.clone();
-        best.sort_by(|a, b| b.0.total_cmp(&a.0));
-        best.truncate(HOLD_TESTS);
+        let mut queue = hold_plan(stable, touched, holds, seed);
         // Tests done before a restart are in `holds` already.
-        best.drain(..done.min(best.len()));
-        best.reverse();
-        best
+        queue.drain(..done.min(queue.len()));
+        queue.reverse();
+        queue
     });
-    let Some((pfc, query)) = queue.pop() else {
-        let count = |f: fn(&HoldRecord) -> bool| t.holds.iter().filter(|h| f(h)).count() as u32;
+    let Some((pfc, query, sampled)) = queue.pop() else {
+        // The trial's hold rates are those of its best stable grasps.
+        let best = || t.holds.iter().filter(|h| !h.sampled);
+        let count = |f: fn(&HoldRecord) -> bool| best().filter(|h| f(h)).count() as u32;
         out.summary = Some(TrialSummary {
             trial: t.number(),
             method: t.method,
             progress: t.planner.as_ref().map(|p| p.progress()).unwrap_or_default(),
-            hold_tests: t.holds.len() as u32,
+            hold_tests: best().count() as u32,
             lift_passed: count(|h| h.lift_held),
             shake_passed: count(|h| h.shake_held == Some(true)),
         });
@@ -46,6 +76,7 @@ pub(crate) fn next_hold_test(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
         step: HoldStep::Close,
         number: 1,
         lift: None,
+        sampled,
         loads: Default::default(),
     });
     let target = ctx.hand.target_for(&query);
@@ -122,6 +153,7 @@ pub(crate) fn hold_step(t: &mut Trial, ctx: &Context, state: &HandState, out: &m
         lift_held,
         lift_displacement,
         shake_held: shaken.then_some(done),
+        sampled: h.sampled,
         shake_displacement: if shaken {
             state.object_displacement
         } else {

@@ -16,7 +16,6 @@ use shared_types::{GpisModel, HandState, HandStatus, Method, Phase, TrialControl
 use tracing::{info, warn};
 
 pub use commands::EXPLORING_STEP;
-pub use hold::HOLD_TESTS;
 
 use crate::config::PlannerConfig;
 use crate::records::Outbox;
@@ -99,6 +98,7 @@ impl Session {
                     pending: None,
                     next_attempt: 1,
                     stable: Vec::new(),
+                    touched: Vec::new(),
                     hold_queue: None,
                     hold: None,
                     holds: Vec::new(),

@@ -56,6 +56,9 @@ pub(crate) fn replay(t: &mut Trial, out: &mut Outbox) {
             if r.evaluation.pfc > shared_types::STABLE_PFC {
                 t.stable.push((r.evaluation.pfc, r.query));
             }
+            if r.answered && r.contacts.iter().all(|c| c.valid == 1) {
+                t.touched.push((r.evaluation.pfc, r.query));
+            }
             r.progress = planner.progress();
             t.next_attempt = t.next_attempt.max(r.attempt + 1);
             out.attempts.push(r);

@@ -133,6 +133,9 @@ pub(crate) fn finish_attempt(t: &mut Trial, ctx: &Context, scoring: Scoring, out
     if evaluation.pfc > shared_types::STABLE_PFC {
         t.stable.push((evaluation.pfc, p.query));
     }
+    if answered && p.contacts.iter().all(|c| c.valid == 1) {
+        t.touched.push((evaluation.pfc, p.query));
+    }
     let record = AttemptRecord {
         trial: t.control.header.trial,
         attempt: p.attempt,

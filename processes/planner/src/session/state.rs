@@ -36,6 +36,8 @@ pub(crate) struct HoldTest {
     /// counting, so the driver never takes a new command for one it answered).
     pub number: u32,
     pub lift: Option<(bool, f64)>,
+    /// Drawn at random for calibration, not one of the best.
+    pub sampled: bool,
     /// The loads the hand reported for each step so far.
     pub loads: HoldSteps,
 }
@@ -62,8 +64,11 @@ pub(crate) struct Trial {
     pub next_attempt: u32,
     /// Stable grasps (PFC, query) seen in the search.
     pub stable: Vec<(f64, [f64; DIM])>,
-    /// Grasps still to test, best first, once the search is over.
-    pub hold_queue: Option<Vec<(f64, [f64; DIM])>>,
+    /// Attempts on which every finger touched (PFC, query): what calibration draws from.
+    pub touched: Vec<(f64, [f64; DIM])>,
+    /// Grasps still to test, the last first, once the search is over: PFC, query and
+    /// whether it was drawn for calibration.
+    pub hold_queue: Option<Vec<(f64, [f64; DIM], bool)>>,
     pub hold: Option<HoldTest>,
     pub holds: Vec<HoldRecord>,
     pub journal: Option<Journal>,

@@ -19,6 +19,23 @@ pub fn world(object: &str, seed: u64) -> SimWorld {
     .unwrap()
 }
 
+/// The wood block as the generated 104 x 104 x 206 mm box of its mass: the built-in one is a
+/// scan, not square to the axes, and these tests check contacts against exact faces.
+pub fn block_world(seed: u64) -> SimWorld {
+    let half = 0.052;
+    let block = glance_sim::Mesh::cuboid(
+        rapier3d::math::Vector::new(-half, -half, 0.0),
+        rapier3d::math::Vector::new(half, half, 0.206),
+    );
+    SimWorld::new(
+        SimConfig::default(),
+        HandModel::sdh2().unwrap(),
+        ObjectModel::convex("box", block, 0.729),
+        seed,
+    )
+    .unwrap()
+}
+
 /// Palm above the object at `height`, facing down.
 pub fn top_down(height: f64) -> Isometry3<f64> {
     Isometry3::from_parts(
