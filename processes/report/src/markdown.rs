@@ -107,14 +107,13 @@ fn holds_section(out: &mut String, holds: &[&ResultLine]) {
         return;
     }
     out.push_str(
-        "
-## Hold tests
-
-         Normal force of each finger in the squeeze (thumb, finger 1, finger 3), friction          capacity against the weight in the lift, and the Ferrari-Canny epsilon of the contacts          the fingers made in the lift.
-
-         | trial | object | attempt | PFC | squeeze N | lift capacity / weight (N) | epsilon | lift mm | shake mm | result |
-         |---:|---|---:|---:|---|---:|---:|---:|---:|---|
-",
+        "\n## Hold tests\n\n\
+         Normal force of each finger in the squeeze (thumb, finger 1, finger 3), friction \
+         capacity against the weight in the lift, and the Ferrari-Canny epsilon of the contacts \
+         the fingers made in the lift; `best` grasps count in the trial's rates, `drawn` ones \
+         only in the calibration.\n\n\
+         | trial | object | attempt | grasp | PFC | squeeze N | lift capacity / weight (N) | epsilon | lift mm | shake mm | result |\n\
+         |---:|---|---:|---|---:|---|---:|---:|---:|---:|---|\n",
     );
     for h in holds {
         let Some(loads) = h.hold else { continue };
@@ -185,4 +184,38 @@ pub fn render(
          - `truth/`: the true surfaces the driver placed (OBJ)\n",
     );
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_hold_table_has_as_many_cells_per_row_as_columns_and_says_why_a_hold_failed() {
+        let spec = glance_trials::spec::TrialSpec {
+            trial: 2,
+            object: "pitcher".into(),
+            method: shared_types::Method::Bo,
+            seed: 1,
+            attempts: 60,
+        };
+        let line = ResultLine {
+            pfc: 0.9,
+            hold_tests: 1,
+            lift_passed: 1,
+            sampled: true,
+            hold: Some(shared_types::HoldSteps::default()),
+            ..ResultLine::empty(&spec, shared_types::ResultKind::Hold, 91)
+        };
+        let mut out = String::new();
+        holds_section(&mut out, &[&line]);
+        let rows: Vec<&str> = out.lines().filter(|l| l.starts_with('|')).collect();
+        assert_eq!(rows.len(), 3, "{out}");
+        let cells = |row: &str| row.matches('|').count();
+        assert!(rows.iter().all(|r| cells(r) == cells(rows[0])), "{out}");
+        assert!(
+            rows[2].contains("| drawn |") && rows[2].contains("shake: "),
+            "{out}"
+        );
+    }
 }
