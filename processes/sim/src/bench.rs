@@ -164,14 +164,12 @@ impl Case {
                 Grip::Tripod => Vector3::new(base.x, base.y, 0.0).norm(),
             };
             offsets[f as usize] = if self.grip.fingers().contains(&f) {
+                centre += Vector3::new(base.x, base.y, 0.0);
                 across - (reach + radius - SQUEEZE)
             } else {
                 // The thumb folds outwards, clear of the box.
                 -0.08
             };
-            if self.grip.fingers().contains(&f) {
-                centre += Vector3::new(base.x, base.y, 0.0);
-            }
         }
         centre /= self.grip.fingers().len() as f64;
         let proximal = model.chain(Finger::Finger1).proximal_length;
