@@ -13,8 +13,9 @@ use crate::wrench::{ConeModel, Contact, grasp_wrenches, tangents};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum NoiseModel {
-    /// Contact moved along the surface (sampled, then projected onto the model, normal taken
-    /// there) and the normal tilted by an angle about a random tangent axis.
+    /// Contact moved along the surface (sampled, then projected onto the model), its measured
+    /// normal turned as the model's normal turns between the two points, then tilted by an
+    /// angle about a random tangent axis.
     Physical,
     /// The paper read literally: Gaussian noise added to contact coordinates and to normal
     /// components (then renormalised), no surface.
@@ -147,16 +148,36 @@ fn normalise(v: [f64; 3]) -> [f64; 3] {
     if n > 1e-12 { v.map(|x| x / n) } else { v }
 }
 
-/// One perturbed copy of the contacts and their frictions.
+/// `v` turned by the rotation that takes unit `from` onto unit `to` (unchanged when they are
+/// opposite, where that rotation has no unique axis).
+fn transport(v: &[f64; 3], from: &[f64; 3], to: &[f64; 3]) -> [f64; 3] {
+    let (from, to) = (nalgebra::Vector3::from(*from), nalgebra::Vector3::from(*to));
+    match nalgebra::UnitQuaternion::rotation_between(&from, &to) {
+        Some(r) => (r * nalgebra::Vector3::from(*v)).into(),
+        None => *v,
+    }
+}
+
+/// The model's normal at each contact, where the contact projects onto the model.
+fn model_normals(contacts: &[Contact], surface: Option<&dyn Surface>) -> Vec<Option<[f64; 3]>> {
+    contacts
+        .iter()
+        .map(|c| surface.and_then(|s| s.project(&c.point)).map(|(_, n)| n))
+        .collect()
+}
+
+/// One perturbed copy of the contacts and their frictions. `anchors` are the model's normals
+/// at the contacts themselves ([`model_normals`]).
 fn perturb(
     contacts: &[Contact],
+    anchors: &[Option<[f64; 3]>],
     config: &PfcConfig,
     surface: Option<&dyn Surface>,
     rng: &mut impl Rng,
 ) -> (Vec<Contact>, Vec<f64>) {
     let mut out = Vec::with_capacity(contacts.len());
     let mut friction = Vec::with_capacity(contacts.len());
-    for c in contacts {
+    for (c, anchor) in contacts.iter().zip(anchors) {
         // Draw every variate whatever the model uses, so the draws do not depend on the values.
         let dp = [
             rng.sample::<f64, _>(StandardNormal),
@@ -180,9 +201,17 @@ fn perturb(
                 normal: normalise([0, 1, 2].map(|i| c.normal[i] + config.normal_sd * dn[i])),
             },
             NoiseModel::Physical => {
-                let (point, normal) = surface
-                    .and_then(|s| s.project(&moved))
-                    .unwrap_or((moved, c.normal));
+                // The touch measured the normal; the model's own normal can be far off where
+                // its zero set is poorly pinned (touches along an edge pin a line, not its
+                // orientation), so the model only says how the normal turns as the contact
+                // moves.
+                let (point, normal) = match (surface.and_then(|s| s.project(&moved)), anchor) {
+                    (Some((point, there)), Some(here)) => {
+                        (point, transport(&c.normal, here, &there))
+                    }
+                    (Some((point, _)), None) => (point, c.normal),
+                    (None, _) => (moved, c.normal),
+                };
                 let (t1, t2) = tangents(&normal);
                 let (sa, ca) = axis_angle.sin_cos();
                 let axis = [0, 1, 2].map(|i| ca * t1[i] + sa * t2[i]);
@@ -210,11 +239,15 @@ pub fn probability_of_force_closure(
         return 0.0;
     }
     let cone = config.cone();
+    let anchors = match config.model {
+        NoiseModel::Physical => model_normals(contacts, surface),
+        NoiseModel::Literal => vec![None; contacts.len()],
+    };
     // Draw every sample first (one RNG, fixed order: deterministic), then build the hulls on
     // all cores: qhull dominates the cost, and each thread builds its own (Qh is not Send).
     let wrench_sets: Vec<Vec<[f64; 6]>> = (0..config.samples)
         .map(|_| {
-            let (sampled, friction) = perturb(contacts, config, surface, rng);
+            let (sampled, friction) = perturb(contacts, &anchors, config, surface, rng);
             let centre = com.sample(rng);
             grasp_wrenches(&sampled, &friction, &centre, length, &cone)
         })

@@ -2,7 +2,7 @@
 //! epsilon (brute-force facet enumeration), and the properties epsilon and PFC must have.
 
 use glance_planner::{
-    ComEstimate, ConeModel, Contact, PfcConfig, Sphere, ferrari_canny, grasp_wrenches,
+    ComEstimate, ConeModel, Contact, PfcConfig, Sphere, Surface, ferrari_canny, grasp_wrenches,
     nominal_epsilon, probability_of_force_closure,
 };
 use nalgebra::SMatrix;
@@ -67,6 +67,40 @@ fn three_fingers_at_120_degrees_are_force_closure_with_high_pfc() {
     assert!(
         literal < 0.4,
         "the literal paper noise makes even an ideal grasp weak: {literal}"
+    );
+}
+
+/// A model that puts every point where it is but whose normal always points up: the shape
+/// model of a face it has only touched along a line (an edge touched many times pins the zero
+/// set there, not its orientation).
+struct UpEverywhere;
+
+impl Surface for UpEverywhere {
+    fn project(&self, p: &[f64; 3]) -> Option<([f64; 3], [f64; 3])> {
+        Some((*p, [0.0, 0.0, 1.0]))
+    }
+}
+
+#[test]
+fn the_touched_normal_survives_a_model_whose_normals_are_wrong() {
+    let config = PfcConfig {
+        samples: 200,
+        ..PfcConfig::physical()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let wrong = probability_of_force_closure(
+        &tripod(),
+        &ComEstimate::certain([0.0; 3]),
+        R,
+        Some(&UpEverywhere),
+        &config,
+        &mut rng,
+    );
+    let right = pfc(&tripod(), &config, 200, 3);
+    assert!(
+        wrong > 0.9 && right > 0.9,
+        "the model only turns the touched normal as the contact moves, it never replaces it: \
+         wrong model {wrong}, sphere {right}"
     );
 }
 
