@@ -82,6 +82,14 @@ pub fn held_epsilon(loads: &HoldLoads, com: &[f64; 3], config: &PfcConfig) -> f6
     ))
 }
 
+/// The PFC of `contacts` on `model` under `pfc`.
+fn pfc_on(contacts: &[Contact], model: &GpisModel, pfc: &PfcConfig, rng: &mut impl Rng) -> f64 {
+    let com = com_of(model);
+    let length = torque_length(contacts, &com.mean);
+    let surface: &dyn Surface = model;
+    probability_of_force_closure(contacts, &com, length, Some(surface), pfc, rng)
+}
+
 /// PFC and y of an attempt whose hand ended with `fingers`.
 pub fn score(
     fingers: &[FingerContact; FINGERS],
@@ -89,19 +97,30 @@ pub fn score(
     config: &PlannerConfig,
     rng: &mut impl Rng,
 ) -> Evaluation {
-    let com = com_of(model);
-    let pfc = match full_contacts(fingers) {
-        Some(contacts) => {
-            let length = torque_length(&contacts, &com.mean);
-            let surface: &dyn Surface = model;
-            probability_of_force_closure(&contacts, &com, length, Some(surface), &config.pfc, rng)
-        }
-        None => 0.0,
-    };
+    let pfc = full_contacts(fingers).map_or(0.0, |c| pfc_on(&c, model, &config.pfc, rng));
     Evaluation {
         pfc,
         y: target(pfc, config.lambda, model, &finger_points(fingers)),
     }
+}
+
+/// The attempt's PFC re-estimated with `holds.confirm_samples` on the same model, when every
+/// finger touched (`None` otherwise, or with 0 samples): what picks and labels the grasps
+/// tested, since the search's few-sample PFC is noisy and its best values are the lucky ones.
+pub fn confirmed_pfc(
+    fingers: &[FingerContact; FINGERS],
+    model: &GpisModel,
+    config: &PlannerConfig,
+    rng: &mut impl Rng,
+) -> Option<f64> {
+    let samples = config.holds.confirm_samples;
+    let pfc = PfcConfig {
+        samples,
+        ..config.pfc
+    };
+    full_contacts(fingers)
+        .filter(|_| samples > 0)
+        .map(|c| pfc_on(&c, model, &pfc, rng))
 }
 
 /// The score of a command the hand refused: no contact, fingertips where IK put them, and y

@@ -32,6 +32,11 @@ pub struct HoldsConfig {
     /// Attempts with every finger touching, drawn at random (seeded by the trial's seed)
     /// whatever their PFC, besides the best: hold tests that show how PFC predicts holding.
     pub sampled: usize,
+    /// Samples of the PFC that picks and labels the grasps tested: re-estimated, on the model
+    /// an attempt was scored on, for every attempt on which all fingers touched. The search's
+    /// N_S-sample PFC is +-0.15 at N_S = 10, and the best of dozens of such estimates is
+    /// biased upward; 0 keeps the search's.
+    pub confirm_samples: usize,
 }
 
 impl Default for HoldsConfig {
@@ -39,6 +44,7 @@ impl Default for HoldsConfig {
         Self {
             best: 3,
             sampled: 0,
+            confirm_samples: 100,
         }
     }
 }

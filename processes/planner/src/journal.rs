@@ -76,6 +76,9 @@ pub enum Entry {
         y: f64,
         /// The contacts it ended on.
         contacts: Vec<LoggedContact>,
+        /// Its re-estimated PFC (absent in journals from before it, and when a finger missed).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        confirmed_pfc: Option<f64>,
     },
     /// An attempt the hand never answered (not told to the search).
     NoAnswer {
@@ -124,6 +127,7 @@ impl Entry {
             pfc: r.evaluation.pfc,
             y: r.evaluation.y,
             contacts: r.contacts.iter().map(LoggedContact::from).collect(),
+            confirmed_pfc: r.confirmed_pfc,
         }
     }
 
@@ -145,21 +149,23 @@ impl Entry {
     /// The attempt record of an attempt line (progress filled in by the replay).
     pub fn to_attempt(&self, trial: u32, method: Method) -> Option<AttemptRecord> {
         let mut fingers = [FingerContact::default(); FINGERS];
-        let (attempt, query, evaluation, answered) = match self {
+        let (attempt, query, evaluation, confirmed_pfc, answered) = match self {
             Entry::Attempt {
                 attempt,
                 query,
                 pfc,
                 y,
                 contacts,
+                confirmed_pfc,
             } => {
                 for (f, c) in fingers.iter_mut().zip(contacts) {
                     *f = c.into();
                 }
-                (attempt, query, Evaluation { pfc: *pfc, y: *y }, true)
+                let evaluation = Evaluation { pfc: *pfc, y: *y };
+                (attempt, query, evaluation, *confirmed_pfc, true)
             }
             Entry::NoAnswer { attempt, query } => {
-                (attempt, query, Evaluation { pfc: 0.0, y: 0.0 }, false)
+                (attempt, query, Evaluation { pfc: 0.0, y: 0.0 }, None, false)
             }
             Entry::Hold { .. } | Entry::Plan { .. } => return None,
         };
@@ -171,6 +177,7 @@ impl Entry {
             query: query.as_slice().try_into().ok()?,
             contacts: fingers,
             evaluation,
+            confirmed_pfc,
             progress: Progress::default(),
         })
     }

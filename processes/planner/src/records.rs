@@ -25,6 +25,9 @@ pub struct AttemptRecord {
     pub contacts: [FingerContact; FINGERS],
     /// Its score.
     pub evaluation: Evaluation,
+    /// Its PFC re-estimated with `holds.confirm_samples` when every finger touched (what
+    /// picks the grasps to test); `None` otherwise.
+    pub confirmed_pfc: Option<f64>,
     /// The search's progress after it.
     pub progress: Progress,
 }
@@ -40,7 +43,7 @@ pub struct HoldRecord {
     pub method: Method,
     /// The grasp's query.
     pub query: [f64; DIM],
-    /// The grasp's PFC.
+    /// The grasp's PFC: its confirmed one ([`AttemptRecord::confirmed_pfc`]) when it has one.
     pub pfc: f64,
     /// Whether the object came along in the lift.
     pub lift_held: bool,

@@ -76,6 +76,61 @@ fn a_restarted_planner_resumes_from_its_journal() {
     assert_eq!(out.command.expect("next close").header.attempt, 2);
 }
 
+/// The hand's answer to attempt 1 of `trial`: every finger on a 5 cm sphere at the origin,
+/// 120 degrees apart (or, with `miss`, finger 3 touching nothing).
+fn tripod_answer(trial: u32, miss: bool) -> HandState {
+    let mut state = HandState::zeroed();
+    state.header.trial = trial;
+    state.header.attempt = 1;
+    state.step = EXPLORING_STEP;
+    state.status = HandStatus::Done.as_u32();
+    for (k, c) in state.contacts.iter_mut().enumerate() {
+        let a = k as f64 * std::f64::consts::TAU / 3.0;
+        let n = [a.cos(), a.sin(), 0.0];
+        c.valid = u32::from(!(miss && k == 2));
+        c.normal = n;
+        c.point = n.map(|v| 0.05 * v);
+        c.fingertip = c.point;
+        c.force = 10.0;
+    }
+    state
+}
+
+/// Attempt 1 of `trial` answered with `state` and scored on the model that includes it.
+fn scored(s: &mut Session, trial: u32, state: &HandState) -> Outbox {
+    s.on_control(&start(trial));
+    inputs(s, trial);
+    assert!(s.on_state(state).attempts.is_empty(), "waits for the model");
+    let mut model: Box<GpisModel> = bytemuck::zeroed_box();
+    model.header.trial = trial;
+    model.header.attempt = 1;
+    s.on_model(&model)
+}
+
+#[test]
+fn a_grasp_every_finger_touched_gets_a_confirmed_pfc_that_a_restart_keeps() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut first = session(Some(dir.path().to_owned()));
+    let out = scored(&mut first, 4, &tripod_answer(4, false));
+    let record = out.attempts[0];
+    let confirmed = record.confirmed_pfc.expect("every finger touched");
+    assert!(
+        confirmed > 0.9 && record.evaluation.pfc > 0.9,
+        "an ideal tripod: confirmed {confirmed}, search {}",
+        record.evaluation.pfc
+    );
+
+    let mut second = session(Some(dir.path().to_owned()));
+    second.on_control(&start(4));
+    let replayed = inputs(&mut second, 4);
+    assert_eq!(replayed.attempts[0].confirmed_pfc, Some(confirmed));
+
+    let mut missed = session(None);
+    let out = scored(&mut missed, 5, &tripod_answer(5, true));
+    assert_eq!(out.attempts[0].confirmed_pfc, None, "a finger missed");
+    assert_eq!(out.attempts[0].evaluation.pfc, 0.0);
+}
+
 #[test]
 fn an_unanswered_attempt_is_recorded_apart_and_teaches_the_search_nothing() {
     let dir = tempfile::tempdir().unwrap();

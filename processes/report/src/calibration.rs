@@ -1,5 +1,6 @@
-//! Does PFC predict holding? Every hold test of a run binned by the tested grasp's PFC, with
-//! the share of each bin that passed the lift and that passed lift and shake: as
+//! Does PFC predict holding? Every hold test of a run binned by the tested grasp's PFC (the
+//! planner's confirmed estimate, `holds.confirm_samples` samples), with the share of each bin
+//! that passed the lift and that passed lift and shake: as
 //! `calibration.csv`, a reliability plot (hold success against PFC, the diagonal for a PFC
 //! that were a probability of holding) and a table in the report.
 

@@ -45,21 +45,18 @@ pub(crate) fn journaled_centre(t: &Trial) -> Option<[f64; 3]> {
 /// and every hold test restored; the records go out again.
 pub(crate) fn replay(t: &mut Trial, out: &mut Outbox) {
     let (trial, method) = (t.number(), t.method);
-    let Some(planner) = t.planner.as_mut() else {
+    if t.planner.is_none() {
         return;
-    };
+    }
     for entry in std::mem::take(&mut t.replay) {
         if let Some(mut r) = entry.to_attempt(trial, method) {
-            if r.answered {
-                planner.tell(&r.query, r.evaluation);
+            if let Some(planner) = t.planner.as_mut() {
+                if r.answered {
+                    planner.tell(&r.query, r.evaluation);
+                }
+                r.progress = planner.progress();
             }
-            if r.evaluation.pfc > shared_types::STABLE_PFC {
-                t.stable.push((r.evaluation.pfc, r.query));
-            }
-            if r.answered && r.contacts.iter().all(|c| c.valid == 1) {
-                t.touched.push((r.evaluation.pfc, r.query));
-            }
-            r.progress = planner.progress();
+            t.remember(&r);
             t.next_attempt = t.next_attempt.max(r.attempt + 1);
             out.attempts.push(r);
         } else if let Some(h) = entry.to_hold(trial, method) {

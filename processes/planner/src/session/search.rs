@@ -11,7 +11,7 @@ use super::commands::{EXPLORING_STEP, close_command};
 use super::hold::next_hold_test;
 use super::replay::{journaled_centre, replay};
 use super::state::{Context, Pending, Trial};
-use crate::attempt::{score, score_refused};
+use crate::attempt::{confirmed_pfc, score, score_refused};
 use crate::journal::Entry;
 use crate::prior::Evaluation;
 use crate::query::DIM;
@@ -113,28 +113,21 @@ pub(crate) fn finish_attempt(t: &mut Trial, ctx: &Context, scoring: Scoring, out
     else {
         return;
     };
-    let evaluation = match scoring {
-        Scoring::Refused => score_refused(&p.tips, model, config),
+    let seed = t.control.seed ^ (u64::from(p.attempt) << 20) ^ 0x5F0C;
+    let (evaluation, confirmed_pfc) = match scoring {
+        Scoring::Refused => (score_refused(&p.tips, model, config), None),
         Scoring::Contacts => {
-            let seed = t.control.seed ^ (u64::from(p.attempt) << 20) ^ 0x5F0C;
-            score(
-                &p.contacts,
-                model,
-                config,
-                &mut ChaCha8Rng::seed_from_u64(seed),
-            )
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let evaluation = score(&p.contacts, model, config, &mut rng);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xC0F1);
+            let confirmed = confirmed_pfc(&p.contacts, model, config, &mut rng);
+            (evaluation, confirmed)
         }
-        Scoring::NoAnswer => Evaluation { pfc: 0.0, y: 0.0 },
+        Scoring::NoAnswer => (Evaluation { pfc: 0.0, y: 0.0 }, None),
     };
     let answered = scoring != Scoring::NoAnswer;
     if answered {
         planner.tell(&p.query, evaluation);
-    }
-    if evaluation.pfc > shared_types::STABLE_PFC {
-        t.stable.push((evaluation.pfc, p.query));
-    }
-    if answered && p.contacts.iter().all(|c| c.valid == 1) {
-        t.touched.push((evaluation.pfc, p.query));
     }
     let record = AttemptRecord {
         trial: t.control.header.trial,
@@ -144,8 +137,10 @@ pub(crate) fn finish_attempt(t: &mut Trial, ctx: &Context, scoring: Scoring, out
         query: p.query,
         contacts: p.contacts,
         evaluation,
+        confirmed_pfc,
         progress: planner.progress(),
     };
+    t.remember(&record);
     t.journal(&Entry::attempt(&record));
     info!(
         attempt = p.attempt,

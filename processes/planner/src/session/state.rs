@@ -7,7 +7,7 @@ use tracing::warn;
 use crate::config::PlannerConfig;
 use crate::journal::{Entry, Journal};
 use crate::query::DIM;
-use crate::records::HoldRecord;
+use crate::records::{AttemptRecord, HoldRecord};
 use crate::trial::TrialPlanner;
 
 /// What the search and the hold tests act with.
@@ -62,9 +62,10 @@ pub(crate) struct Trial {
     pub planner: Option<TrialPlanner>,
     pub pending: Option<Pending>,
     pub next_attempt: u32,
-    /// Stable grasps (PFC, query) seen in the search.
+    /// Stable grasps seen in the search (their confirmed PFC, query).
     pub stable: Vec<(f64, [f64; DIM])>,
-    /// Attempts on which every finger touched (PFC, query): what calibration draws from.
+    /// Attempts on which every finger touched (confirmed PFC, query): what calibration draws
+    /// from.
     pub touched: Vec<(f64, [f64; DIM])>,
     /// Grasps still to test, the last first, once the search is over: PFC, query and
     /// whether it was drawn for calibration.
@@ -86,6 +87,19 @@ impl Trial {
         let attempt = self.next_attempt;
         self.next_attempt += 1;
         attempt
+    }
+
+    /// Keeps a scored attempt among the grasps the trial's end may test: stable ones (the
+    /// search's PFC > 0.5) and those on which every finger touched, each with the PFC that
+    /// ranks it (the confirmed one when there is one).
+    pub fn remember(&mut self, r: &AttemptRecord) {
+        let pfc = r.confirmed_pfc.unwrap_or(r.evaluation.pfc);
+        if r.evaluation.pfc > shared_types::STABLE_PFC {
+            self.stable.push((pfc, r.query));
+        }
+        if r.answered && r.contacts.iter().all(|c| c.valid == 1) {
+            self.touched.push((pfc, r.query));
+        }
     }
 
     /// Journals an entry; a failing disk costs the resume, not the trial.
