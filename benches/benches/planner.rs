@@ -1,4 +1,4 @@
-//! Grasp quality and search costs: PFC with N_S = 10 for three contacts, and one BO ask() in
+//! Grasp quality and search costs: PFC with N_S = 10 and 100 for three contacts, and one BO ask() in
 //! 12-D at 10, 60 and 300 observations.
 
 use std::time::Duration;
@@ -31,13 +31,19 @@ fn pfc(c: &mut Criterion) {
         mean: [0.0; 3],
         covariance: [[1e-6, 0.0, 0.0], [0.0, 1e-6, 0.0], [0.0, 0.0, 1e-6]],
     };
-    let config = PfcConfig::physical();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    c.bench_function("pfc_ns10_3_contacts", |b| {
-        b.iter(|| {
-            probability_of_force_closure(&contacts, &com, r, Some(&sphere), &config, &mut rng)
-        })
-    });
+    // 10: the search's N_S; 100: the confirmed PFC of every attempt on which all fingers touched.
+    for samples in [10, 100] {
+        let config = PfcConfig {
+            samples,
+            ..PfcConfig::physical()
+        };
+        c.bench_function(&format!("pfc_ns{samples}_3_contacts"), |b| {
+            b.iter(|| {
+                probability_of_force_closure(&contacts, &com, r, Some(&sphere), &config, &mut rng)
+            })
+        });
+    }
 }
 
 fn ask(c: &mut Criterion) {
