@@ -104,22 +104,26 @@ pub fn score(
     }
 }
 
-/// The attempt's PFC re-estimated with `holds.confirm_samples` on the same model, when every
-/// finger touched (`None` otherwise, or with 0 samples): what picks and labels the grasps
-/// tested, since the search's few-sample PFC is noisy and its best values are the lucky ones.
+/// The attempt's PFC re-estimated with `holds.confirm_samples` on the same model: what picks
+/// and labels the grasps tested, since the search's few-sample PFC is noisy and its best
+/// values are the lucky ones. `None` when a finger missed, with 0 samples, and when no hold
+/// test can ask for it (`evaluation` not stable and none drawn for calibration): it costs
+/// 10x the search's PFC.
 pub fn confirmed_pfc(
     fingers: &[FingerContact; FINGERS],
+    evaluation: &Evaluation,
     model: &GpisModel,
     config: &PlannerConfig,
     rng: &mut impl Rng,
 ) -> Option<f64> {
-    let samples = config.holds.confirm_samples;
+    let holds = config.holds;
+    let wanted = evaluation.pfc > shared_types::STABLE_PFC || holds.sampled > 0;
     let pfc = PfcConfig {
-        samples,
+        samples: holds.confirm_samples,
         ..config.pfc
     };
     full_contacts(fingers)
-        .filter(|_| samples > 0)
+        .filter(|_| wanted && holds.confirm_samples > 0)
         .map(|c| pfc_on(&c, model, &pfc, rng))
 }
 

@@ -33,7 +33,8 @@ pub struct HoldsConfig {
     /// whatever their PFC, besides the best: hold tests that show how PFC predicts holding.
     pub sampled: usize,
     /// Samples of the PFC that picks and labels the grasps tested: re-estimated, on the model
-    /// an attempt was scored on, for every attempt on which all fingers touched. The search's
+    /// an attempt was scored on, for every stable attempt (and every one on which all fingers
+    /// touched when `sampled` draws from them). The search's
     /// N_S-sample PFC is +-0.15 at N_S = 10, and the best of dozens of such estimates is
     /// biased upward; 0 keeps the search's.
     pub confirm_samples: usize,

@@ -25,8 +25,8 @@ pub struct AttemptRecord {
     pub contacts: [FingerContact; FINGERS],
     /// Its score.
     pub evaluation: Evaluation,
-    /// Its PFC re-estimated with `holds.confirm_samples` when every finger touched (what
-    /// picks the grasps to test); `None` otherwise.
+    /// Its PFC re-estimated with `holds.confirm_samples` when a hold test may ask for it
+    /// ([`crate::attempt::confirmed_pfc`]): what picks the grasps to test; `None` otherwise.
     pub confirmed_pfc: Option<f64>,
     /// The search's progress after it.
     pub progress: Progress,

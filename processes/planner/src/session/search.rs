@@ -120,7 +120,7 @@ pub(crate) fn finish_attempt(t: &mut Trial, ctx: &Context, scoring: Scoring, out
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let evaluation = score(&p.contacts, model, config, &mut rng);
             let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xC0F1);
-            let confirmed = confirmed_pfc(&p.contacts, model, config, &mut rng);
+            let confirmed = confirmed_pfc(&p.contacts, &evaluation, model, config, &mut rng);
             (evaluation, confirmed)
         }
         Scoring::NoAnswer => (Evaluation { pfc: 0.0, y: 0.0 }, None),
