@@ -47,6 +47,9 @@ pub(crate) fn next_hold_test(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
     let (stable, touched) = (&t.stable, &t.touched);
     let holds = ctx.config.holds;
     let seed = t.control.seed;
+    if t.hold_queue.is_none() {
+        t.hold_com = t.model.as_ref().map(|m| m.com_mean);
+    }
     let queue = t.hold_queue.get_or_insert_with(|| {
         let mut queue = hold_plan(stable, touched, holds, seed);
         // Tests done before a restart are in `holds` already.
@@ -110,9 +113,8 @@ pub(crate) fn hold_step(t: &mut Trial, ctx: &Context, state: &HandState, out: &m
         return;
     }
     let done = status == HandStatus::Done;
-    let com = t.model.as_ref().map(|m| m.com_mean);
     let mut loads = state.loads;
-    if let Some(com) = com {
+    if let Some(com) = t.hold_com {
         loads.epsilon = held_epsilon(&loads, &com, &ctx.config.pfc);
     }
     match h.step {

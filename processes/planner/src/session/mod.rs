@@ -100,6 +100,7 @@ impl Session {
                     stable: Vec::new(),
                     touched: Vec::new(),
                     hold_queue: None,
+                    hold_com: None,
                     hold: None,
                     holds: Vec::new(),
                     journal,
