@@ -47,6 +47,24 @@ pub struct PhysicsConfig {
     /// Natural frequency of the contact springs, hertz (rapier's contact softness): higher
     /// is stiffer, so a pad sinks less far into the object under the holding force.
     pub contact_frequency_hz: f32,
+    /// How pads that stick keep the object where they took it.
+    pub stick: StickConfig,
+}
+
+/// Sticking pads: a touching pad's friction also carries the object back to where the pad
+/// took it, so a grasp that friction holds does not creep (rapier's friction alone is a
+/// velocity constraint that forgets the position).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StickConfig {
+    /// How fast the drift from the anchor is taken back, per second (0: rapier's friction
+    /// alone).
+    pub rate_hz: f32,
+    /// The fastest the correction may move the object over a pad, m/s.
+    pub max_speed: f32,
+    /// Once the object has slid this far from its anchor the contact is sliding, and the
+    /// anchor moves to where it is, metres.
+    pub slip_distance: f32,
 }
 
 /// The fixed depth camera.
@@ -181,6 +199,17 @@ impl Default for PhysicsConfig {
             touch_distance: 0.0005,
             torsion_m: 0.005,
             contact_frequency_hz: 120.0,
+            stick: StickConfig::default(),
+        }
+    }
+}
+
+impl Default for StickConfig {
+    fn default() -> Self {
+        Self {
+            rate_hz: 100.0,
+            max_speed: 0.05,
+            slip_distance: 0.001,
         }
     }
 }
@@ -273,6 +302,12 @@ impl SimConfig {
         positive(
             "physics.contact_frequency_hz",
             f64::from(p.contact_frequency_hz),
+        )?;
+        non_negative("physics.stick.rate_hz", f64::from(p.stick.rate_hz))?;
+        non_negative("physics.stick.max_speed", f64::from(p.stick.max_speed))?;
+        positive(
+            "physics.stick.slip_distance",
+            f64::from(p.stick.slip_distance),
         )?;
         let c = &self.camera;
         positive("camera.width", f64::from(c.width))?;

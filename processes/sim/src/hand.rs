@@ -59,6 +59,8 @@ fn link_collider(length: f64, mass: f32, friction: f32) -> ColliderBuilder {
         .mass(mass)
         .friction(friction)
         .friction_combine_rule(CoefficientCombineRule::Average)
+        // The sticking pads' hook (world::stick) sets the contacts' tangent velocities.
+        .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
         .collision_groups(InteractionGroups::new(
             HAND_GROUP,
             Group::ALL ^ HAND_GROUP,

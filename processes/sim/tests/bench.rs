@@ -10,6 +10,10 @@ use glance_sim::SimConfig;
 use glance_sim::bench::{Case, CaseOutcome, Grip, Verdict};
 
 fn run(grip: Grip, mass_kg: f64, friction: f32) -> (Case, CaseOutcome) {
+    run_with(&SimConfig::default(), grip, mass_kg, friction)
+}
+
+fn run_with(config: &SimConfig, grip: Grip, mass_kg: f64, friction: f32) -> (Case, CaseOutcome) {
     let case = Case {
         grip,
         mass_kg,
@@ -19,11 +23,7 @@ fn run(grip: Grip, mass_kg: f64, friction: f32) -> (Case, CaseOutcome) {
     let ex = common::extractor();
     let mut reflex = common::answer_with(&ex);
     let out = case
-        .run(
-            &SimConfig::default(),
-            HandModel::sdh2().unwrap(),
-            &mut reflex,
-        )
+        .run(config, HandModel::sdh2().unwrap(), &mut reflex)
         .unwrap();
     println!(
         "{} {mass_kg} kg, friction {friction}: {:?}, lift {:.1} mm, shake {:.1} mm, squeeze {:?} N",
@@ -77,10 +77,35 @@ fn a_pinch_that_coulomb_says_slips_drops_and_says_why() {
 }
 
 #[test]
-fn a_tripod_that_coulomb_says_holds_survives_lift_and_shake() {
-    let (case, out) = run(Grip::Tripod, 1.0, 1.0);
+fn a_tripod_that_coulomb_says_holds_survives_lift_and_shake_without_creeping() {
+    // Friction 0.3 at 2.75 x the weight: the case that used to creep out in the shake.
+    let (case, out) = run(Grip::Tripod, 0.5, 0.3);
     assert_eq!(case.verdict(), Verdict::Holds);
     assert!(out.held(), "{out:?}");
+    assert!(out.shake.displacement < 0.005, "{out:?}");
+}
+
+/// The shake's time with the wrist still: what friction alone does to a held object.
+fn still(stick_rate_hz: f32) -> SimConfig {
+    let mut config = SimConfig::default();
+    config.hold.shake_peak = 0.0;
+    config.physics.stick.rate_hz = stick_rate_hz;
+    config
+}
+
+#[test]
+fn a_held_object_stays_put_in_a_still_hand_because_the_pads_stick() {
+    let (_, out) = run_with(
+        &still(SimConfig::default().physics.stick.rate_hz),
+        Grip::Tripod,
+        0.1,
+        1.0,
+    );
+    assert!(out.shake.displacement < 0.0005, "{out:?}");
+    // rapier's velocity-level friction alone lets the same grasp creep by millimetres
+    // (7 mm measured): the reason for the anchors.
+    let (_, out) = run_with(&still(0.0), Grip::Tripod, 0.1, 1.0);
+    assert!(out.shake.displacement > 0.002, "{out:?}");
 }
 
 #[test]

@@ -49,6 +49,11 @@ impl SimWorld {
         })
     }
 
+    /// The load of each pad (link) on the object after the last step.
+    pub(super) fn pad_loads(&self) -> [StepLoad; 6] {
+        std::array::from_fn(|pad| self.link_load(&[self.hand.link_colliders[pad]]))
+    }
+
     pub(super) fn link_load(&self, links: &[ColliderHandle]) -> StepLoad {
         let dt = f64::from(self.physics.integration_parameters.dt);
         let mut load = StepLoad::default();

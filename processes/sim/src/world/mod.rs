@@ -4,6 +4,7 @@
 pub mod camera;
 pub mod contacts;
 pub mod grasp;
+mod stick;
 pub mod taxels;
 mod torsion;
 
@@ -69,6 +70,8 @@ pub struct SimWorld {
     steps: u32,
     /// The torsional friction joint of each pad with the object, once it touched.
     torsion_joints: [Option<ImpulseJointHandle>; 6],
+    /// Where each sticking pad holds the object: the object's pose in the pad's link frame.
+    anchors: [Option<Pose>; 6],
 }
 
 /// Everything of a [`PhysicsWorld`] that a step changes (the pipelines are workspaces).
@@ -191,6 +194,7 @@ impl SimWorld {
             stop: || false,
             steps: 0,
             torsion_joints: [None; 6],
+            anchors: [None; 6],
         })
     }
 
@@ -211,6 +215,7 @@ impl SimWorld {
     pub fn reset(&mut self, stream: u64) {
         self.start.restore(&mut self.physics);
         self.clear_torsion();
+        self.anchors = [None; 6];
         self.reseed(stream);
     }
 
@@ -223,8 +228,13 @@ impl SimWorld {
 
     /// One physics step.
     pub fn step(&mut self) {
-        self.update_torsion();
-        self.physics.step();
+        let loads = self.pad_loads();
+        let (hook, fresh) = self.update_anchors(&loads);
+        self.update_torsion(&loads, &fresh);
+        match hook {
+            Some(hook) => self.physics.step_with_events(&hook, &()),
+            None => self.physics.step(),
+        }
         self.steps += 1;
     }
 

@@ -3,30 +3,32 @@
 //! (torsion coefficient x normal force), as MuJoCo's condim 4 and PyBullet's spinning
 //! friction do. rapier gives contacts with multibody links only per-point Coulomb friction,
 //! so a point or line contact could not resist that turn at all. Each pad touching the
-//! object gets a joint with free translations and free rotations whose angular velocity
-//! motor about the normal stops the relative turn, its torque limited to the torsional
-//! friction of the last step's normal force: a velocity-level friction constraint the
-//! solver handles like its own.
+//! object gets a joint with free translations and free rotations whose motor about the
+//! normal stops the relative turn, its torque limited to the torsional friction of the last
+//! step's normal force. While the pad sticks (`stick`), the joint's frames stay where the
+//! pad took the object and the motor is a spring back to that twist, so the twist does not
+//! creep; with sticking off they follow the contact every step (velocity-level friction).
 
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
 use super::SimWorld;
+use super::contacts::StepLoad;
 
-/// Damping of the twist motor, N m s/rad: large, so the friction sticks until its limit.
+/// Damping of the twist motor, N m s/rad: large, so the friction sticks until its limit; its
+/// stiffness is this times the stick rate, so the twist relaxes to the anchor at that rate.
 const STICK_DAMPING: f32 = 1.0e3;
 
 impl SimWorld {
     /// Sets each pad's torsional friction from its current contact with the object, before
     /// a step; a no-op when the torsion coefficient is 0 (hard fingers).
-    pub(super) fn update_torsion(&mut self) {
+    pub(super) fn update_torsion(&mut self, loads: &[StepLoad; 6], fresh: &[bool; 6]) {
         let torsion = self.config.physics.torsion_m;
         if torsion <= 0.0 {
             return;
         }
-        for pad in 0..self.hand.link_colliders.len() {
+        for (pad, load) in loads.iter().enumerate() {
             let collider = self.hand.link_colliders[pad];
-            let load = self.link_load(&[collider]);
             let limit = if load.touches() {
                 torsion * load.normal as f32
             } else {
@@ -55,7 +57,7 @@ impl SimWorld {
                 load.normal_dir.y as f32,
                 load.normal_dir.z as f32,
             );
-            let frame = if limit > 0.0 {
+            let frame = if limit > 0.0 && fresh[pad] {
                 let p = Vector::new(
                     load.point.x as f32,
                     load.point.y as f32,
@@ -79,7 +81,13 @@ impl SimWorld {
                 }
                 joint
                     .data
-                    .set_motor_velocity(JointAxis::AngX, 0.0, STICK_DAMPING)
+                    .set_motor(
+                        JointAxis::AngX,
+                        0.0,
+                        0.0,
+                        STICK_DAMPING * self.config.physics.stick.rate_hz,
+                        STICK_DAMPING,
+                    )
                     .set_motor_max_force(JointAxis::AngX, limit);
             }
         }
