@@ -22,8 +22,10 @@ pub struct FingerLoad {
     pub normal_force: f64,
     /// Mean friction force over the pad while it touched, newtons.
     pub tangential_force: f64,
-    /// Fastest sliding of the object over the pad, m/s.
-    pub slip_speed: f64,
+    /// How far the object slid over the pad while it touched, metres: the fastest sliding
+    /// point's speed summed over the step's time (0 in results written before it existed).
+    #[serde(default)]
+    pub slip_distance: f64,
     /// Deepest overlap of finger and object, metres (a simulator's; 0 from hardware).
     pub penetration: f64,
     /// Mean contact point while it touched, world frame, metres.
@@ -117,7 +119,7 @@ impl HoldLoads {
             for v in [
                 f.normal_force,
                 f.tangential_force,
-                f.slip_speed,
+                f.slip_distance,
                 f.penetration,
             ] {
                 check.range(Field::at(names.forces, i), v, 0.0, f64::MAX)?;
@@ -145,7 +147,7 @@ impl HoldLoads {
 impl HoldLoads {
     /// Why this step (a lift or shake) failed, read from its loads and those of the squeeze
     /// before it: fingers that held the object in the squeeze and lost it, else friction
-    /// capacity below the weight, else the finger whose pad the object slid over fastest.
+    /// capacity below the weight, else the finger whose pad the object slid over furthest.
     pub fn failure_reason(&self, squeeze: &HoldLoads) -> String {
         let names = ["thumb", "finger 1", "finger 3"];
         let lost: Vec<&str> = self
@@ -169,8 +171,46 @@ impl HoldLoads {
             .fingers
             .iter()
             .zip(names)
-            .map(|(f, n)| (f.slip_speed, n))
+            .map(|(f, n)| (f.slip_distance, n))
             .fold((0.0, "no finger"), |a, b| if b.0 > a.0 { b } else { a });
-        format!("slid over the pads ({name} at {:.0} mm/s)", slip * 1e3)
+        format!("slid over the pads ({name} by {:.1} mm)", slip * 1e3)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn touching(slid_m: f64) -> FingerLoad {
+        FingerLoad {
+            contact_time: 1.0,
+            normal_force: 15.0,
+            slip_distance: slid_m,
+            ..FingerLoad::default()
+        }
+    }
+
+    #[test]
+    fn a_hold_that_kept_its_contacts_and_capacity_is_blamed_on_the_furthest_slide() {
+        let loads = HoldLoads {
+            fingers: [touching(0.002), touching(0.035), touching(0.001)],
+            friction_capacity: 45.0,
+            weight: 10.0,
+            friction: 1.0,
+            epsilon: 0.0,
+        };
+        assert_eq!(
+            loads.failure_reason(&loads),
+            "slid over the pads (finger 1 by 35.0 mm)"
+        );
+    }
+
+    #[test]
+    fn results_written_before_the_slip_distance_read_it_as_unknown() {
+        let old = r#"{"contact_time":1.0,"normal_force":15.0,"tangential_force":2.0,
+            "slip_speed":0.19,"penetration":0.001,"point":[0,0,0],"normal":[1,0,0]}"#;
+        let load: FingerLoad = serde_json::from_str(old).unwrap();
+        assert_eq!(load.slip_distance, 0.0);
+        assert_eq!(load.normal_force, 15.0);
     }
 }

@@ -61,11 +61,11 @@ fn loads_line(name: &str, loads: &HoldLoads) -> String {
         .iter()
         .map(|f| {
             format!(
-                "{:4.1}/{:4.1} N {:3.0}% slip {:5.1} mm/s pen {:3.1} mm",
+                "{:4.1}/{:4.1} N {:3.0}% slid {:5.1} mm pen {:3.1} mm",
                 f.normal_force,
                 f.tangential_force,
                 f.contact_time * 100.0,
-                f.slip_speed * 1e3,
+                f.slip_distance * 1e3,
                 f.penetration * 1e3
             )
         })

@@ -1,5 +1,5 @@
 //! What the physics actually does at each finger: the contact forces the solver applied, how
-//! fast the object slides over the pad, how deep the shapes overlap. Read from the narrow
+//! fast (and so how far) the object slides over the pad, how deep the shapes overlap. Read from the narrow
 //! phase after a step, so a hold that fails can say whether the force was missing or the
 //! contact slipped.
 
@@ -120,19 +120,31 @@ impl SimWorld {
 }
 
 /// Accumulates the steps of a squeeze, lift or shake into its [`HoldLoads`].
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct LoadMeter {
+    /// The physics step, seconds.
+    dt: f64,
     steps: u32,
     touched: [u32; FINGERS],
     sums: [FingerLoad; FINGERS],
 }
 
 impl LoadMeter {
+    /// A meter for steps of `dt` seconds.
+    pub fn new(dt: f64) -> Self {
+        Self {
+            dt,
+            steps: 0,
+            touched: [0; FINGERS],
+            sums: [FingerLoad::default(); FINGERS],
+        }
+    }
+
     /// Adds one step's loads.
     pub fn add(&mut self, loads: &[StepLoad; FINGERS]) {
         self.steps += 1;
         for ((load, sum), touched) in loads.iter().zip(&mut self.sums).zip(&mut self.touched) {
-            sum.slip_speed = sum.slip_speed.max(load.slip_speed);
+            sum.slip_distance += load.slip_speed * self.dt;
             sum.penetration = sum.penetration.max(load.penetration);
             if !load.touches() {
                 continue;
@@ -152,7 +164,7 @@ impl LoadMeter {
     pub fn finish(&self, friction: f64, weight: f64) -> HoldLoads {
         let mut fingers = [FingerLoad::default(); FINGERS];
         for ((out, sum), &touched) in fingers.iter_mut().zip(&self.sums).zip(&self.touched) {
-            out.slip_speed = sum.slip_speed;
+            out.slip_distance = sum.slip_distance;
             out.penetration = sum.penetration;
             if touched == 0 {
                 continue;

@@ -236,7 +236,7 @@ impl SimWorld {
         self.set_object_held(false);
         self.hand
             .hold_at_pads(&mut self.physics, holding_force, self.config.hold.stiffness);
-        let mut meter = LoadMeter::default();
+        let mut meter = self.meter();
         for _ in 0..self.steps_for(self.config.hold.squeeze_s) {
             if self.stopping() {
                 break;
@@ -245,6 +245,10 @@ impl SimWorld {
             meter.add(&self.finger_loads());
         }
         self.finish_loads(&meter)
+    }
+
+    fn meter(&self) -> LoadMeter {
+        LoadMeter::new(f64::from(self.config.physics.dt))
     }
 
     fn finish_loads(&self, meter: &LoadMeter) -> HoldLoads {
@@ -285,7 +289,7 @@ impl SimWorld {
 
     fn hold_test(&mut self, motion: impl FnOnce(&mut Self, &mut LoadMeter)) -> HoldOutcome {
         let before = self.object_in_hand();
-        let mut meter = LoadMeter::default();
+        let mut meter = self.meter();
         motion(self, &mut meter);
         let settle = self.config.hold.settle_s;
         self.drive_wrist(settle, &mut meter, |_| (Vector::ZERO, Vector::ZERO));
@@ -303,9 +307,8 @@ impl SimWorld {
         self.set_object_held(false);
         let h = self.config.hold;
         // The object settles into the hand before the test's reference pose is taken.
-        self.drive_wrist(h.settle_s, &mut LoadMeter::default(), |_| {
-            (Vector::ZERO, Vector::ZERO)
-        });
+        let mut settling = self.meter();
+        self.drive_wrist(h.settle_s, &mut settling, |_| (Vector::ZERO, Vector::ZERO));
         self.hold_test(|world, meter| {
             world.drive_wrist(h.lift_height / h.lift_speed, meter, |_| {
                 (Vector::new(0.0, 0.0, h.lift_speed), Vector::ZERO)
