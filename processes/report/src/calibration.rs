@@ -1,8 +1,9 @@
 //! Does PFC predict holding? Every hold test of a run binned by the tested grasp's PFC (the
 //! planner's confirmed estimate, `holds.confirm_samples` samples), with the share of each bin
-//! that passed the lift and that passed lift and shake: as
-//! `calibration.csv`, a reliability plot (hold success against PFC, the diagonal for a PFC
-//! that were a probability of holding) and a table in the report.
+//! that passed the lift and that passed lift and shake, with the 95 % Wilson interval of the
+//! lift + shake share (a bin of three grasps says little, and the plot shows how little): as
+//! `calibration.csv`, a reliability plot (hold success against the bin's mean PFC, the
+//! diagonal for a PFC that were a probability of holding) and a table in the report.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -31,6 +32,25 @@ pub struct Bin {
     pub lifted: u32,
     /// Those that passed lift and shake.
     pub shaken: u32,
+    /// Sum of the grasps' PFC (for the bin's mean).
+    pub pfc_sum: f64,
+}
+
+/// The 95 % Wilson score interval of `successes` out of `n` (`None` for n = 0): unlike the
+/// normal approximation it stays inside 0..1 and means something for small bins and rates
+/// of 0 or 1. Written out because it is four lines; the statistics crates offer
+/// distributions, not this interval.
+pub fn wilson(successes: u32, n: u32) -> Option<(f64, f64)> {
+    if n == 0 {
+        return None;
+    }
+    const Z: f64 = 1.959_963_984_540_054;
+    let (k, n) = (f64::from(successes), f64::from(n));
+    let p = k / n;
+    let z2n = Z * Z / n;
+    let centre = (p + z2n / 2.0) / (1.0 + z2n);
+    let half = Z * (p * (1.0 - p) / n + z2n / (4.0 * n)).sqrt() / (1.0 + z2n);
+    Some(((centre - half).max(0.0), (centre + half).min(1.0)))
 }
 
 impl Bin {
@@ -41,6 +61,14 @@ impl Bin {
     /// The share that passed lift and shake.
     pub fn shake_rate(&self) -> Option<f64> {
         (self.grasps > 0).then(|| f64::from(self.shaken) / f64::from(self.grasps))
+    }
+    /// The 95 % interval of the lift + shake share.
+    pub fn shake_interval(&self) -> Option<(f64, f64)> {
+        wilson(self.shaken, self.grasps)
+    }
+    /// The mean PFC of the bin's grasps.
+    pub fn mean_pfc(&self) -> Option<f64> {
+        (self.grasps > 0).then(|| self.pfc_sum / f64::from(self.grasps))
     }
 }
 
@@ -54,6 +82,7 @@ pub fn bins(lines: &[ResultLine]) -> Vec<Bin> {
             grasps: 0,
             lifted: 0,
             shaken: 0,
+            pfc_sum: 0.0,
         })
         .collect();
     for line in lines.iter().filter(|l| l.kind == ResultKind::Hold) {
@@ -63,6 +92,7 @@ pub fn bins(lines: &[ResultLine]) -> Vec<Bin> {
         bin.grasps += 1;
         bin.lifted += line.lift_passed;
         bin.shaken += line.lift_passed.min(line.shake_passed);
+        bin.pfc_sum += line.pfc;
     }
     bins
 }
@@ -74,19 +104,24 @@ fn rate(r: Option<f64>) -> String {
 /// `calibration.csv`: one row per bin.
 pub fn csv(bins: &[Bin]) -> String {
     let mut out = String::from(
-        "pfc_lo,pfc_hi,grasps,lift_passed,lift_shake_passed,lift_rate,lift_shake_rate\n",
+        "pfc_lo,pfc_hi,grasps,lift_passed,lift_shake_passed,lift_rate,lift_shake_rate,\
+         mean_pfc,lift_shake_lo95,lift_shake_hi95\n",
     );
     for b in bins {
+        let (lo, hi) = b.shake_interval().unzip();
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{}",
             b.lo,
             b.hi,
             b.grasps,
             b.lifted,
             b.shaken,
             rate(b.lift_rate()),
-            rate(b.shake_rate())
+            rate(b.shake_rate()),
+            rate(b.mean_pfc()),
+            rate(lo),
+            rate(hi)
         );
     }
     out
@@ -95,15 +130,23 @@ pub fn csv(bins: &[Bin]) -> String {
 /// The report's table of the bins.
 pub fn markdown(bins: &[Bin]) -> String {
     let pct = |r: Option<f64>| r.map_or_else(|| "–".into(), |r| format!("{:.0} %", r * 100.0));
-    let mut out =
-        String::from("| PFC | grasps tested | lift | lift + shake |\n|---|---:|---:|---:|\n");
+    let mut out = String::from(
+        "| PFC | grasps tested | mean PFC | lift | lift + shake | its 95 % interval |\n\
+         |---|---:|---:|---:|---:|---|\n",
+    );
     for b in bins {
+        let interval = b.shake_interval().map_or_else(
+            || "–".into(),
+            |(lo, hi)| format!("{:.0}–{:.0} %", lo * 100.0, hi * 100.0),
+        );
         let _ = writeln!(
             out,
-            "| {:.1}–{:.1} | {} | {} | {} |",
+            "| {:.1}–{:.1} | {} | {} | {} | {} | {interval} |",
             b.lo,
             b.hi,
             b.grasps,
+            b.mean_pfc()
+                .map_or_else(|| "–".into(), |m| format!("{m:.2}")),
             pct(b.lift_rate()),
             pct(b.shake_rate())
         );
@@ -130,7 +173,7 @@ impl Figure for Reliability<'_> {
         chart
             .configure_mesh()
             .light_line_style(WHITE)
-            .x_desc("PFC of the tested grasp (bin centre)")
+            .x_desc("PFC of the tested grasps (bin mean; bars: 95 % interval of lift + shake)")
             .y_desc("share of the bin's grasps that held")
             .draw()?;
         chart.draw_series(LineSeries::new([(0.0, 0.0), (1.0, 1.0)], BLACK.mix(0.4)))?;
@@ -141,7 +184,7 @@ impl Figure for Reliability<'_> {
             let points: Vec<(f64, f64)> = self
                 .0
                 .iter()
-                .filter_map(|b| Some(((b.lo + b.hi) / 2.0, rate(b)?)))
+                .filter_map(|b| Some((b.mean_pfc()?, rate(b)?)))
                 .collect();
             chart
                 .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))?
@@ -149,6 +192,18 @@ impl Figure for Reliability<'_> {
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour));
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
         }
+        chart.draw_series(self.0.iter().filter_map(|b| {
+            let (lo, hi) = b.shake_interval()?;
+            let rate = b.shake_rate()?;
+            Some(ErrorBar::new_vertical(
+                b.mean_pfc()?,
+                lo,
+                rate,
+                hi,
+                RED.mix(0.6).stroke_width(1),
+                8,
+            ))
+        }))?;
         crate::plots::legend(&mut chart)?;
         root.present()
     }
@@ -196,12 +251,31 @@ mod tests {
         assert_eq!((b[2].grasps, b[2].shaken), (1, 1));
         assert_eq!((b[4].grasps, b[4].lifted, b[4].shaken), (2, 2, 1));
         assert_eq!(b[1].lift_rate(), None);
+        assert_eq!(b[4].mean_pfc(), Some(0.925));
         assert!(
             csv(&b)
                 .lines()
                 .nth(5)
                 .unwrap()
-                .starts_with("0.8,1,2,2,1,1.000,0.500")
+                .starts_with("0.8,1,2,2,1,1.000,0.500,0.925,")
+        );
+    }
+
+    #[test]
+    fn the_wilson_interval_is_wide_for_small_bins_and_stays_in_the_unit_interval() {
+        assert_eq!(wilson(0, 0), None);
+        let (lo, hi) = wilson(0, 3).unwrap();
+        assert!(lo.abs() < 1e-12 && (hi - 0.5615).abs() < 1e-3, "{lo} {hi}");
+        // 215 of 226: a narrow interval round 0.95.
+        let (lo, hi) = wilson(215, 226).unwrap();
+        assert!(
+            (lo - 0.9152).abs() < 1e-3 && (hi - 0.9727).abs() < 1e-3,
+            "{lo} {hi}"
+        );
+        let (lo, hi) = wilson(5, 5).unwrap();
+        assert!(
+            (1.0 - hi).abs() < 1e-12 && (lo - 0.5655).abs() < 1e-3,
+            "{lo} {hi}"
         );
     }
 }
