@@ -1,10 +1,12 @@
 //! The shape model's costs: adding one touch (incremental, O(n^2)) against refitting from
-//! scratch at the same size, a 64^3 mean/variance grid, and mesh extraction.
+//! scratch at the same size, a 64^3 mean/variance grid, mesh extraction, and the published
+//! centre of mass (16^3 cells, variances only near the surface) against the exact variance of
+//! every cell it used to take.
 
 use std::time::Duration;
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
-use glance_gpis::{Gpis, GpisConfig, Kind, Observation, SceneBox, extract};
+use glance_gpis::{Gpis, GpisConfig, Kind, Observation, SceneBox, centre_of_mass, extract};
 
 /// n support points on and around a 5 cm sphere, deterministic.
 fn observations(n: usize) -> Vec<Observation> {
@@ -95,5 +97,55 @@ fn grid_and_mesh(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, add_versus_refit, grid_and_mesh);
+/// What the camera sees of a 4 cm x 10 cm cylinder standing at the origin (the near half,
+/// 4 mm apart), the model built from it as at a trial start, and `touches` contacts on the
+/// far side.
+fn camera_model(touches: usize) -> Gpis {
+    let mut cloud = Vec::new();
+    for i in 0..25 {
+        for j in 0..40 {
+            let a = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * f64::from(i) / 24.0;
+            cloud.push([0.04 * a.cos(), 0.04 * a.sin(), 0.0025 * f64::from(j)]);
+        }
+    }
+    let mut model = Gpis::from_camera(&cloud, GpisConfig::default()).expect("a valid cloud");
+    for t in 0..touches {
+        let a = std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * t as f64 / touches as f64;
+        let z = 0.02 + 0.06 * (t % 4) as f64 / 3.0;
+        model
+            .add_contact([0.04 * a.cos(), 0.04 * a.sin(), z])
+            .expect("in the scene");
+    }
+    model
+}
+
+fn centre_of_mass_grid(c: &mut Criterion) {
+    let model = camera_model(60);
+    let n = 16;
+    let s = *model.scene();
+    let mut grid = Vec::with_capacity(n * n * n);
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                grid.push(s.cell_centre(n, i, j, k));
+            }
+        }
+    }
+    let mut group = c.benchmark_group(format!("gpis_com16_n{}", model.len()));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(3));
+    group.bench_function("screened", |b| b.iter(|| centre_of_mass(&model, n)));
+    group.bench_function("every_cell_exact", |b| {
+        b.iter(|| model.predict_batch(&grid))
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    add_versus_refit,
+    grid_and_mesh,
+    centre_of_mass_grid
+);
 criterion_main!(benches);

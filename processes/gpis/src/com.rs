@@ -3,6 +3,14 @@
 
 use crate::model::Gpis;
 
+/// How many standard deviations (bounded from above) a cell's mean must lie from zero for the
+/// cell to count as certainly inside or outside: its inside probability is then within
+/// Phi(-8) = 6e-16 of 0 or 1, and it needs no exact variance.
+const CERTAIN_Z: f64 = 8.0;
+
+/// Observations behind the second, tighter screen of the cells the first leaves.
+const NEAREST: usize = 16;
+
 /// Centre of mass and its covariance, metres and m^2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CentreOfMass {
@@ -22,7 +30,9 @@ fn phi(x: f64) -> f64 {
 /// Centre of the cells with negative mean on an `n`^3 grid over the scene box. The covariance
 /// treats each cell as inside with probability p = Phi(-mean / sd), independently, and
 /// propagates that to the weighted centroid (delta method): sum p(1-p)(x-c)(x-c)^T / (sum p)^2.
-/// None when no cell is inside.
+/// Only the cells near the surface, where p is neither 0 nor 1, get the O(n^2) variance; the
+/// others are screened out by an O(n) bound, then by the variance given the 16 nearest
+/// observations. None when no cell is inside.
 pub fn centre_of_mass(model: &Gpis, n: usize) -> Option<CentreOfMass> {
     centre_of_mass_or_stop(model, n, || false).unwrap_or(None)
 }
@@ -31,32 +41,85 @@ pub fn centre_of_mass(model: &Gpis, n: usize) -> Option<CentreOfMass> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Stopped;
 
-/// [`centre_of_mass`], looking at `stop` after each slice of the grid (the whole grid takes
-/// a good part of a second at a few hundred support points): a stopping process gives it up.
+/// [`centre_of_mass`], looking at `stop` after each slice of the grid: a stopping process
+/// gives it up.
 pub fn centre_of_mass_or_stop(
     model: &Gpis,
     n: usize,
     stop: fn() -> bool,
 ) -> Result<Option<CentreOfMass>, Stopped> {
+    screened(model, n, stop, CERTAIN_Z)
+}
+
+/// The centre of mass with exact variances only where |mean| < `certain_z` x the bound on
+/// the standard deviation (infinity: everywhere).
+fn screened(
+    model: &Gpis,
+    n: usize,
+    stop: fn() -> bool,
+    certain_z: f64,
+) -> Result<Option<CentreOfMass>, Stopped> {
     let scene = model.scene();
-    let mut cells = Vec::with_capacity(n * n * n);
-    let mut predictions = Vec::with_capacity(n * n * n);
-    for i in 0..n {
+    let cells: Vec<[f64; 3]> = (0..n * n * n)
+        .map(|c| scene.cell_centre(n, c / (n * n), c / n % n, c % n))
+        .collect();
+    // Per cell its mean and whether it may lie near the surface, over the machine's cores in
+    // slices (the order, and so the result, does not depend on how many).
+    let slice = n * n;
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+    let per_thread = n.div_ceil(threads) * slice;
+    let parts: Vec<Result<Vec<(f64, bool)>, Stopped>> = std::thread::scope(|scope| {
+        let workers: Vec<_> = cells
+            .chunks(per_thread.max(1))
+            .map(|part| {
+                scope.spawn(move || {
+                    let mut out = Vec::with_capacity(part.len());
+                    for slice in part.chunks(slice) {
+                        if stop() {
+                            return Err(Stopped);
+                        }
+                        out.extend(slice.iter().map(|cell| {
+                            let s = model.screen(cell);
+                            let near_zero = |bound: f64| s.mean.abs() < certain_z * bound.sqrt();
+                            let near = near_zero(s.variance_bound)
+                                && near_zero(model.variance_bound_near(cell, NEAREST));
+                            (s.mean, near)
+                        }));
+                    }
+                    Ok(out)
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| w.join().expect("a screening thread panicked"))
+            .collect()
+    });
+    let mut screens = Vec::with_capacity(cells.len());
+    for part in parts {
+        screens.extend(part?);
+    }
+    let means: Vec<f64> = screens.iter().map(|(m, _)| *m).collect();
+    // Inside probability of each cell: exact 0 or 1 until its variance says otherwise.
+    let mut inside_p: Vec<f64> = means
+        .iter()
+        .map(|&m| if m < 0.0 { 1.0 } else { 0.0 })
+        .collect();
+    let uncertain: Vec<usize> = (0..cells.len()).filter(|&i| screens[i].1).collect();
+    for chunk in uncertain.chunks(n * n) {
         if stop() {
             return Err(Stopped);
         }
-        let slice = cells.len();
-        for j in 0..n {
-            for k in 0..n {
-                cells.push(scene.cell_centre(n, i, j, k));
-            }
+        let queries: Vec<[f64; 3]> = chunk.iter().map(|&i| cells[i]).collect();
+        for (&i, pred) in chunk.iter().zip(model.predict_batch(&queries)) {
+            let sd = pred.variance.sqrt().max(1e-12);
+            inside_p[i] = phi(-pred.mean / sd);
         }
-        predictions.extend(model.predict_batch(&cells[slice..]));
     }
     let inside: Vec<&[f64; 3]> = cells
         .iter()
-        .zip(&predictions)
-        .filter(|(_, p)| p.mean < 0.0)
+        .zip(&means)
+        .filter(|(_, m)| **m < 0.0)
         .map(|(c, _)| c)
         .collect();
     if inside.is_empty() {
@@ -72,9 +135,7 @@ pub fn centre_of_mass_or_stop(
     });
     let mut covariance = [[0.0; 3]; 3];
     let mut total = 0.0;
-    for (c, pred) in cells.iter().zip(&predictions) {
-        let sd = pred.variance.sqrt().max(1e-12);
-        let p = phi(-pred.mean / sd);
+    for (c, &p) in cells.iter().zip(&inside_p) {
         total += p;
         let w = p * (1.0 - p);
         let d = [c[0] - mean[0], c[1] - mean[1], c[2] - mean[2]];
@@ -98,7 +159,69 @@ pub fn centre_of_mass_or_stop(
 
 #[cfg(test)]
 mod tests {
-    use super::phi;
+    use super::{phi, screened};
+    use crate::{Gpis, GpisConfig};
+
+    /// A camera's view of the near half of a 5 cm sphere at 10 cm height, and two touches on
+    /// its far side.
+    fn model() -> Gpis {
+        let mut cloud = Vec::new();
+        for i in 0..400 {
+            let golden = f64::from(i) * 2.399_963;
+            let z = 1.0 - 2.0 * (f64::from(i) + 0.5) / 400.0;
+            let r = (1.0 - z * z).sqrt();
+            let x = 0.05 * r * golden.cos();
+            if x > 0.0 {
+                cloud.push([x, 0.05 * r * golden.sin(), 0.1 + 0.05 * z]);
+            }
+        }
+        let mut model = Gpis::from_camera(&cloud, GpisConfig::default()).unwrap();
+        model.add_contact([-0.05, 0.0, 0.1]).unwrap();
+        model.add_contact([-0.035, 0.035, 0.1]).unwrap();
+        model
+    }
+
+    #[test]
+    fn the_screen_bounds_the_variance_and_gives_the_exact_mean() {
+        let model = model();
+        let scene = *model.scene();
+        for i in 0..6 {
+            for j in 0..6 {
+                for k in 0..6 {
+                    let p = scene.cell_centre(6, i, j, k);
+                    let (s, exact) = (model.screen(&p), model.predict(&p));
+                    assert_eq!(s.mean, exact.mean);
+                    assert!(s.variance_bound >= exact.variance, "{p:?}: {s:?} {exact:?}");
+                    let near = model.variance_bound_near(&p, 16);
+                    assert!(near >= exact.variance && near <= s.variance_bound * (1.0 + 1e-12));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn screening_out_the_certain_cells_changes_the_centre_of_mass_by_rounding_only() {
+        let model = model();
+        let fast = screened(&model, 16, || false, super::CERTAIN_Z)
+            .unwrap()
+            .unwrap();
+        let exact = screened(&model, 16, || false, f64::INFINITY)
+            .unwrap()
+            .unwrap();
+        assert_eq!(fast.mean, exact.mean);
+        assert_eq!(fast.inside_cells, exact.inside_cells);
+        for (a, b) in fast
+            .covariance
+            .iter()
+            .flatten()
+            .zip(exact.covariance.iter().flatten())
+        {
+            assert!(
+                (a - b).abs() <= 1e-9 * b.abs().max(1e-12),
+                "{fast:?} {exact:?}"
+            );
+        }
+    }
 
     #[test]
     fn normal_cdf_is_accurate() {

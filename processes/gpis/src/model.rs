@@ -20,6 +20,16 @@ pub struct Prediction {
     pub variance: f64,
 }
 
+/// The mean at a point and an upper bound on its variance, both in O(n): enough to tell that a
+/// point is certainly inside or outside without the O(n^2) variance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Screen {
+    /// Posterior mean (exactly [`Prediction::mean`]).
+    pub mean: f64,
+    /// At least the posterior variance.
+    pub variance_bound: f64,
+}
+
 /// The shape model.
 #[derive(Debug, Clone)]
 pub struct Gpis {
@@ -233,6 +243,58 @@ impl Gpis {
     pub fn mean(&self, p: &[f64; 3]) -> f64 {
         self.kernel
             .weighted_sum(p, self.observations.iter().map(|o| &o.point), &self.weights)
+    }
+
+    /// Mean and a variance bound at `p` in one O(n) pass. Conditioning on fewer observations
+    /// never lowers a GP's variance, so the variance given the single most informative
+    /// observation, k0 - k(p, o)^2 / (k0 + noise_o), bounds the posterior's from above.
+    pub fn screen(&self, p: &[f64; 3]) -> Screen {
+        let prior = self.kernel.prior_variance();
+        let mut mean = 0.0;
+        let mut explained: f64 = 0.0;
+        for (o, w) in self.observations.iter().zip(&self.weights) {
+            let k = self.kernel.between(p, &o.point);
+            mean += w * k;
+            explained = explained.max(k * k / (prior + o.kind.noise(&self.config.noise)));
+        }
+        Screen {
+            mean,
+            variance_bound: (prior - explained).max(0.0),
+        }
+    }
+
+    /// A tighter variance bound at `p` than [`Gpis::screen`]'s: the variance given the `m`
+    /// observations nearest to `p` (the most correlated), in O(n + m^3). The prior variance
+    /// when those do not factor (never below the true variance either way).
+    pub fn variance_bound_near(&self, p: &[f64; 3], m: usize) -> f64 {
+        let prior = self.kernel.prior_variance();
+        let m = m.min(self.len());
+        if m == 0 {
+            return prior;
+        }
+        let mut near: Vec<(f64, usize)> = self
+            .observations
+            .iter()
+            .enumerate()
+            .map(|(i, o)| (self.kernel.between(p, &o.point), i))
+            .collect();
+        near.select_nth_unstable_by(m - 1, |a, b| b.0.total_cmp(&a.0));
+        let near = &near[..m];
+        let noise = &self.config.noise;
+        let gram = nalgebra::DMatrix::from_fn(m, m, |a, b| {
+            let (oa, ob) = (&self.observations[near[a].1], &self.observations[near[b].1]);
+            let k = self.kernel.between(&oa.point, &ob.point);
+            if a == b { k + oa.kind.noise(noise) } else { k }
+        });
+        let Some(factor) = gram.cholesky() else {
+            return prior;
+        };
+        let k = nalgebra::DVector::from_iterator(m, near.iter().map(|(k, _)| *k));
+        let explained = factor
+            .l()
+            .solve_lower_triangular(&k)
+            .map_or(0.0, |v| v.norm_squared());
+        (prior - explained).max(0.0)
     }
 
     /// Mean and variance at `p`: O(n^2) for the variance.
