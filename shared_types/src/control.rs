@@ -47,8 +47,11 @@ pub struct TrialControl {
     pub phase: u32,
     /// Number of attempts after which the trial stops (N_STOP).
     pub n_stop: u32,
-    /// Padding (keeps the layout 8-byte aligned).
-    pub _reserved: u32,
+    /// The trial also stops once it has found this many grasps with PFC above `goal_pfc`
+    /// (0: no such goal), as the attempts-to-N-grasps study needs no attempt after its N-th.
+    pub goal_grasps: u32,
+    /// The PFC a grasp must exceed to count towards `goal_grasps`.
+    pub goal_pfc: f64,
 }
 
 impl TrialControl {
@@ -73,6 +76,7 @@ impl Payload for TrialControl {
         })?;
         check.enumeration::<Method>(Field::new("method"), "method", self.method)?;
         check.enumeration::<Phase>(Field::new("phase"), "phase", self.phase)?;
+        check.range(Field::new("goal_pfc"), self.goal_pfc, 0.0, 1.0)?;
         Ok(())
     }
 }

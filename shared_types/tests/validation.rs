@@ -46,6 +46,10 @@ fn well_formed_payloads_pass() {
     control.phase = Phase::Start.as_u32();
     control.validate().unwrap();
     assert_eq!(control.object_name(), "softball");
+    control.goal_pfc = f64::NAN;
+    assert!(error_text(&control).contains("goal_pfc"));
+    control.goal_pfc = 1.5;
+    assert!(error_text(&control).contains("goal_pfc"));
     let mut state = HandState::zeroed();
     state.wrist = Pose::IDENTITY;
     state.fingertips = [Pose::IDENTITY; FINGERS];

@@ -51,6 +51,21 @@ fn summaries(out: &Path, session: u32) -> Vec<u64> {
     trials
 }
 
+/// Every result line of trial `trial` in any lane folder, in the order written.
+fn lines_of(out: &Path, trial: u64) -> Vec<Value> {
+    let mut lines = Vec::new();
+    for lane in std::fs::read_dir(out.join("lanes")).unwrap() {
+        let text =
+            std::fs::read_to_string(lane.unwrap().path().join("results.jsonl")).unwrap_or_default();
+        lines.extend(
+            text.lines()
+                .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+                .filter(|v| v["trial"].as_u64() == Some(trial)),
+        );
+    }
+    lines
+}
+
 #[test]
 fn a_shrunken_experiment_resumes_and_writes_table_one_for_both_methods() {
     let instance = unique_instance("experiment");
@@ -113,6 +128,18 @@ fn a_shrunken_experiment_resumes_and_writes_table_one_for_both_methods() {
     assert_eq!(methods, ["bo", "baseline", "bo", "baseline"], "{csv}");
     let ten = std::fs::read_to_string(out.join("ten-grasps.csv")).unwrap();
     assert_eq!(ten.lines().count(), 3, "{ten}");
+    // A grasp run ends at its 2nd grasp above PFC 0.8 (or at its cap, pre-exploration not
+    // counted): no attempt after it.
+    for trial in [13, 14] {
+        let pfcs: Vec<f64> = lines_of(&out, trial)
+            .iter()
+            .filter(|v| v["kind"] == "attempt")
+            .map(|v| v["pfc"].as_f64().unwrap())
+            .collect();
+        let good = |upto: usize| pfcs[..upto].iter().filter(|&&p| p > 0.8).count();
+        assert!(!pfcs.is_empty(), "trial {trial}");
+        assert!(good(pfcs.len() - 1) < 2, "trial {trial} went on: {pfcs:?}");
+    }
     for file in [
         "report.md",
         "trials.json",

@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use glance_supervisor::config::Invalid;
-use glance_trials::{TrialSpec, TrialsSection, plan};
+use glance_trials::{Goal, TrialSpec, TrialsSection, plan};
 use shared_types::Method;
 
 use crate::config::{ExperimentSection, TenGraspsSection};
@@ -169,6 +169,11 @@ impl ExperimentPlan {
                         method: *method,
                         seed: section.seed + u64::from(trial),
                         attempts: study.cap,
+                        // A run has its answer at its N-th good grasp: no attempt after it.
+                        goal: Some(Goal {
+                            grasps: study.grasps,
+                            pfc: study.pfc,
+                        }),
                     });
                 }
             }

@@ -154,6 +154,7 @@ mod tests {
             method: Method::Bo,
             seed: 1,
             attempts: 10,
+            goal: None,
         };
         let attempt = |trial, attempt, pfc| ResultLine {
             pfc,

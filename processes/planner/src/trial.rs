@@ -98,6 +98,10 @@ pub struct TrialPlanner {
     prior_good: usize,
     searched: u32,
     progress: Progress,
+    /// Stop once this many grasps with PFC above the second value are found (see
+    /// [`TrialPlanner::with_goal`]).
+    goal: Option<(u32, f64)>,
+    reached: u32,
 }
 
 impl TrialPlanner {
@@ -129,7 +133,16 @@ impl TrialPlanner {
                 best_y: f64::NEG_INFINITY,
                 ..Progress::default()
             },
+            goal: None,
+            reached: 0,
         })
+    }
+
+    /// The trial also ends once `grasps` attempts (pre-exploration included) scored a PFC
+    /// above `pfc`; `grasps` 0 sets no goal.
+    pub fn with_goal(mut self, grasps: u32, pfc: f64) -> Self {
+        self.goal = (grasps > 0).then_some((grasps, pfc));
+        self
     }
 
     /// BO's asks end early once `stop` returns true (a stopping process).
@@ -141,7 +154,9 @@ impl TrialPlanner {
     /// Where the trial is.
     pub fn stage(&self) -> Stage {
         let prior = &self.config.prior;
-        if self.method == Method::Bo
+        if self.goal.is_some_and(|(grasps, _)| self.reached >= grasps) {
+            Stage::Finished
+        } else if self.method == Method::Bo
             && self.prior_good < prior.min_good
             && self.prior_attempts < prior.max_attempts
         {
@@ -189,6 +204,9 @@ impl TrialPlanner {
         p.best_pfc = p.best_pfc.max(e.pfc);
         p.best_y = p.best_y.max(e.y);
         p.stable += u32::from(e.pfc > STABLE_PFC);
+        if let Some((_, pfc)) = self.goal {
+            self.reached += u32::from(e.pfc > pfc);
+        }
     }
 }
 
@@ -246,6 +264,30 @@ mod tests {
             }
             assert_eq!(replayed.ask(), first.ask(), "{method:?}");
         }
+    }
+
+    #[test]
+    fn a_trial_with_a_goal_ends_at_its_nth_good_grasp_prior_included() {
+        for method in [Method::Bo, Method::Baseline] {
+            let mut t = planner(method).with_goal(1, 0.8);
+            let mut n = 0;
+            while let Some(x) = t.ask() {
+                let pfc = if n % 2 == 1 { 0.9 } else { 0.8 };
+                t.tell(&x, Evaluation { pfc, y: pfc });
+                n += 1;
+            }
+            // 0.8 does not exceed the goal's 0.8; the first 0.9 is the second attempt (N_STOP
+            // is 4, and BO's prior alone would take 6).
+            assert_eq!(n, 2, "{method:?}");
+            assert_eq!(t.stage(), Stage::Finished);
+        }
+        let mut unbounded = planner(Method::Baseline).with_goal(0, 0.5);
+        let mut n = 0;
+        while let Some(x) = unbounded.ask() {
+            unbounded.tell(&x, Evaluation { pfc: 1.0, y: 1.0 });
+            n += 1;
+        }
+        assert_eq!(n, 4, "no goal: N_STOP");
     }
 
     #[test]

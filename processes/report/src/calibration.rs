@@ -227,6 +227,7 @@ mod tests {
             method: shared_types::Method::Bo,
             seed: 1,
             attempts: 60,
+            goal: None,
         };
         ResultLine {
             pfc,

@@ -198,6 +198,7 @@ mod tests {
             method: shared_types::Method::Bo,
             seed: 1,
             attempts: 60,
+            goal: None,
         };
         let line = ResultLine {
             pfc: 0.9,

@@ -15,5 +15,5 @@ pub use results::{ResultLine, ResultsFile};
 pub use run::{TrialsError, TrialsOutcome, run_trials};
 pub use runner::{TrialRunner, progress_bar};
 pub use section::{TrialsSection, check_object};
-pub use spec::{TrialQueue, TrialSpec, plan};
+pub use spec::{Goal, TrialQueue, TrialSpec, plan};
 pub use summary::{TrialFailure, TrialSummary};

@@ -147,6 +147,7 @@ mod tests {
             method: Method::Bo,
             seed: 2,
             attempts: 60,
+            goal: None,
         };
         ResultLine {
             pfc: 0.5,

@@ -147,6 +147,8 @@ impl TrialRunner {
             c.method = method.as_u32();
             c.phase = Phase::Start.as_u32();
             c.n_stop = spec.attempts;
+            c.goal_grasps = spec.goal.map_or(0, |g| g.grasps);
+            c.goal_pfc = spec.goal.map_or(0.0, |g| g.pfc);
         })
     }
 

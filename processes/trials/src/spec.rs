@@ -23,6 +23,20 @@ pub struct TrialSpec {
     pub seed: u64,
     /// N_STOP: the attempts of the method.
     pub attempts: u32,
+    /// Stop earlier, once this goal is reached.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal: Option<Goal>,
+}
+
+/// A trial that ends once it has found `grasps` grasps with PFC above `pfc` (every attempt
+/// counting, pre-exploration included), or at N_STOP if that comes first.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Goal {
+    /// Grasps to find.
+    pub grasps: u32,
+    /// The PFC each must exceed.
+    pub pfc: f64,
 }
 
 /// Every object with every method, `trials` times, numbered from 1.
@@ -38,6 +52,7 @@ pub fn plan(section: &TrialsSection) -> Vec<TrialSpec> {
                     method: *method,
                     seed: section.seed + u64::from(trial),
                     attempts: section.attempts,
+                    goal: None,
                 });
             }
         }

@@ -88,7 +88,8 @@ fn build_search(t: &mut Trial, ctx: &Context, out: &mut Outbox) -> bool {
         t.control.n_stop,
     ) {
         Ok(p) => {
-            t.planner = Some(p.with_stop(ctx.stop));
+            let goal = (t.control.goal_grasps, t.control.goal_pfc);
+            t.planner = Some(p.with_stop(ctx.stop).with_goal(goal.0, goal.1));
             if journaled.is_none() {
                 t.journal(&Entry::Plan { centre });
             }
