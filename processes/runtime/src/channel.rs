@@ -20,6 +20,7 @@ use tracing::warn;
 use crate::clock::monotonic_ns;
 use crate::error::RuntimeError;
 use crate::metrics::Metrics;
+use crate::poll::poll_until;
 
 type IpcPublisher<T> = iceoryx2::port::publisher::Publisher<ipc::Service, T, ()>;
 type IpcSubscriber<T> = iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()>;
@@ -254,14 +255,17 @@ impl<T: Payload> Subscriber<T> {
         self.subscriber.has_samples().unwrap_or(false)
     }
 
-    /// Blocks until `accept` takes a valid sample or `timeout` passes (lock-step replies).
-    /// Samples `accept` declines (stale replies) are dropped. Returns whether one was taken.
+    /// Waits until `accept` takes a valid sample or `timeout` passes (lock-step replies):
+    /// polls for up to `poll` (see [`poll_until`]), then blocks on the event. Samples `accept`
+    /// declines (stale replies) are dropped. Returns whether one was taken.
     pub fn wait_for(
         &self,
         timeout: std::time::Duration,
+        poll: std::time::Duration,
         mut accept: impl FnMut(Received<'_, T>) -> bool,
     ) -> Result<bool, RuntimeError> {
         let deadline = std::time::Instant::now() + timeout;
+        let wait_error = |e| RuntimeError::ipc("wait on", self.topic, e);
         loop {
             let mut taken = false;
             self.drain(|m| taken = taken || accept(m))?;
@@ -272,9 +276,12 @@ impl<T: Payload> Subscriber<T> {
             if left.is_zero() {
                 return Ok(false);
             }
-            self.listener
-                .timed_wait(|_| {}, left)
-                .map_err(|e| RuntimeError::ipc("wait on", self.topic, e))?;
+            if !poll.is_zero() && poll_until(poll.min(left), || self.has_samples()) {
+                // The sample's notification is spent here, or the next block would not block.
+                self.listener.try_wait(|_| {}).map_err(wait_error)?;
+                continue;
+            }
+            self.listener.timed_wait(|_| {}, left).map_err(wait_error)?;
         }
     }
 

@@ -1,10 +1,11 @@
 //! The event-driven wait loop of a process: one WaitSet over the listeners of its subscribers,
-//! with per-source deadlines, an optional periodic tick, and an optional short spin before
-//! blocking (a measured tuning knob: it trades CPU for wake-up latency).
+//! with per-source deadlines, an optional periodic tick, and an optional poll before blocking
+//! (it trades CPU for wake-up latency, and yields the vCPU to a peer that needs it).
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use crate::context::termination_requested;
+use crate::poll::poll_until;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
@@ -101,7 +102,7 @@ impl EventLoop {
         Self::default()
     }
 
-    /// Polls the sources for up to `spin` before each blocking wait.
+    /// Polls the sources for up to `spin` before each blocking wait (see [`poll_until`]).
     pub fn spin(mut self, spin: Duration) -> Self {
         self.spin = spin;
         self
@@ -182,28 +183,24 @@ impl EventLoop {
         }
     }
 
-    /// Polls every source until one has data (handled at once) or the spin budget is spent.
+    /// Polls every source until one has data (handled at once) or the spin budget is spent,
+    /// yielding the vCPU between looks.
     fn spin_once(
         &self,
         sources: &[Source<'_>],
         callback: &mut impl FnMut(Wake) -> Flow,
     ) -> Option<LoopExit> {
-        let start = Instant::now();
-        while start.elapsed() < self.spin {
-            for (i, source) in sources.iter().enumerate() {
-                if source.wakeable.has_data() {
-                    let _ = source.wakeable.listener().try_wait(|_| {});
-                    if callback(Wake::Data(i)) == Flow::Stop {
-                        return Some(LoopExit::Stopped);
-                    }
-                    return None;
-                }
-            }
-            if termination_requested() {
-                return Some(LoopExit::Signal);
-            }
-            std::hint::spin_loop();
+        let (mut ready, mut signalled) = (None, false);
+        poll_until(self.spin, || {
+            signalled = termination_requested();
+            ready = sources.iter().position(|s| s.wakeable.has_data());
+            signalled || ready.is_some()
+        });
+        if signalled {
+            return Some(LoopExit::Signal);
         }
-        None
+        let i = ready?;
+        let _ = sources[i].wakeable.listener().try_wait(|_| {});
+        (callback(Wake::Data(i)) == Flow::Stop).then_some(LoopExit::Stopped)
     }
 }

@@ -19,6 +19,7 @@ pub mod json_lines;
 pub mod lock;
 pub mod logging;
 pub mod metrics;
+pub mod poll;
 pub mod run_folder;
 pub mod settings;
 
@@ -33,5 +34,6 @@ pub use handlers::Handlers;
 pub use instance::Instance;
 pub use lock::{InstanceLock, LockError};
 pub use metrics::{CpuUsage, Metrics, MetricsDump};
+pub use poll::poll_until;
 pub use run_folder::RunFolder;
 pub use settings::{Settings, SettingsArgs, load_settings, objects_to_check};

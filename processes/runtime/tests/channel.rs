@@ -181,13 +181,45 @@ fn a_late_subscriber_gets_the_history_a_quiet_publisher_offers() {
     late.drain(|m| seen.push(m.payload.header.trial)).unwrap();
     publisher.offer_history().unwrap();
     let got = late
-        .wait_for(Duration::from_secs(2), |m| {
+        .wait_for(Duration::from_secs(2), Duration::ZERO, |m| {
             seen.push(m.payload.header.trial);
             true
         })
         .unwrap();
     assert!(got, "no history after offer_history; seen before: {seen:?}");
     assert_eq!(seen, [7]);
+}
+
+#[test]
+fn a_polled_wait_drops_stale_replies_takes_the_awaited_one_and_times_out() {
+    let ctx = context("polled");
+    let replies = ctx.subscriber(&topics::TACTILE_CONTACTS).unwrap();
+    let instance = ctx.instance().clone();
+    let peer = std::thread::spawn(move || {
+        let peer = ProcessContext::new("peer", Stage::Probe, instance).unwrap();
+        let publisher = peer.publisher(&topics::TACTILE_CONTACTS).unwrap();
+        for seq in [1, 2] {
+            std::thread::sleep(Duration::from_millis(10));
+            publisher.publish(|c| c.header.seq = seq).unwrap();
+        }
+    });
+    let mut taken = Vec::new();
+    let got = replies
+        .wait_for(Duration::from_secs(5), Duration::from_secs(2), |m| {
+            taken.push(m.payload.header.seq);
+            m.payload.header.seq == 2
+        })
+        .unwrap();
+    peer.join().unwrap();
+    assert!(got && taken == [1, 2], "taken {taken:?}");
+    // Nothing comes: the wait polls, then blocks, and gives up at its timeout.
+    let start = std::time::Instant::now();
+    let got = replies
+        .wait_for(Duration::from_millis(30), Duration::from_millis(5), |_| {
+            true
+        })
+        .unwrap();
+    assert!(!got && start.elapsed() >= Duration::from_millis(30));
 }
 
 #[test]

@@ -34,8 +34,11 @@ pub struct SimConfig {
 pub struct PhysicsConfig {
     /// Physics and control step, seconds (1 kHz like the hand's controller).
     pub dt: f32,
-    /// Solver iterations per step.
+    /// Solver iterations (substeps) per step: each one refactors the hand's mass matrix.
     pub solver_iterations: usize,
+    /// Velocity-solver passes per substep, on the same mass matrix (rapier's internal PGS
+    /// iterations): accuracy for a fraction of a substep's cost.
+    pub pgs_iterations: usize,
     /// Friction coefficient of the pads and objects.
     pub friction: f32,
     /// A manifold point counts as touch at this separation or less, metres.
@@ -107,6 +110,9 @@ pub struct ClosingConfig {
     pub speed: f64,
     /// How long the driver waits for the contacts of a frame, milliseconds.
     pub deadline_ms: u64,
+    /// How long the wait for a frame's contacts polls before it blocks, microseconds (0: block
+    /// at once). A blocked wait wakes through the kernel, tens of microseconds on a VM.
+    pub poll_us: u64,
     /// Position gain (N m/rad) and damping (N m s/rad) of the joint motors.
     pub stiffness: f32,
     /// See `stiffness`.
@@ -194,7 +200,8 @@ impl Default for PhysicsConfig {
     fn default() -> Self {
         Self {
             dt: 0.001,
-            solver_iterations: 8,
+            solver_iterations: 2,
+            pgs_iterations: 4,
             friction: 1.0,
             touch_distance: 0.0005,
             torsion_m: 0.005,
@@ -243,6 +250,7 @@ impl Default for ClosingConfig {
             overshoot: 1.0,
             speed: 1.745,
             deadline_ms: 200,
+            poll_us: 1000,
             stiffness: 20.0,
             damping: 1.0,
         }
@@ -296,6 +304,7 @@ impl SimConfig {
         let p = &self.physics;
         positive("physics.dt", f64::from(p.dt))?;
         positive("physics.solver_iterations", p.solver_iterations as f64)?;
+        positive("physics.pgs_iterations", p.pgs_iterations as f64)?;
         non_negative("physics.friction", f64::from(p.friction))?;
         non_negative("physics.touch_distance", f64::from(p.touch_distance))?;
         non_negative("physics.torsion_m", f64::from(p.torsion_m))?;

@@ -13,7 +13,7 @@ use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext, RunFolder, SettingsArgs};
 use glance_sim::SimConfig;
 use glance_sim::driver::{Answer, Driver};
-use glance_sim::reflex::TactileLink;
+use glance_sim::reflex::{FrameWait, TactileLink};
 use shared_types::{Phase, Stage, topics};
 use tracing::{info, warn};
 
@@ -38,7 +38,7 @@ fn main() -> Result<()> {
     glance_runtime::logging::init();
     let cli = Cli::parse();
     let config: SimConfig = cli.settings.load()?;
-    let deadline = Duration::from_millis(config.closing.deadline_ms);
+    let frame_wait = FrameWait::of(&config.closing);
     let hand = HandModel::load(glance_runtime::env::hand_urdf().as_deref())?;
     if cli.settings.check_config {
         let driver = Driver::new(config, hand);
@@ -106,7 +106,7 @@ fn main() -> Result<()> {
         .on(&commands, |driver, m| {
             let cmd = m.payload;
             let ids = (cmd.header.trial, cmd.header.attempt);
-            let mut reflex = TactileLink::new(&ctx, &frames, &contacts, deadline, ids);
+            let mut reflex = TactileLink::new(&ctx, &frames, &contacts, frame_wait, ids);
             let answer = driver.answer(cmd, &mut reflex);
             reflex.finish()?;
             let report = match answer {

@@ -14,12 +14,31 @@ use crate::world::grasp::{Reflex, ReflexAnswer};
 /// How often a wait for the contacts looks for a stop request.
 const STOP_CHECK: Duration = Duration::from_millis(20);
 
+/// How each frame waits for its contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameWait {
+    /// The wait after which the frame is sent again (counted as a miss).
+    pub deadline: Duration,
+    /// Polling before blocking (0: block at once); see [`glance_runtime::poll_until`].
+    pub poll: Duration,
+}
+
+impl FrameWait {
+    /// The wait the `[closing]` settings ask for.
+    pub fn of(closing: &crate::config::ClosingConfig) -> Self {
+        Self {
+            deadline: Duration::from_millis(closing.deadline_ms),
+            poll: Duration::from_micros(closing.poll_us),
+        }
+    }
+}
+
 /// The reflex of one command: its frames out, their contacts in.
 pub struct TactileLink<'a> {
     ctx: &'a ProcessContext,
     frames: &'a Publisher<TactileFrame>,
     contacts: &'a Subscriber<ContactSet>,
-    deadline: Duration,
+    wait: FrameWait,
     trial: u32,
     attempt: u32,
     frame_seq: u64,
@@ -28,20 +47,20 @@ pub struct TactileLink<'a> {
 }
 
 impl<'a> TactileLink<'a> {
-    /// The link for the frames of attempt `attempt` of trial `trial`; each frame waits
-    /// `deadline` for its contacts before it is sent again.
+    /// The link for the frames of attempt `attempt` of trial `trial`; each frame waits for its
+    /// contacts as `wait` says before it is sent again.
     pub fn new(
         ctx: &'a ProcessContext,
         frames: &'a Publisher<TactileFrame>,
         contacts: &'a Subscriber<ContactSet>,
-        deadline: Duration,
+        wait: FrameWait,
         (trial, attempt): (u32, u32),
     ) -> Self {
         Self {
             ctx,
             frames,
             contacts,
-            deadline,
+            wait,
             trial,
             attempt,
             frame_seq: 0,
@@ -86,11 +105,12 @@ impl Reflex for TactileLink<'_> {
         let sent = monotonic_ns();
         self.send(frame, tag);
         let mut missed = 0;
-        let mut due = Instant::now() + self.deadline;
+        let FrameWait { deadline, poll } = self.wait;
+        let mut due = Instant::now() + deadline;
         loop {
             let mut answer = None;
             let trial = self.trial;
-            let got = self.contacts.wait_for(STOP_CHECK.min(self.deadline), |m| {
+            let got = self.contacts.wait_for(STOP_CHECK.min(deadline), poll, |m| {
                 let h = m.payload.header;
                 if h.seq != tag || h.trial != trial {
                     return false;
@@ -116,9 +136,9 @@ impl Reflex for TactileLink<'_> {
                 missed += 1;
                 self.ctx
                     .metrics()
-                    .record("reflex/missed-deadline", self.deadline.as_nanos() as u64);
+                    .record("reflex/missed-deadline", deadline.as_nanos() as u64);
                 self.send(frame, tag);
-                due = Instant::now() + self.deadline;
+                due = Instant::now() + deadline;
             }
         }
     }

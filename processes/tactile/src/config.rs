@@ -11,6 +11,9 @@ pub struct TactileConfig {
     pub noise_floor: u16,
     /// A finger touches when the force on its stronger pad reaches this many newtons.
     pub contact_force_n: f64,
+    /// After a frame, how long the process polls for the next one before it blocks,
+    /// microseconds (0: block at once). During a close frames come every physics step.
+    pub poll_us: u64,
 }
 
 impl Default for TactileConfig {
@@ -18,6 +21,7 @@ impl Default for TactileConfig {
         Self {
             noise_floor: 30,
             contact_force_n: 0.05,
+            poll_us: 2000,
         }
     }
 }

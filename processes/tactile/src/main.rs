@@ -58,6 +58,7 @@ fn main() -> Result<()> {
         })
         .on_tick(|_| ctx.dump_metrics().map(|_| Flow::Continue));
     EventLoop::new()
+        .spin(Duration::from_micros(config.poll_us))
         .tick(Duration::from_secs(1))
         .serve(&mut extractor, handlers)?;
     Ok(())

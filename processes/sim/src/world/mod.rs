@@ -128,6 +128,7 @@ impl SimWorld {
         let p = &mut physics.integration_parameters;
         p.dt = config.physics.dt;
         p.num_solver_iterations = config.physics.solver_iterations;
+        p.num_internal_pgs_iterations = config.physics.pgs_iterations;
         p.contact_softness.natural_frequency = config.physics.contact_frequency_hz;
         // Grasp scale: 0.1 m, so slop and prediction distances stay sub-millimetre.
         p.length_unit = 0.1;
