@@ -66,19 +66,26 @@ fn lines_of(out: &Path, trial: u64) -> Vec<Value> {
     lines
 }
 
+/// Writes an experiment config into `dir`: the `trials` table on two lanes, and one run per
+/// method of an attempts-to-grasps study on the softball with `study` (cap and grasps).
+fn write_config(dir: &Path, name: &str, trials: &str, study: &str) -> std::path::PathBuf {
+    let config = format!(
+        "[pipeline]\nname = \"{name}\"\n{}\n[experiment]\nlanes = 2\n\
+         [experiment.ten_grasps]\nobject = \"softball\"\nruns = 1\n{study}\n",
+        exploration_config(dir, trials)
+    );
+    let path = dir.join("experiment.toml");
+    std::fs::write(&path, config).unwrap();
+    path
+}
+
 #[test]
 fn a_shrunken_experiment_resumes_and_writes_table_one_for_both_methods() {
     let instance = unique_instance("experiment");
     let dir = tempfile::tempdir().unwrap();
     let trials = "objects = [\"softball\", \"wood_block\"]\nmethods = [\"bo\", \"baseline\"]\n\
                   trials = 3\nattempts = 20\nseed = 3";
-    let config = format!(
-        "[pipeline]\nname = \"shrunken\"\n{}\n[experiment]\nlanes = 2\n\
-         [experiment.ten_grasps]\nobject = \"softball\"\nruns = 1\ncap = 10\ngrasps = 2\n",
-        exploration_config(dir.path(), trials)
-    );
-    let config_path = dir.path().join("experiment.toml");
-    std::fs::write(&config_path, config).unwrap();
+    let config_path = write_config(dir.path(), "shrunken", trials, "cap = 10\ngrasps = 2");
     let out = dir.path().join("exp");
 
     // Interrupt the first session once a trial has finished.
@@ -149,4 +156,96 @@ fn a_shrunken_experiment_resumes_and_writes_table_one_for_both_methods() {
     ] {
         assert!(out.join(file).is_file(), "{file} is missing");
     }
+}
+
+/// Runs `glance experiment CONFIG ARGS...` to its end and returns its stderr.
+fn run_to_end(config: &Path, args: &[&str]) -> String {
+    let out = Command::new(binary("glance"))
+        .arg("experiment")
+        .arg(config)
+        .args(args)
+        .stdout(Stdio::null())
+        .output()
+        .expect("glance runs");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "glance experiment {args:?}: {stderr}");
+    stderr
+}
+
+fn merge(out: &Path, dirs: &[&Path]) -> std::process::Output {
+    Command::new(binary("glance"))
+        .args(["experiment", "merge"])
+        .arg(out)
+        .args(dirs)
+        .output()
+        .expect("glance runs")
+}
+
+#[test]
+fn an_experiment_run_as_two_shards_and_merged_gives_the_tables_of_one_run() {
+    let instance = unique_instance("shards");
+    let dir = tempfile::tempdir().unwrap();
+    let trials = "objects = [\"softball\"]\nmethods = [\"bo\", \"baseline\"]\n\
+                  trials = 2\nattempts = 4\nseed = 5";
+    let config_path = write_config(dir.path(), "sharded", trials, "cap = 6\ngrasps = 1");
+    let folder = |name: &str| dir.path().join(name);
+    let run = |name: &str, shard: Option<&str>| {
+        let out = folder(name);
+        let mut args = vec!["--out", out.to_str().unwrap(), "--instance", &instance];
+        if let Some(s) = shard {
+            args.extend(["--shard", s]);
+        }
+        run_to_end(&config_path, &args);
+    };
+    run("whole", None);
+    run("shard1", Some("1/2"));
+    run("shard2", Some("2/2"));
+    // Shard 1 of 2 runs trials 1, 3 and 5 of the six.
+    let mut shard1 = summaries(&folder("shard1"), 1);
+    shard1.sort();
+    assert_eq!(shard1, [1, 3, 5]);
+
+    let merged = merge(&folder("merged"), &[&folder("shard1"), &folder("shard2")]);
+    assert!(
+        merged.status.success(),
+        "{}",
+        String::from_utf8_lossy(&merged.stderr)
+    );
+    for file in ["table1.csv", "ten-grasps.csv"] {
+        let whole = std::fs::read_to_string(folder("whole").join(file)).unwrap();
+        let joined = std::fs::read_to_string(folder("merged").join(file)).unwrap();
+        assert_eq!(
+            joined, whole,
+            "{file} of the merged shards differs from one run's"
+        );
+    }
+
+    // One shard alone: the other's trials are named as missing.
+    let half = merge(&folder("half"), &[&folder("shard2")]);
+    let stderr = String::from_utf8_lossy(&half.stderr);
+    assert!(
+        half.status.success()
+            && stderr.contains("3 trials have not finished: trial 1 (softball, bo)"),
+        "{stderr}"
+    );
+    let report = std::fs::read_to_string(folder("half").join("report.md")).unwrap();
+    assert!(
+        report.contains("3 of 6 trials finished") && report.contains("## Missing"),
+        "{report}"
+    );
+
+    // A shard of another plan (another seed) is refused, by name.
+    let other = folder("other");
+    std::fs::create_dir_all(&other).unwrap();
+    let plan = std::fs::read_to_string(folder("shard2").join("experiment.json")).unwrap();
+    let mut plan: Value = serde_json::from_str(&plan).unwrap();
+    plan["table"][0]["seed"] = Value::from(99);
+    std::fs::write(other.join("experiment.json"), plan.to_string()).unwrap();
+    let refused = merge(&folder("mixed"), &[&folder("shard1"), &other]);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        !refused.status.success()
+            && stderr.contains("other/experiment.json is a shard of another experiment"),
+        "{stderr}"
+    );
 }

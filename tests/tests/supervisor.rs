@@ -383,6 +383,8 @@ fn help_explains_every_subcommand() {
         "--lanes",
         "--cap",
         "--out",
+        "--shard",
+        "merge",
     ] {
         assert!(
             text.contains(flag),

@@ -83,20 +83,25 @@ fn lane_dirs(dir: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
 }
 
 /// What the lanes have recorded so far.
-struct Recorded {
+pub(crate) struct Recorded {
     /// The trials of the plan that some lane finished, by number.
     done: BTreeMap<u32, Finished>,
     /// Every result line of each lane folder.
     lines: BTreeMap<PathBuf, Vec<ResultLine>>,
 }
 
-/// The trials of `plan` that some lane finished (their summary line matches the plan's
-/// object, method, seed and N_STOP), with every result line of their lane.
-fn finished(dir: &Path, plan: &ExperimentPlan) -> Result<Recorded, ExperimentError> {
+/// The trials of `plan` that some lane of the experiment folders `dirs` finished (their
+/// summary line matches the plan's object, method, seed and N_STOP; the first folder's
+/// wins), with every result line of their lane.
+pub(crate) fn finished(dirs: &[&Path], plan: &ExperimentPlan) -> Result<Recorded, ExperimentError> {
     let specs: BTreeMap<u32, &TrialSpec> = plan.all().map(|t| (t.trial, t)).collect();
     let mut done = BTreeMap::new();
     let mut lines_of = BTreeMap::new();
-    for run_dir in lane_dirs(dir)? {
+    let mut runs = Vec::new();
+    for dir in dirs {
+        runs.extend(lane_dirs(dir)?);
+    }
+    for run_dir in runs {
         let lines = results::read(&RunFolder::new(&run_dir))?;
         for l in lines.iter().filter(|l| l.is_summary()) {
             let matches = specs.get(&l.trial).is_some_and(|s| {
@@ -197,6 +202,8 @@ pub struct ExperimentOutcome {
     pub ten_grasps: Option<String>,
     /// Trials that failed and have not finished since: "trial N (object, method): reason".
     pub failed: Vec<String>,
+    /// Trials of the plan (or of its shard) that have not finished: "trial N (object, method)".
+    pub missing: Vec<String>,
 }
 
 /// Runs (or resumes) the experiment of `config` in `dir` and writes its tables.
@@ -207,9 +214,9 @@ pub fn run_experiment(
     instance: Option<&str>,
 ) -> Result<ExperimentOutcome, ExperimentError> {
     plan.record(dir)?;
-    let done = finished(dir, plan)?.done;
+    let done = finished(&[dir], plan)?.done;
     let todo: Vec<TrialSpec> = plan
-        .all()
+        .mine()
         .filter(|t| !done.contains_key(&t.trial))
         .cloned()
         .collect();
@@ -228,14 +235,26 @@ pub fn run_experiment(
             .into_iter()
             .find(|e| *e != Ending::Completed)
     };
-    write_tables(plan, dir, &finished(dir, plan)?, stopped)
+    let files = format!(
+        "- [experiment.json](experiment.json): the plan (trials, seeds, lanes{})\n\
+         - `lanes/`: one run folder per pipeline and session, each with its results, logs and latency\n",
+        match plan.shard {
+            Some(s) =>
+                format!("; this folder runs shard {s}, `glance experiment merge` joins the shards"),
+            None => String::new(),
+        }
+    );
+    write_tables(plan, dir, &finished(&[dir], plan)?, stopped, &files)
 }
 
-fn write_tables(
+/// Writes Table I, the study and `report.md` into `dir` from the recorded trials of `plan`
+/// (of its shard, if it has one); `files` is the report's list of where the runs are.
+pub(crate) fn write_tables(
     plan: &ExperimentPlan,
     dir: &Path,
     recorded: &Recorded,
     stopped: Option<Ending>,
+    files: &str,
 ) -> Result<ExperimentOutcome, ExperimentError> {
     let (done, lines) = (&recorded.done, &recorded.lines);
     let mut summaries = Vec::new();
@@ -282,17 +301,24 @@ fn write_tables(
         }
         None => None,
     };
-    let planned = plan.all().count();
+    let missing: Vec<String> = plan
+        .mine()
+        .filter(|t| !done.contains_key(&t.trial))
+        .map(|t| format!("trial {} ({}, {})", t.trial, t.object, t.method))
+        .collect();
+    let planned = plan.mine().count();
     let mut report = format!(
-        "# Glance experiment `{}`\n\n{} of {} trials finished{}.\n\n\
+        "# Glance experiment `{}`\n\n{} of {} trials{} finished{}.\n\n\
          ## Table I\n\n{table_md}\n\
          GPIS evolution: improvement of the Hausdorff distance to the true surface and drop of \
          the mean surface variance from the first to the last attempt, percent (mean over \
          trials). Lifting and shaking: passed over tested stable grasps (at most 3 per trial). \
          CSV: [table1.csv](table1.csv); every trial: [trials.json](trials.json).\n",
         plan.name,
-        done.len(),
+        planned - missing.len(),
         planned,
+        plan.shard
+            .map_or(String::new(), |s| format!(" of shard {s}")),
         match &stopped {
             Some(e) => format!(" (stopped: {e:?}; run the same command again to resume)"),
             None => String::new(),
@@ -304,10 +330,14 @@ fn write_tables(
              Per run: [ten-grasps.csv](ten-grasps.csv) ([SVG plot](ten-grasps.svg)).\n"
         ));
     }
-    report.push_str(
-        "\n## Files\n\n- [experiment.json](experiment.json): the plan (trials, seeds, lanes)\n\
-         - `lanes/`: one run folder per pipeline and session, each with its results, logs and latency\n",
-    );
+    if !missing.is_empty() {
+        report.push_str(&format!(
+            "\n## Missing\n\n{} trials have not finished: {}.\n",
+            missing.len(),
+            missing.join(", ")
+        ));
+    }
+    report.push_str(&format!("\n## Files\n\n{files}"));
     write("report.md", &report)?;
     let failed = lines
         .values()
@@ -320,11 +350,12 @@ fn write_tables(
         .collect();
     Ok(ExperimentOutcome {
         dir: dir.to_owned(),
+        finished: planned - missing.len(),
         planned,
-        finished: done.len(),
         stopped,
         table: table_md,
         ten_grasps: ten,
         failed,
+        missing,
     })
 }

@@ -6,13 +6,17 @@
 
 pub mod config;
 pub mod lanes;
+pub mod merge;
 pub mod plan;
 pub mod run;
+pub mod shard;
 pub mod soak;
 pub mod table;
 pub mod ten_grasps;
 
 pub use config::Config;
 pub use lanes::{ExperimentOutcome, run_experiment};
+pub use merge::merge_experiments;
 pub use plan::{ExperimentPlan, PlanError, Shrink};
 pub use run::{RunOptions, RunOutcome, rewrite_report, run};
+pub use shard::Shard;

@@ -11,6 +11,7 @@ use glance_trials::{Goal, TrialSpec, TrialsSection, plan};
 use shared_types::Method;
 
 use crate::config::{ExperimentSection, TenGraspsSection};
+use crate::shard::Shard;
 
 /// Flags that shrink (or reshape) the config's experiment.
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -64,6 +65,9 @@ pub struct ExperimentPlan {
     pub table: Vec<TrialSpec>,
     /// The attempts-to-N-grasps study, if any.
     pub ten_grasps: Option<TenGraspsPlan>,
+    /// The share of the trials this folder runs, when the plan runs in shards.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
 }
 
 /// Why an experiment cannot be planned or resumed.
@@ -106,6 +110,18 @@ pub enum PlanError {
     Different {
         /// The plan file found.
         path: String,
+        /// How the plans differ.
+        detail: String,
+    },
+    /// Shards to merge that belong to different plans.
+    #[error(
+        "{path} is a shard of another experiment than {first} ({detail}): merge only the shards of one plan"
+    )]
+    Mismatch {
+        /// The plan file that differs.
+        path: String,
+        /// The first shard's plan file.
+        first: String,
         /// How the plans differ.
         detail: String,
     },
@@ -186,7 +202,13 @@ impl ExperimentPlan {
             methods: section.methods,
             table,
             ten_grasps,
+            shard: None,
         })
+    }
+
+    /// The same plan, of which this folder runs only `shard` (all of it with `None`).
+    pub fn sharded(self, shard: Option<Shard>) -> Self {
+        Self { shard, ..self }
     }
 
     /// Every trial, Table I first.
@@ -196,44 +218,84 @@ impl ExperimentPlan {
             .chain(self.ten_grasps.iter().flat_map(|t| t.trials.iter()))
     }
 
-    /// Writes `experiment.json` in `dir`, or checks that the one there is this plan (a
-    /// resumed experiment must run the same trials). The lanes may differ.
+    /// The trials this folder runs: its shard's, or all.
+    pub fn mine(&self) -> impl Iterator<Item = &TrialSpec> {
+        let shard = self.shard;
+        self.all()
+            .enumerate()
+            .filter(move |(i, _)| shard.is_none_or(|s| s.holds(*i)))
+            .map(|(_, t)| t)
+    }
+
+    /// How `other` differs from this plan in its trials (lanes and shard aside), if it does.
+    pub fn differs_from(&self, other: &ExperimentPlan) -> Option<String> {
+        let same = Self {
+            lanes: self.lanes,
+            shard: self.shard,
+            ..other.clone()
+        };
+        (&same != self).then(|| {
+            let count = |p: &ExperimentPlan| {
+                format!(
+                    "{} Table I trials and {} attempts-to-grasps runs",
+                    p.table.len(),
+                    p.ten_grasps.as_ref().map_or(0, |t| t.trials.len())
+                )
+            };
+            if count(other) == count(self) {
+                format!(
+                    "{}, with other objects, methods, seeds or settings",
+                    count(other)
+                )
+            } else {
+                format!("{}, against {}", count(other), count(self))
+            }
+        })
+    }
+
+    /// Reads the `experiment.json` of `dir`.
+    pub fn read(dir: &Path) -> Result<Self, PlanError> {
+        let path = dir.join("experiment.json");
+        let file = |detail: String| PlanError::File {
+            path: path.display().to_string(),
+            detail,
+        };
+        let text = std::fs::read_to_string(&path).map_err(|e| file(e.to_string()))?;
+        serde_json::from_str(&text).map_err(|e| file(format!("not an experiment plan: {e}")))
+    }
+
+    /// Writes `experiment.json` in `dir`, or checks that the one there is this plan and
+    /// shard (a resumed experiment must run the same trials). The lanes may differ.
     pub fn record(&self, dir: &Path) -> Result<(), PlanError> {
         let path = dir.join("experiment.json");
         let file = |detail: String| PlanError::File {
             path: path.display().to_string(),
             detail,
         };
-        match std::fs::read_to_string(&path) {
-            Ok(text) => {
-                let old: ExperimentPlan = serde_json::from_str(&text)
-                    .map_err(|e| file(format!("not an experiment plan: {e}")))?;
-                let same = Self {
-                    lanes: self.lanes,
-                    ..old.clone()
-                };
-                if &same != self {
-                    let detail = format!(
-                        "{} Table I trials and {} attempts-to-grasps runs, against {} and {} now",
-                        old.table.len(),
-                        old.ten_grasps.as_ref().map_or(0, |t| t.trials.len()),
-                        self.table.len(),
-                        self.ten_grasps.as_ref().map_or(0, |t| t.trials.len()),
-                    );
-                    return Err(PlanError::Different {
-                        path: path.display().to_string(),
-                        detail,
-                    });
-                }
-                Ok(())
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                std::fs::create_dir_all(dir).map_err(|e| file(e.to_string()))?;
-                let text = serde_json::to_string_pretty(self).expect("a plan serialises");
-                std::fs::write(&path, text).map_err(|e| file(e.to_string()))
-            }
-            Err(e) => Err(file(e.to_string())),
+        if path.exists() {
+            let old = Self::read(dir)?;
+            let detail = self.differs_from(&old).or_else(|| {
+                (old.shard != self.shard).then(|| {
+                    let name =
+                        |s: Option<Shard>| s.map_or("all trials".into(), |s| format!("shard {s}"));
+                    format!(
+                        "{} of the plan, against {} now",
+                        name(old.shard),
+                        name(self.shard)
+                    )
+                })
+            });
+            return match detail {
+                Some(detail) => Err(PlanError::Different {
+                    path: path.display().to_string(),
+                    detail,
+                }),
+                None => Ok(()),
+            };
         }
+        std::fs::create_dir_all(dir).map_err(|e| file(e.to_string()))?;
+        let text = serde_json::to_string_pretty(self).expect("a plan serialises");
+        std::fs::write(&path, text).map_err(|e| file(e.to_string()))
     }
 }
 
@@ -320,5 +382,49 @@ mod tests {
             e.contains("experiment.json") && e.contains("12 Table I"),
             "{e}"
         );
+        let shard = full.clone().sharded("2/3".parse().ok());
+        let e = shard.record(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("all trials of the plan, against shard 2/3"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn shards_split_the_plan_into_disjoint_shares_that_cover_it() {
+        let plan = ExperimentPlan::new(
+            "paper",
+            Some(&trials()),
+            Some(&experiment()),
+            &Shrink::default(),
+        )
+        .unwrap();
+        let all: Vec<u32> = plan.all().map(|t| t.trial).collect();
+        let mut seen: Vec<u32> = (1..=3)
+            .flat_map(|k| {
+                let shard = plan.clone().sharded(Some(Shard { index: k, count: 3 }));
+                let mine: Vec<u32> = shard.mine().map(|t| t.trial).collect();
+                assert!(
+                    mine.len().abs_diff(all.len() / 3) <= 1,
+                    "shard {k}: {mine:?}"
+                );
+                assert_eq!(shard.differs_from(&plan), None);
+                mine
+            })
+            .collect();
+        seen.sort();
+        assert_eq!(seen, all);
+        let other = ExperimentPlan::new(
+            "paper",
+            Some(&TrialsSection {
+                seed: 8,
+                ..trials()
+            }),
+            Some(&experiment()),
+            &Shrink::default(),
+        )
+        .unwrap();
+        let detail = plan.differs_from(&other).unwrap();
+        assert!(detail.contains("other objects, methods, seeds"), "{detail}");
     }
 }

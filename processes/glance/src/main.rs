@@ -2,12 +2,14 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use glance_experiment::soak::{SoakOptions, soak};
 use glance_experiment::{
-    Config, ExperimentPlan, RunOptions, Shrink, rewrite_report, run_experiment,
+    Config, ExperimentOutcome, ExperimentPlan, RunOptions, Shard, Shrink, merge_experiments,
+    rewrite_report, run_experiment,
 };
 use glance_report::markdown::trials_table;
 use glance_runtime::RunFolder;
@@ -64,12 +66,20 @@ enum Command {
     /// trials, on several pipelines side by side; then Table I (Markdown and CSV), the
     /// attempts-to-10-grasps study and report.md. Run the same command with --out DIR again to
     /// resume an interrupted experiment: finished trials are not run again.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Experiment {
         /// Experiment config: a pipeline with [trials] and [experiment] tables
         /// (configs/paper.toml has the paper's settings).
-        config: PathBuf,
+        #[arg(required = true)]
+        config: Option<PathBuf>,
         #[command(flatten)]
         shrink: Shrink,
+        /// Run only the K-th of N shares of the plan (every N-th trial from the K-th on), for
+        /// machines that run apart; `glance experiment merge` joins the shards' folders.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<Shard>,
+        #[command(subcommand)]
+        merge: Option<ExperimentCommand>,
         /// Experiment folder (default experiments/<date-time>-<name>/); an existing one is
         /// resumed.
         #[arg(long, value_name = "DIR")]
@@ -130,6 +140,20 @@ enum Command {
     },
 }
 
+#[derive(Subcommand)]
+enum ExperimentCommand {
+    /// Write Table I, the attempts-to-grasps study and report.md into OUT from the folders of
+    /// an experiment's shards (`--shard K/N`), refusing folders of different plans and naming
+    /// the trials that no folder has finished.
+    Merge {
+        /// Folder for the merged tables and report (created if missing).
+        out: PathBuf,
+        /// The shards' experiment folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+    },
+}
+
 #[derive(Args)]
 struct RunFlags {
     /// Run folder to write into (created if missing).
@@ -186,11 +210,23 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             supervise(&config, options.into(), true)
         }
         Command::Experiment {
+            merge: Some(ExperimentCommand::Merge { out, dirs }),
+            ..
+        } => {
+            let outcome = merge_experiments(&out, &dirs)?;
+            Ok(print_experiment(&outcome, None))
+        }
+        Command::Experiment {
             config,
             shrink,
+            shard,
             out,
             instance,
-        } => experiment(&config, &shrink, out, instance.as_deref()),
+            merge: None,
+        } => {
+            let config = config.context("an experiment needs its CONFIG")?;
+            experiment(&config, &shrink, shard, out, instance.as_deref())
+        }
         Command::Report { run_dir } => {
             let (path, trials) = rewrite_report(&run_dir)?;
             print_trials(&trials);
@@ -315,6 +351,7 @@ fn dispatch(command: Command) -> Result<ExitCode> {
 fn experiment(
     config: &Path,
     shrink: &Shrink,
+    shard: Option<Shard>,
     out: Option<PathBuf>,
     instance: Option<&str>,
 ) -> Result<ExitCode> {
@@ -324,13 +361,20 @@ fn experiment(
         loaded.trials.as_ref(),
         loaded.experiment.as_ref(),
         shrink,
-    )?;
+    )?
+    .sharded(shard);
     let dir = out.unwrap_or_else(|| {
         let stamp = jiff::Zoned::now().strftime("%Y%m%d-%H%M%S").to_string();
-        PathBuf::from("experiments").join(format!("{stamp}-{}", plan.name))
+        let share = shard.map_or(String::new(), |s| format!("-shard{}of{}", s.index, s.count));
+        PathBuf::from("experiments").join(format!("{stamp}-{}{share}", plan.name))
     });
     let started = std::time::Instant::now();
     let outcome = run_experiment(&loaded, &plan, &dir, instance)?;
+    Ok(print_experiment(&outcome, Some(started.elapsed())))
+}
+
+/// Prints an experiment's tables, failures and missing trials; the exit code says how it ended.
+fn print_experiment(outcome: &ExperimentOutcome, took: Option<Duration>) -> ExitCode {
     println!("\nTable I:\n{}", outcome.table);
     if let Some(ten) = &outcome.ten_grasps {
         println!("{ten}");
@@ -338,24 +382,34 @@ fn experiment(
     for failure in &outcome.failed {
         eprintln!("error: failed: {failure} (run the same command to try it again)");
     }
+    if !outcome.missing.is_empty() && outcome.stopped.is_none() {
+        eprintln!(
+            "warning: {} trials have not finished: {}",
+            outcome.missing.len(),
+            outcome.missing.join(", ")
+        );
+    }
     println!(
-        "{} of {} trials finished; {:.0} s this session\nexperiment folder: {}",
+        "{} of {} trials finished{}\nexperiment folder: {}",
         outcome.finished,
         outcome.planned,
-        started.elapsed().as_secs_f64(),
+        took.map_or(String::new(), |t| format!(
+            "; {:.0} s this session",
+            t.as_secs_f64()
+        )),
         outcome.dir.display()
     );
-    Ok(match outcome.stopped {
+    match &outcome.stopped {
         None => ExitCode::SUCCESS,
         Some(Ending::Interrupted(sig)) => {
             println!("interrupted by signal {sig}: run the same command to resume");
-            ExitCode::from(128u8.saturating_add(sig as u8))
+            ExitCode::from(128u8.saturating_add(*sig as u8))
         }
         Some(other) => {
             eprintln!("error: a lane stopped: {other:?}; run the same command to resume");
             ExitCode::FAILURE
         }
-    })
+    }
 }
 
 /// The trials' summary lines.
