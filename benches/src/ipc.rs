@@ -1,5 +1,5 @@
-//! The benchmark over iceoryx2: the same code serves the event-driven and the spinning
-//! transport; only the spin before blocking differs.
+//! The benchmark over Glance's iceoryx2 path: the same code serves the event-driven and the
+//! polling transport; only the poll before blocking differs.
 
 use std::time::Duration;
 
@@ -38,11 +38,11 @@ const EVENT: Channels = Channels {
     contacts: Topic::new("bench/event/contacts", QOS),
 };
 
-const SPIN: Channels = Channels {
-    cloud: Topic::new("bench/spin/cloud", QOS),
-    ack: Topic::new("bench/spin/cloud-ack", QOS),
-    frame: Topic::new("bench/spin/frame", QOS),
-    contacts: Topic::new("bench/spin/contacts", QOS),
+const POLL: Channels = Channels {
+    cloud: Topic::new("bench/poll/cloud", QOS),
+    ack: Topic::new("bench/poll/cloud-ack", QOS),
+    frame: Topic::new("bench/poll/frame", QOS),
+    contacts: Topic::new("bench/poll/contacts", QOS),
 };
 
 impl Channels {
@@ -50,15 +50,15 @@ impl Channels {
     pub fn of(transport: Transport) -> anyhow::Result<&'static Channels> {
         match transport {
             Transport::Iceoryx2Event => Ok(&EVENT),
-            Transport::Iceoryx2Spin => Ok(&SPIN),
-            Transport::Uds => anyhow::bail!("{} is not an iceoryx2 transport", transport.label()),
+            Transport::Iceoryx2Poll => Ok(&POLL),
+            t => anyhow::bail!("{} is not Glance's iceoryx2 path", t.label()),
         }
     }
 }
 
 /// Echo peer: acks every cloud (recording its one-way latency) and answers every frame with
 /// its contact set, until SIGTERM.
-pub fn echo(ctx: &ProcessContext, transport: Transport, spin: Duration) -> anyhow::Result<()> {
+pub fn echo(ctx: &ProcessContext, transport: Transport, poll: Duration) -> anyhow::Result<()> {
     let ch = Channels::of(transport)?;
     let clouds = ctx.subscriber(&ch.cloud)?;
     let frames = ctx.subscriber(&ch.frame)?;
@@ -92,7 +92,7 @@ pub fn echo(ctx: &ProcessContext, transport: Transport, spin: Duration) -> anyho
             ctx.dump_metrics().map(|_| Flow::Continue)
         });
     EventLoop::new()
-        .spin(spin)
+        .spin(poll)
         .tick(Duration::from_millis(250))
         .serve(&mut cpu, handlers)?;
     cpu.store(&mut ctx.metrics(), transport);
@@ -112,7 +112,7 @@ struct Round {
 pub fn drive(
     ctx: &ProcessContext,
     transport: Transport,
-    spin: Duration,
+    poll: Duration,
     plan: &Plan,
 ) -> anyhow::Result<()> {
     let ch = Channels::of(transport)?;
@@ -174,7 +174,7 @@ pub fn drive(
                 Ok(Flow::Continue)
             });
         EventLoop::new()
-            .spin(spin)
+            .spin(poll)
             .tick(Duration::from_micros(plan.period_us.max(1)))
             .serve(&mut round, handlers)?;
         let Round { sent, missed, .. } = round;

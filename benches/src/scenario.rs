@@ -9,12 +9,18 @@ use shared_types::{ContactSet, FINGERS, Header, PointCloud, Pose, StageEvent, Ta
 /// A transport under test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Transport {
-    /// iceoryx2 zero-copy, blocking in a WaitSet until the event arrives.
+    /// Glance's path over iceoryx2, blocking in a WaitSet until the event arrives.
     #[value(name = "iceoryx2-event")]
     Iceoryx2Event,
-    /// iceoryx2 zero-copy, polling for a short while before blocking.
-    #[value(name = "iceoryx2-spin")]
-    Iceoryx2Spin,
+    /// Glance's path over iceoryx2, polling (yielding the vCPU) before it blocks.
+    #[value(name = "iceoryx2-poll")]
+    Iceoryx2Poll,
+    /// iceoryx2's own API without Glance's runtime, blocking on the event.
+    #[value(name = "raw-event")]
+    RawEvent,
+    /// iceoryx2's own API without Glance's runtime, polling before it blocks.
+    #[value(name = "raw-poll")]
+    RawPoll,
     /// A Unix-domain stream socket: the payload is copied into and out of the kernel.
     #[value(name = "uds")]
     Uds,
@@ -25,9 +31,16 @@ impl Transport {
     pub const fn label(self) -> &'static str {
         match self {
             Transport::Iceoryx2Event => "iceoryx2-event",
-            Transport::Iceoryx2Spin => "iceoryx2-spin",
+            Transport::Iceoryx2Poll => "iceoryx2-poll",
+            Transport::RawEvent => "raw-event",
+            Transport::RawPoll => "raw-poll",
             Transport::Uds => "uds",
         }
+    }
+
+    /// Whether the transport polls before it blocks.
+    pub const fn polls(self) -> bool {
+        matches!(self, Transport::Iceoryx2Poll | Transport::RawPoll)
     }
 }
 

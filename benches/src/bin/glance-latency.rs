@@ -6,7 +6,7 @@ use std::time::Duration;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use glance_benches::scenario::Plan;
-use glance_benches::{Transport, ipc, uds};
+use glance_benches::{Transport, ipc, raw, uds};
 use glance_runtime::ProcessContext;
 use shared_types::Stage;
 
@@ -29,9 +29,9 @@ enum Role {
     Echo {
         #[arg(long, value_enum)]
         transport: Transport,
-        /// Polling before blocking, microseconds (iceoryx2-spin only).
-        #[arg(long, default_value_t = 100)]
-        spin_us: u64,
+        /// Polling before blocking, microseconds (the polling transports only).
+        #[arg(long, default_value_t = 2000)]
+        poll_us: u64,
     },
     /// Measure every listed transport in turn, then exit.
     Drive {
@@ -39,7 +39,7 @@ enum Role {
             long,
             value_enum,
             value_delimiter = ',',
-            default_value = "iceoryx2-event,iceoryx2-spin,uds"
+            default_value = "iceoryx2-event,iceoryx2-poll,raw-event,raw-poll,uds"
         )]
         transports: Vec<Transport>,
         /// Measured messages per scenario and transport.
@@ -51,19 +51,20 @@ enum Role {
         /// Time between messages, microseconds (the reflex loop runs at 1 kHz).
         #[arg(long, default_value_t = 1000)]
         period_us: u64,
-        /// Polling before blocking, microseconds (iceoryx2-spin only).
-        #[arg(long, default_value_t = 100)]
-        spin_us: u64,
+        /// Polling before blocking, microseconds (the polling transports only).
+        #[arg(long, default_value_t = 2000)]
+        poll_us: u64,
         /// Reply deadline, milliseconds.
         #[arg(long, default_value_t = 1000)]
         reply_timeout_ms: u64,
     },
 }
 
-fn spin_of(transport: Transport, spin_us: u64) -> Duration {
-    match transport {
-        Transport::Iceoryx2Spin => Duration::from_micros(spin_us),
-        _ => Duration::ZERO,
+fn poll_of(transport: Transport, poll_us: u64) -> Duration {
+    if transport.polls() {
+        Duration::from_micros(poll_us)
+    } else {
+        Duration::ZERO
     }
 }
 
@@ -73,16 +74,19 @@ fn main() -> Result<()> {
     let ctx = ProcessContext::from_env("latency", Stage::Probe)?;
     let socket = uds::socket_path(ctx.instance().name());
     match cli.role {
-        Role::Echo { transport, spin_us } => match transport {
+        Role::Echo { transport, poll_us } => match transport {
             Transport::Uds => uds::echo(&ctx, &socket),
-            t => ipc::echo(&ctx, t, spin_of(t, spin_us)),
+            t @ (Transport::RawEvent | Transport::RawPoll) => {
+                raw::echo(&ctx, t, poll_of(t, poll_us))
+            }
+            t => ipc::echo(&ctx, t, poll_of(t, poll_us)),
         },
         Role::Drive {
             transports,
             count,
             warmup,
             period_us,
-            spin_us,
+            poll_us,
             reply_timeout_ms,
         } => {
             let plan = Plan {
@@ -95,7 +99,10 @@ fn main() -> Result<()> {
             for t in transports {
                 match t {
                     Transport::Uds => uds::drive(&ctx, &socket, &plan)?,
-                    t => ipc::drive(&ctx, t, spin_of(t, spin_us), &plan)?,
+                    Transport::RawEvent | Transport::RawPoll => {
+                        raw::drive(&ctx, t, poll_of(t, poll_us), &plan)?
+                    }
+                    t => ipc::drive(&ctx, t, poll_of(t, poll_us), &plan)?,
                 }
             }
             Ok(())

@@ -1,0 +1,278 @@
+//! The baseline Glance's path is held against: the same exchanges over iceoryx2's own API, a
+//! pub-sub service and an event service per topic as Glance pairs them, without Glance's
+//! runtime (no zeroed loan, no validation, no hop histograms, no handler dispatch). It waits
+//! the way the transport under test does: blocking on the event, or polling first.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use glance_runtime::clock::monotonic_ns;
+use glance_runtime::{ProcessContext, poll_until, termination_requested};
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use iceoryx2::sample::Sample;
+use shared_types::{ContactSet, Header, Payload, PointCloud, Stage, StageEvent, TactileFrame};
+use tracing::info;
+
+use crate::scenario::{
+    CpuTracker, MEASURED, Plan, Scenario, Transport, contacts_from, fill_cloud, fill_frame,
+    record_round_trip,
+};
+
+/// How often a blocked echo looks for SIGTERM.
+const STOP_CHECK: Duration = Duration::from_millis(100);
+
+fn node(ctx: &ProcessContext) -> Result<Node<ipc::Service>> {
+    NodeBuilder::new()
+        .config(&ctx.instance().iceoryx_config())
+        .create::<ipc::Service>()
+        .context("creating the raw iceoryx2 node")
+}
+
+fn name(transport: Transport, topic: &str) -> Result<ServiceName> {
+    ServiceName::new(&format!("bench/{}/{topic}", transport.label())).context("a raw service name")
+}
+
+/// The sending end of a raw topic.
+struct Out<T: Payload> {
+    publisher: Publisher<ipc::Service, T, ()>,
+    notifier: Notifier<ipc::Service>,
+}
+
+/// The receiving end of a raw topic.
+struct In<T: Payload> {
+    subscriber: Subscriber<ipc::Service, T, ()>,
+    listener: Listener<ipc::Service>,
+}
+
+type Services<T> = (
+    iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>,
+    iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
+);
+
+/// The pub-sub and the event service of `topic`.
+fn services<T: Payload>(
+    node: &Node<ipc::Service>,
+    transport: Transport,
+    topic: &str,
+) -> Result<Services<T>> {
+    let pubsub = node
+        .service_builder(&name(transport, topic)?)
+        .publish_subscribe::<T>()
+        .open_or_create()
+        .with_context(|| format!("raw service {topic}"))?;
+    let event = node
+        .service_builder(&name(transport, topic)?)
+        .event()
+        .open_or_create()
+        .with_context(|| format!("raw event {topic}"))?;
+    Ok((pubsub, event))
+}
+
+fn open_out<T: Payload>(
+    node: &Node<ipc::Service>,
+    transport: Transport,
+    topic: &str,
+) -> Result<Out<T>> {
+    let (pubsub, event) = services::<T>(node, transport, topic)?;
+    Ok(Out {
+        publisher: pubsub.publisher_builder().create()?,
+        notifier: event.notifier_builder().create()?,
+    })
+}
+
+fn open_in<T: Payload>(
+    node: &Node<ipc::Service>,
+    transport: Transport,
+    topic: &str,
+) -> Result<In<T>> {
+    let (pubsub, event) = services::<T>(node, transport, topic)?;
+    Ok(In {
+        subscriber: pubsub.subscriber_builder().create()?,
+        listener: event.listener_builder().create()?,
+    })
+}
+
+impl<T: Payload> Out<T> {
+    /// Writes the sample in place, stamps its send time (what the latency is measured from),
+    /// sends and notifies.
+    fn send(&self, fill: impl FnOnce(&mut T)) -> Result<()> {
+        let sample = self.publisher.loan_uninit()?;
+        // SAFETY: T is Pod, so any bytes (zeroes of a fresh segment, or what an earlier loan
+        // left) are a valid T. Unlike Glance's path, the 64 KiB are not zeroed first.
+        let mut sample = unsafe { sample.assume_init() };
+        let payload = sample.payload_mut();
+        *payload.header_mut() = Header::default();
+        fill(payload);
+        payload
+            .header_mut()
+            .push_stamp(Stage::Probe, StageEvent::Publish, monotonic_ns());
+        sample.send()?;
+        self.notifier.notify()?;
+        Ok(())
+    }
+}
+
+impl<T: Payload> In<T> {
+    fn has(&self) -> bool {
+        self.subscriber.has_samples().unwrap_or(false)
+    }
+
+    fn take(&self) -> Result<Option<Sample<ipc::Service, T, ()>>> {
+        Ok(self.subscriber.receive()?)
+    }
+}
+
+/// Polls for up to `poll`, then blocks on `listeners` until one fires or `timeout` passes.
+fn wait(
+    poll: Duration,
+    timeout: Duration,
+    ready: impl Fn() -> bool,
+    listeners: &[&Listener<ipc::Service>],
+) -> Result<()> {
+    if !poll.is_zero() && poll_until(poll.min(timeout), &ready) {
+        for l in listeners {
+            l.try_wait(|_| {})?;
+        }
+        return Ok(());
+    }
+    if let [one] = listeners {
+        one.timed_wait(|_| {}, timeout)?;
+        return Ok(());
+    }
+    let waitset = WaitSetBuilder::new().create::<ipc::Service>()?;
+    let _guards = listeners
+        .iter()
+        .map(|l| waitset.attach_notification(*l))
+        .collect::<Result<Vec<_>, _>>()?;
+    waitset.wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, timeout)?;
+    for l in listeners {
+        l.try_wait(|_| {})?;
+    }
+    Ok(())
+}
+
+/// Echo peer over raw iceoryx2: acks every cloud (recording its one-way latency) and answers
+/// every frame with its contact set, until SIGTERM.
+pub fn echo(ctx: &ProcessContext, transport: Transport, poll: Duration) -> Result<()> {
+    let node = node(ctx)?;
+    let clouds = open_in::<PointCloud>(&node, transport, "cloud")?;
+    let frames = open_in::<TactileFrame>(&node, transport, "frame")?;
+    let acks = open_out::<ContactSet>(&node, transport, "cloud-ack")?;
+    let contacts = open_out::<ContactSet>(&node, transport, "contacts")?;
+    ctx.notify_ready()?;
+    let hop_stage = Scenario::CloudHop.stage(transport);
+    let mut cpu = CpuTracker::default();
+    let mut last_dump = Instant::now();
+    while !termination_requested() {
+        let mut handled = false;
+        while let Some(cloud) = clouds.take()? {
+            let header = cloud.payload().header;
+            if header.attempt == MEASURED
+                && let Some(sent) = header.last(StageEvent::Publish)
+            {
+                ctx.metrics()
+                    .record(&hop_stage, monotonic_ns().saturating_sub(sent.t_ns));
+                cpu.note(Scenario::CloudHop);
+            }
+            acks.send(|ack| ack.header = header)?;
+            handled = true;
+        }
+        while let Some(frame) = frames.take()? {
+            if frame.payload().header.attempt == MEASURED {
+                cpu.note(Scenario::TactileRtt);
+            }
+            contacts.send(|out| contacts_from(frame.payload(), out))?;
+            handled = true;
+        }
+        if last_dump.elapsed() > Duration::from_millis(250) {
+            cpu.store(&mut ctx.metrics(), transport);
+            ctx.dump_metrics()?;
+            last_dump = Instant::now();
+        }
+        if !handled {
+            wait(
+                poll,
+                STOP_CHECK,
+                || clouds.has() || frames.has(),
+                &[&clouds.listener, &frames.listener],
+            )?;
+        }
+    }
+    cpu.store(&mut ctx.metrics(), transport);
+    Ok(())
+}
+
+/// Driver over raw iceoryx2: per scenario, sends warm-up then measured messages at the plan's
+/// period and waits for each reply.
+pub fn drive(
+    ctx: &ProcessContext,
+    transport: Transport,
+    poll: Duration,
+    plan: &Plan,
+) -> Result<()> {
+    let node = node(ctx)?;
+    let clouds = open_out::<PointCloud>(&node, transport, "cloud")?;
+    let frames = open_out::<TactileFrame>(&node, transport, "frame")?;
+    let acks = open_in::<ContactSet>(&node, transport, "cloud-ack")?;
+    let contacts = open_in::<ContactSet>(&node, transport, "contacts")?;
+    let period = Duration::from_micros(plan.period_us.max(1));
+    let timeout = Duration::from_millis(plan.reply_timeout_ms);
+    let mut cpu = CpuTracker::default();
+    for scenario in Scenario::ALL {
+        let replies = match scenario {
+            Scenario::CloudHop => &acks,
+            Scenario::TactileRtt => &contacts,
+        };
+        let (mut missed, mut next) = (0u64, Instant::now());
+        for seq in 0..plan.warmup + plan.count {
+            std::thread::sleep(next.saturating_duration_since(Instant::now()));
+            next += period;
+            let measured = seq >= plan.warmup;
+            match scenario {
+                Scenario::CloudHop => {
+                    clouds.send(|c| fill_cloud(c, seq, scenario as u32, measured))?
+                }
+                Scenario::TactileRtt => frames.send(|f| fill_frame(f, seq, measured))?,
+            }
+            let due = Instant::now() + timeout;
+            let answered = loop {
+                if let Some(reply) = replies.take()? {
+                    let header = reply.payload().header;
+                    if header.seq != seq {
+                        continue;
+                    }
+                    if measured {
+                        cpu.note(scenario);
+                        if scenario == Scenario::TactileRtt {
+                            record_round_trip(
+                                &mut ctx.metrics(),
+                                transport,
+                                &header,
+                                monotonic_ns(),
+                            );
+                        }
+                    }
+                    break true;
+                }
+                let left = due.saturating_duration_since(Instant::now());
+                if left.is_zero() || termination_requested() {
+                    break false;
+                }
+                wait(poll, left, || replies.has(), &[&replies.listener])?;
+            };
+            missed += u64::from(!answered);
+        }
+        info!(
+            transport = transport.label(),
+            scenario = scenario.label(),
+            missed,
+            "done"
+        );
+    }
+    cpu.store(&mut ctx.metrics(), transport);
+    Ok(())
+}
