@@ -9,7 +9,7 @@ DEBUG_BIN := target/debug
 help:
 	@echo "make run    set up, build (release) and explore the softball by touch (glance run)"
 	@echo "make test   set up, check formatting and clippy, build and run every test"
-	@echo "make bench  criterion micro-benchmarks, then the cross-process latency and reflex benchmarks"
+	@echo "make bench  criterion micro-benchmarks, the cross-process latency and reflex benchmarks, the pipeline's throughput"
 	@echo "make setup  install what the build needs when it is missing (libclang, fontconfig, freetype)"
 
 # iceoryx2 (bindgen) and qhull need libclang; the plots (plotters) need fontconfig and
@@ -59,7 +59,11 @@ test: lint
 		comm -13 target/.ipc-files-before target/.ipc-files-after | head -20; exit 1; \
 	fi; echo "shared memory: the tests left nothing behind"
 
+# The pipeline's throughput: the built-in exploration (softball, seed 1) prints attempts per
+# second and the budget of one attempt under its latency table.
 bench: build
 	$(CARGO) bench -p glance-benches
 	$(RELEASE_BIN)/glance bench
 	$(RELEASE_BIN)/glance run configs/reflex.toml
+	rm -rf target/bench-exploration
+	$(RELEASE_BIN)/glance run --out target/bench-exploration

@@ -14,6 +14,7 @@ use glance_experiment::{
 use glance_report::markdown::trials_table;
 use glance_runtime::RunFolder;
 use glance_supervisor::bench;
+use glance_supervisor::budget::Budget;
 use glance_supervisor::check::{Verdict, check_processes};
 use glance_supervisor::latency::{Latency, table};
 use glance_supervisor::supervise::Ending;
@@ -432,6 +433,9 @@ fn print_latency(latency: &Latency) {
     }
     for (topic, n) in &latency.rejected {
         println!("rejected payloads on {topic}: {n}");
+    }
+    if let Some(budget) = Budget::of(latency) {
+        println!("\nBudget of a search attempt: {}", budget.line());
     }
 }
 

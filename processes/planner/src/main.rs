@@ -143,6 +143,9 @@ fn main() -> Result<()> {
         if let Some(c) = &out.command {
             p.timeouts.sent(*c, Instant::now());
         }
+        for &(stage, ns) in &out.timings {
+            ctx.metrics().record(stage, ns);
+        }
         publish(out, &commands, &results, &faults).map(|()| Flow::Continue)
     };
     let handlers = Handlers::new()

@@ -90,6 +90,9 @@ pub struct Outbox {
     pub summary: Option<TrialSummary>,
     /// The trial that cannot go on, and why, for the supervisor.
     pub fault: Option<(u32, String)>,
+    /// How long the work behind this output took, nanoseconds by stage name, for the latency
+    /// table (the session keeps no clock of its own beyond these spans).
+    pub timings: Vec<(&'static str, u64)>,
 }
 
 impl Outbox {
@@ -97,6 +100,12 @@ impl Outbox {
     pub fn fail(&mut self, trial: u32, reason: String) {
         warn!(trial, "{reason}");
         self.fault = Some((trial, reason));
+    }
+
+    /// Notes that the work of `stage` took from `started` until now.
+    pub fn timed(&mut self, stage: &'static str, started: std::time::Instant) {
+        self.timings
+            .push((stage, started.elapsed().as_nanos() as u64));
     }
 
     /// The next command to send (one input leads to at most one).

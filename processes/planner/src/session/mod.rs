@@ -97,6 +97,7 @@ impl Session {
                     planner: None,
                     pending: None,
                     next_attempt: 1,
+                    last_asked: None,
                     stable: Vec::new(),
                     touched: Vec::new(),
                     hold_queue: None,

@@ -44,7 +44,13 @@ pub(crate) fn advance(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
         next_hold_test(t, ctx, out);
         return;
     }
-    let Some(x) = planner.ask() else {
+    let asked = std::time::Instant::now();
+    if let Some(last) = t.last_asked.replace(asked) {
+        out.timed("stage/planner/attempt-wall", last);
+    }
+    let x = planner.ask();
+    out.timed("stage/planner/ask", asked);
+    let Some(x) = x else {
         return;
     };
     let query: [f64; DIM] = x.try_into().expect("12-D domain");
@@ -115,6 +121,7 @@ pub(crate) fn finish_attempt(t: &mut Trial, ctx: &Context, scoring: Scoring, out
         return;
     };
     let seed = t.control.seed ^ (u64::from(p.attempt) << 20) ^ 0x5F0C;
+    let scoring_started = std::time::Instant::now();
     let (evaluation, confirmed_pfc) = match scoring {
         Scoring::Refused => (score_refused(&p.tips, model, config), None),
         Scoring::Contacts => {
@@ -126,9 +133,12 @@ pub(crate) fn finish_attempt(t: &mut Trial, ctx: &Context, scoring: Scoring, out
         }
         Scoring::NoAnswer => (Evaluation { pfc: 0.0, y: 0.0 }, None),
     };
+    out.timed("stage/planner/score", scoring_started);
     let answered = scoring != Scoring::NoAnswer;
     if answered {
+        let told = std::time::Instant::now();
         planner.tell(&p.query, evaluation);
+        out.timed("stage/planner/tell", told);
     }
     let record = AttemptRecord {
         trial: t.control.header.trial,

@@ -62,6 +62,8 @@ pub(crate) struct Trial {
     pub planner: Option<TrialPlanner>,
     pub pending: Option<Pending>,
     pub next_attempt: u32,
+    /// When the last search attempt was asked for: the wall between two is what one costs.
+    pub last_asked: Option<std::time::Instant>,
     /// Stable grasps seen in the search (their confirmed PFC, query).
     pub stable: Vec<(f64, [f64; DIM])>,
     /// Attempts on which every finger touched (confirmed PFC, query): what calibration draws
