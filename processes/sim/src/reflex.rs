@@ -42,6 +42,9 @@ pub struct TactileLink<'a> {
     trial: u32,
     attempt: u32,
     frame_seq: u64,
+    /// When the last answer was handed back: the time to the next frame is the simulator's
+    /// own work per frame (control, physics, taxels).
+    answered_at: Option<u64>,
     /// The first IPC error: it ends the close (as a stop would) and the process.
     error: Option<RuntimeError>,
 }
@@ -64,6 +67,7 @@ impl<'a> TactileLink<'a> {
             trial,
             attempt,
             frame_seq: 0,
+            answered_at: None,
             error: None,
         }
     }
@@ -103,6 +107,11 @@ impl Reflex for TactileLink<'_> {
         self.frame_seq += 1;
         let tag = (u64::from(self.attempt) << 32) | self.frame_seq;
         let sent = monotonic_ns();
+        if let Some(answered) = self.answered_at {
+            self.ctx
+                .metrics()
+                .record("reflex/frame-work", sent.saturating_sub(answered));
+        }
         self.send(frame, tag);
         let mut missed = 0;
         let FrameWait { deadline, poll } = self.wait;
@@ -120,9 +129,11 @@ impl Reflex for TactileLink<'_> {
             });
             self.keep(got);
             if let Some(fingers) = answer {
+                let now = monotonic_ns();
                 self.ctx
                     .metrics()
-                    .record("reflex/round-trip", monotonic_ns().saturating_sub(sent));
+                    .record("reflex/round-trip", now.saturating_sub(sent));
+                self.answered_at = Some(now);
                 return Some(ReflexAnswer {
                     seq: tag,
                     contacts: fingers,
