@@ -14,6 +14,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use iceoryx2::sample::Sample;
+use iceoryx2::waitset::WaitSet;
 use shared_types::{ContactSet, Header, Payload, PointCloud, Stage, StageEvent, TactileFrame};
 use tracing::info;
 
@@ -126,29 +127,34 @@ impl<T: Payload> In<T> {
     }
 }
 
-/// Polls for up to `poll`, then blocks on `listeners` until one fires or `timeout` passes.
+/// What a wait blocks on once its poll is spent.
+enum Block<'a> {
+    /// One listener.
+    One(&'a Listener<ipc::Service>),
+    /// A WaitSet the caller attached its listeners to once.
+    Set(&'a WaitSet<ipc::Service>),
+}
+
+/// Polls for up to `poll`, then blocks until one of `listeners` fires or `timeout` passes;
+/// their notifications are spent before it returns.
 fn wait(
     poll: Duration,
     timeout: Duration,
     ready: impl Fn() -> bool,
+    block: Block<'_>,
     listeners: &[&Listener<ipc::Service>],
 ) -> Result<()> {
-    if !poll.is_zero() && poll_until(poll.min(timeout), &ready) {
-        for l in listeners {
-            l.try_wait(|_| {})?;
+    if poll.is_zero() || !poll_until(poll.min(timeout), &ready) {
+        match block {
+            Block::One(l) => {
+                l.timed_wait(|_| {}, timeout)?;
+                return Ok(());
+            }
+            Block::Set(set) => {
+                set.wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, timeout)?;
+            }
         }
-        return Ok(());
     }
-    if let [one] = listeners {
-        one.timed_wait(|_| {}, timeout)?;
-        return Ok(());
-    }
-    let waitset = WaitSetBuilder::new().create::<ipc::Service>()?;
-    let _guards = listeners
-        .iter()
-        .map(|l| waitset.attach_notification(*l))
-        .collect::<Result<Vec<_>, _>>()?;
-    waitset.wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, timeout)?;
     for l in listeners {
         l.try_wait(|_| {})?;
     }
@@ -164,6 +170,11 @@ pub fn echo(ctx: &ProcessContext, transport: Transport, poll: Duration) -> Resul
     let acks = open_out::<ContactSet>(&node, transport, "cloud-ack")?;
     let contacts = open_out::<ContactSet>(&node, transport, "contacts")?;
     ctx.notify_ready()?;
+    let waitset = WaitSetBuilder::new().create::<ipc::Service>()?;
+    let _guards = [&clouds.listener, &frames.listener]
+        .map(|l| waitset.attach_notification(l))
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?;
     let hop_stage = Scenario::CloudHop.stage(transport);
     let mut cpu = CpuTracker::default();
     let mut last_dump = Instant::now();
@@ -198,6 +209,7 @@ pub fn echo(ctx: &ProcessContext, transport: Transport, poll: Duration) -> Resul
                 poll,
                 STOP_CHECK,
                 || clouds.has() || frames.has(),
+                Block::Set(&waitset),
                 &[&clouds.listener, &frames.listener],
             )?;
         }
@@ -262,7 +274,8 @@ pub fn drive(
                 if left.is_zero() || termination_requested() {
                     break false;
                 }
-                wait(poll, left, || replies.has(), &[&replies.listener])?;
+                let block = Block::One(&replies.listener);
+                wait(poll, left, || replies.has(), block, &[&replies.listener])?;
             };
             missed += u64::from(!answered);
         }
