@@ -1,12 +1,14 @@
 //! The shape model's costs: adding one touch (incremental, O(n^2)) against refitting from
 //! scratch at the same size, a 64^3 mean/variance grid, mesh extraction, and the published
-//! centre of mass (16^3 cells, variances only near the surface) against the exact variance of
-//! every cell it used to take.
+//! centre of mass (16^3 cells): built for a trial's first model, and brought up to date after
+//! an attempt's three touches (what the process does per attempt).
 
 use std::time::Duration;
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
-use glance_gpis::{Gpis, GpisConfig, Kind, Observation, SceneBox, centre_of_mass, extract};
+use glance_gpis::{
+    CentreOfMassGrid, Gpis, GpisConfig, Kind, Observation, SceneBox, centre_of_mass, extract,
+};
 
 /// n support points on and around a 5 cm sphere, deterministic.
 fn observations(n: usize) -> Vec<Observation> {
@@ -122,22 +124,32 @@ fn camera_model(touches: usize) -> Gpis {
 fn centre_of_mass_grid(c: &mut Criterion) {
     let model = camera_model(60);
     let n = 16;
-    let s = *model.scene();
-    let mut grid = Vec::with_capacity(n * n * n);
-    for i in 0..n {
-        for j in 0..n {
-            for k in 0..n {
-                grid.push(s.cell_centre(n, i, j, k));
-            }
-        }
-    }
+    let mut followed = CentreOfMassGrid::new(n);
+    followed.update(&model, || false).expect("never stopped");
     let mut group = c.benchmark_group(format!("gpis_com16_n{}", model.len()));
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(3));
-    group.bench_function("screened", |b| b.iter(|| centre_of_mass(&model, n)));
-    group.bench_function("every_cell_exact", |b| {
-        b.iter(|| model.predict_batch(&grid))
+    group.bench_function("first_model", |b| b.iter(|| centre_of_mass(&model, n)));
+    // What the process does over a trial's attempts: three touches in, the grid brought up to
+    // date, 20 times (per attempt: a twentieth of it).
+    group.bench_function("twenty_attempts", |b| {
+        b.iter_batched(
+            || (model.clone(), followed.clone()),
+            |(mut m, mut grid)| {
+                for a in 0..20 {
+                    let angle = 0.3 * f64::from(a);
+                    for (t, z) in [0.02, 0.05, 0.08].into_iter().enumerate() {
+                        let u = angle + 2.0 * t as f64;
+                        m.add_contact([0.04 * u.cos(), 0.04 * u.sin(), z])
+                            .expect("in the scene");
+                    }
+                    grid.update(&m, || false).expect("never stopped");
+                }
+                grid
+            },
+            BatchSize::LargeInput,
+        )
     });
     group.finish();
 }

@@ -49,7 +49,7 @@ impl IncrementalCholesky {
         debug_assert_eq!(k_new.len(), self.n);
         let mut l = k_new.to_vec();
         self.solve_lower_in_place(&mut l);
-        let pivot2 = k_diag - l.iter().map(|v| v * v).sum::<f64>();
+        let pivot2 = k_diag - dot(&l, &l);
         if pivot2.is_nan() || pivot2 <= 0.0 || pivot2.is_infinite() {
             return Err(NotPositiveDefinite {
                 row: self.n,
@@ -66,8 +66,7 @@ impl IncrementalCholesky {
     pub fn solve_lower_in_place(&self, b: &mut [f64]) {
         for i in 0..b.len().min(self.n) {
             let row = self.row(i);
-            let s: f64 = row[..i].iter().zip(&b[..i]).map(|(l, x)| l * x).sum();
-            b[i] = (b[i] - s) / row[i];
+            b[i] = (b[i] - dot(&row[..i], &b[..i])) / row[i];
         }
     }
 
@@ -87,6 +86,25 @@ impl IncrementalCholesky {
     pub fn get(&self, i: usize, j: usize) -> f64 {
         self.row(i)[j]
     }
+}
+
+/// a . b over four running sums (one per lane of a vector register) added at the end: the
+/// compiler vectorises it, where one running sum is a chain of dependent additions.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = a4
+        .remainder()
+        .iter()
+        .zip(b4.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    let mut lanes = [0.0; 4];
+    for (x, y) in a4.zip(b4) {
+        for j in 0..4 {
+            lanes[j] += x[j] * y[j];
+        }
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
 
 #[cfg(test)]

@@ -2,14 +2,8 @@
 //! uncertainty from the model's variance.
 
 use crate::model::Gpis;
-
-/// How many standard deviations (bounded from above) a cell's mean must lie from zero for the
-/// cell to count as certainly inside or outside: its inside probability is then within
-/// Phi(-8) = 6e-16 of 0 or 1, and it needs no exact variance.
-const CERTAIN_Z: f64 = 8.0;
-
-/// Observations behind the second, tighter screen of the cells the first leaves.
-const NEAREST: usize = 16;
+use crate::scene::SceneBox;
+use crate::tracked::TrackedPoints;
 
 /// Centre of mass and its covariance, metres and m^2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,103 +21,61 @@ fn phi(x: f64) -> f64 {
     0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
 }
 
-/// Centre of the cells with negative mean on an `n`^3 grid over the scene box. The covariance
-/// treats each cell as inside with probability p = Phi(-mean / sd), independently, and
-/// propagates that to the weighted centroid (delta method): sum p(1-p)(x-c)(x-c)^T / (sum p)^2.
-/// Only the cells near the surface, where p is neither 0 nor 1, get the O(n^2) variance; the
-/// others are screened out by an O(n) bound, then by the variance given the 16 nearest
-/// observations. None when no cell is inside.
-pub fn centre_of_mass(model: &Gpis, n: usize) -> Option<CentreOfMass> {
-    centre_of_mass_or_stop(model, n, || false).unwrap_or(None)
-}
-
 /// The computation was given up: the process is stopping.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Stopped;
 
-/// [`centre_of_mass`], looking at `stop` after each slice of the grid: a stopping process
-/// gives it up.
-pub fn centre_of_mass_or_stop(
-    model: &Gpis,
+/// The `n`^3 grid over a model's scene box whose cells' mean and variance follow the model as
+/// it grows ([`TrackedPoints`]): a trial's first model costs O(n_cells n^2), each attempt after
+/// it O(n_cells n) per support point it adds.
+#[derive(Debug, Clone)]
+pub struct CentreOfMassGrid {
     n: usize,
-    stop: fn() -> bool,
-) -> Result<Option<CentreOfMass>, Stopped> {
-    screened(model, n, stop, CERTAIN_Z)
+    cells: Option<(SceneBox, TrackedPoints)>,
 }
 
-/// The centre of mass with exact variances only where |mean| < `certain_z` x the bound on
-/// the standard deviation (infinity: everywhere).
-fn screened(
-    model: &Gpis,
-    n: usize,
-    stop: fn() -> bool,
-    certain_z: f64,
-) -> Result<Option<CentreOfMass>, Stopped> {
-    let scene = model.scene();
-    let cells: Vec<[f64; 3]> = (0..n * n * n)
-        .map(|c| scene.cell_centre(n, c / (n * n), c / n % n, c % n))
-        .collect();
-    // Per cell its mean and whether it may lie near the surface, over the machine's cores in
-    // slices (the order, and so the result, does not depend on how many).
-    let slice = n * n;
-    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
-    let per_thread = n.div_ceil(threads) * slice;
-    let parts: Vec<Result<Vec<(f64, bool)>, Stopped>> = std::thread::scope(|scope| {
-        let workers: Vec<_> = cells
-            .chunks(per_thread.max(1))
-            .map(|part| {
-                scope.spawn(move || {
-                    let mut out = Vec::with_capacity(part.len());
-                    for slice in part.chunks(slice) {
-                        if stop() {
-                            return Err(Stopped);
-                        }
-                        out.extend(slice.iter().map(|cell| {
-                            let s = model.screen(cell);
-                            let near_zero = |bound: f64| s.mean.abs() < certain_z * bound.sqrt();
-                            let near = near_zero(s.variance_bound)
-                                && near_zero(model.variance_bound_near(cell, NEAREST));
-                            (s.mean, near)
-                        }));
-                    }
-                    Ok(out)
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .map(|w| w.join().expect("a screening thread panicked"))
-            .collect()
-    });
-    let mut screens = Vec::with_capacity(cells.len());
-    for part in parts {
-        screens.extend(part?);
+impl CentreOfMassGrid {
+    /// A grid of `n` cells per axis, laid over the first model's scene.
+    pub fn new(n: usize) -> Self {
+        Self { n, cells: None }
     }
-    let means: Vec<f64> = screens.iter().map(|(m, _)| *m).collect();
-    // Inside probability of each cell: exact 0 or 1 until its variance says otherwise.
-    let mut inside_p: Vec<f64> = means
-        .iter()
-        .map(|&m| if m < 0.0 { 1.0 } else { 0.0 })
-        .collect();
-    let uncertain: Vec<usize> = (0..cells.len()).filter(|&i| screens[i].1).collect();
-    for chunk in uncertain.chunks(n * n) {
-        if stop() {
-            return Err(Stopped);
-        }
-        let queries: Vec<[f64; 3]> = chunk.iter().map(|&i| cells[i]).collect();
-        for (&i, pred) in chunk.iter().zip(model.predict_batch(&queries)) {
-            let sd = pred.variance.sqrt().max(1e-12);
-            inside_p[i] = phi(-pred.mean / sd);
-        }
+
+    /// The centre of the cells with negative mean. The covariance treats each cell as inside
+    /// with probability p = Phi(-mean / sd), independently, and propagates that to the
+    /// weighted centroid (delta method): sum p(1-p)(x-c)(x-c)^T / (sum p)^2. None when no cell
+    /// is inside; `stop` is looked at between blocks of cells.
+    pub fn update(
+        &mut self,
+        model: &Gpis,
+        stop: fn() -> bool,
+    ) -> Result<Option<CentreOfMass>, Stopped> {
+        let n = self.n;
+        let scene = *model.scene();
+        let cells = match &mut self.cells {
+            Some((s, cells)) if *s == scene => cells,
+            slot => {
+                let centres = (0..n * n * n)
+                    .map(|c| scene.cell_centre(n, c / (n * n), c / n % n, c % n))
+                    .collect();
+                &mut slot.insert((scene, TrackedPoints::new(centres))).1
+            }
+        };
+        cells.follow(model, stop)?;
+        Ok(weighted_centre(cells))
     }
-    let inside: Vec<&[f64; 3]> = cells
-        .iter()
-        .zip(&means)
-        .filter(|(_, m)| **m < 0.0)
-        .map(|(c, _)| c)
-        .collect();
+}
+
+fn weighted_centre(cells: &TrackedPoints) -> Option<CentreOfMass> {
+    let (mut inside, mut inside_p) = (Vec::new(), Vec::with_capacity(cells.points().len()));
+    for (c, pred) in cells.points().iter().zip(cells.predictions()) {
+        if pred.mean < 0.0 {
+            inside.push(c);
+        }
+        let sd = pred.variance.sqrt().max(1e-12);
+        inside_p.push(phi(-pred.mean / sd));
+    }
     if inside.is_empty() {
-        return Ok(None);
+        return None;
     }
     let count = inside.len() as f64;
     let mean = inside.iter().fold([0.0; 3], |m, c| {
@@ -135,7 +87,7 @@ fn screened(
     });
     let mut covariance = [[0.0; 3]; 3];
     let mut total = 0.0;
-    for (c, &p) in cells.iter().zip(&inside_p) {
+    for (c, &p) in cells.points().iter().zip(&inside_p) {
         total += p;
         let w = p * (1.0 - p);
         let d = [c[0] - mean[0], c[1] - mean[1], c[2] - mean[2]];
@@ -150,21 +102,36 @@ fn screened(
             *v /= total * total;
         }
     }
-    Ok(Some(CentreOfMass {
+    Some(CentreOfMass {
         mean,
         covariance,
         inside_cells: inside.len(),
-    }))
+    })
+}
+
+/// The centre of mass on an `n`^3 grid over the scene box, from scratch
+/// ([`CentreOfMassGrid::update`]).
+pub fn centre_of_mass(model: &Gpis, n: usize) -> Option<CentreOfMass> {
+    centre_of_mass_or_stop(model, n, || false).unwrap_or(None)
+}
+
+/// [`centre_of_mass`], looking at `stop` between blocks of cells: a stopping process gives it
+/// up.
+pub fn centre_of_mass_or_stop(
+    model: &Gpis,
+    n: usize,
+    stop: fn() -> bool,
+) -> Result<Option<CentreOfMass>, Stopped> {
+    CentreOfMassGrid::new(n).update(model, stop)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{phi, screened};
+    use super::{CentreOfMassGrid, centre_of_mass, phi};
     use crate::{Gpis, GpisConfig};
 
-    /// A camera's view of the near half of a 5 cm sphere at 10 cm height, and two touches on
-    /// its far side.
-    fn model() -> Gpis {
+    /// A camera's view of the near half of a 5 cm sphere at 10 cm height.
+    fn camera_model() -> Gpis {
         let mut cloud = Vec::new();
         for i in 0..400 {
             let golden = f64::from(i) * 2.399_963;
@@ -175,52 +142,84 @@ mod tests {
                 cloud.push([x, 0.05 * r * golden.sin(), 0.1 + 0.05 * z]);
             }
         }
-        let mut model = Gpis::from_camera(&cloud, GpisConfig::default()).unwrap();
-        model.add_contact([-0.05, 0.0, 0.1]).unwrap();
-        model.add_contact([-0.035, 0.035, 0.1]).unwrap();
-        model
+        Gpis::from_camera(&cloud, GpisConfig::default()).unwrap()
     }
 
+    /// Touches on the far side, one attempt's worth each.
+    const TOUCHES: [[f64; 3]; 4] = [
+        [-0.05, 0.0, 0.1],
+        [-0.035, 0.035, 0.1],
+        [-0.035, -0.035, 0.11],
+        [-0.03, 0.0, 0.14],
+    ];
+
     #[test]
-    fn the_screen_bounds_the_variance_and_gives_the_exact_mean() {
-        let model = model();
-        let scene = *model.scene();
-        for i in 0..6 {
-            for j in 0..6 {
-                for k in 0..6 {
-                    let p = scene.cell_centre(6, i, j, k);
-                    let (s, exact) = (model.screen(&p), model.predict(&p));
-                    assert_eq!(s.mean, exact.mean);
-                    assert!(s.variance_bound >= exact.variance, "{p:?}: {s:?} {exact:?}");
-                    let near = model.variance_bound_near(&p, 16);
-                    assert!(near >= exact.variance && near <= s.variance_bound * (1.0 + 1e-12));
-                }
-            }
+    fn a_grid_followed_touch_by_touch_gives_the_bytes_of_one_built_at_the_end() {
+        let mut model = camera_model();
+        let mut grid = CentreOfMassGrid::new(12);
+        let first = grid.update(&model, || false).unwrap().unwrap();
+        let mut last = first;
+        for touch in TOUCHES {
+            model.add_contact(touch).unwrap();
+            last = grid.update(&model, || false).unwrap().unwrap();
         }
+        assert_eq!(Some(last), centre_of_mass(&model, 12));
+        assert_ne!(first, last, "the touches moved the centre");
+        // The same model again adds nothing and changes nothing.
+        assert_eq!(grid.update(&model, || false).unwrap(), Some(last));
     }
 
     #[test]
-    fn screening_out_the_certain_cells_changes_the_centre_of_mass_by_rounding_only() {
-        let model = model();
-        let fast = screened(&model, 16, || false, super::CERTAIN_Z)
-            .unwrap()
-            .unwrap();
-        let exact = screened(&model, 16, || false, f64::INFINITY)
-            .unwrap()
-            .unwrap();
-        assert_eq!(fast.mean, exact.mean);
-        assert_eq!(fast.inside_cells, exact.inside_cells);
-        for (a, b) in fast
-            .covariance
-            .iter()
-            .flatten()
-            .zip(exact.covariance.iter().flatten())
-        {
+    fn a_grid_starts_again_for_a_model_that_did_not_grow_from_the_last() {
+        let mut touched = camera_model();
+        touched.add_contact(TOUCHES[0]).unwrap();
+        let mut other = camera_model();
+        other.add_contact(TOUCHES[1]).unwrap();
+        let mut grid = CentreOfMassGrid::new(10);
+        grid.update(&touched, || false).unwrap();
+        assert_eq!(
+            grid.update(&other, || false).unwrap(),
+            centre_of_mass(&other, 10)
+        );
+        let smaller = camera_model();
+        assert_eq!(
+            grid.update(&smaller, || false).unwrap(),
+            centre_of_mass(&smaller, 10)
+        );
+    }
+
+    #[test]
+    fn followed_cells_predict_as_the_model_does() {
+        let mut model = camera_model();
+        let scene = *model.scene();
+        let cells: Vec<[f64; 3]> = (0..216)
+            .map(|c| scene.cell_centre(6, c / 36, c / 6 % 6, c % 6))
+            .collect();
+        let mut tracked = crate::TrackedPoints::new(cells.clone());
+        tracked.follow(&model, || false).unwrap();
+        model.add_contact(TOUCHES[0]).unwrap();
+        model.add_free_space([-0.055, 0.0, 0.06]).unwrap();
+        tracked.follow(&model, || false).unwrap();
+        let prior = model.kernel().prior_variance();
+        for (p, got) in cells.iter().zip(tracked.predictions()) {
+            let want = model.predict(p);
             assert!(
-                (a - b).abs() <= 1e-9 * b.abs().max(1e-12),
-                "{fast:?} {exact:?}"
+                (got.mean - want.mean).abs() < 1e-9
+                    && (got.variance - want.variance).abs() < 1e-9 * prior,
+                "{p:?}: {got:?} vs {want:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_stopped_update_gives_up_and_the_next_starts_afresh() {
+        let model = camera_model();
+        let mut grid = CentreOfMassGrid::new(8);
+        assert_eq!(grid.update(&model, || true), Err(super::Stopped));
+        assert_eq!(
+            grid.update(&model, || false).unwrap(),
+            centre_of_mass(&model, 8)
+        );
     }
 
     #[test]

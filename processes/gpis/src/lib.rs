@@ -17,10 +17,11 @@ pub mod observation;
 pub mod ply;
 pub mod scene;
 pub mod snapshot;
+pub mod tracked;
 pub mod tracker;
 pub mod trial_log;
 
-pub use com::{CentreOfMass, Stopped, centre_of_mass, centre_of_mass_or_stop};
+pub use com::{CentreOfMass, CentreOfMassGrid, Stopped, centre_of_mass, centre_of_mass_or_stop};
 pub use config::{GpisConfig, Noise};
 pub use error::GpisError;
 pub use mesh::{SurfaceMesh, extract};
@@ -28,4 +29,5 @@ pub use metrics::{SurfaceDistance, surface_distance, trimesh};
 pub use model::{Gpis, Prediction, checked_cloud};
 pub use observation::{Kind, Observation, voxel_downsample};
 pub use scene::SceneBox;
+pub use tracked::TrackedPoints;
 pub use tracker::{TrackError, Tracker};

@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use glance_gpis::tracker::Tracker;
 use glance_gpis::trial_log::TrialLog;
-use glance_gpis::{GpisConfig, centre_of_mass_or_stop, extract, ply, snapshot};
+use glance_gpis::{GpisConfig, extract, ply, snapshot};
 use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{
     EventLoop, Flow, Handlers, ProcessContext, Publisher, RunFolder, RuntimeError, SettingsArgs,
@@ -88,16 +88,15 @@ fn export(config: GpisConfig, log: &Path, out: &Path) -> Result<()> {
 fn publish(
     ctx: &ProcessContext,
     models: &Publisher<GpisModel>,
-    tracker: &Tracker,
+    tracker: &mut Tracker,
     header: Header,
     received_ns: u64,
 ) -> Result<(), RuntimeError> {
-    let Some(model) = tracker.model() else {
+    // A stopping process publishes nothing: the input is in the log, a restart publishes it.
+    let Some(Ok(com)) = tracker.centre_of_mass(glance_runtime::termination_requested) else {
         return Ok(());
     };
-    let grid = model.config().com_grid;
-    // A stopping process publishes nothing: the input is in the log, a restart publishes it.
-    let Ok(com) = centre_of_mass_or_stop(model, grid, glance_runtime::termination_requested) else {
+    let Some(model) = tracker.model() else {
         return Ok(());
     };
     if com.is_none() {
@@ -158,7 +157,7 @@ fn run(config: GpisConfig) -> Result<()> {
             attempt: resumed.applied().last().copied().unwrap_or_default(),
             ..Header::default()
         };
-        publish(&ctx, &models, &resumed, header, monotonic_ns())?;
+        publish(&ctx, &models, &mut resumed, header, monotonic_ns())?;
     }
     // Bad input is logged and skipped; only IPC failures stop the process. A trial whose
     // cloud builds no model cannot go on: the supervisor is told why.
@@ -169,7 +168,7 @@ fn run(config: GpisConfig) -> Result<()> {
         ),
         Ok(_) => Ok(()),
     };
-    let changed = |tracker: &Tracker,
+    let changed = |tracker: &mut Tracker,
                    result: Result<bool, glance_gpis::TrackError>,
                    header: Header,
                    received_ns: u64| {
@@ -196,6 +195,9 @@ fn run(config: GpisConfig) -> Result<()> {
             changed(tracker, result, m.payload.header, m.received_ns)
         })
         .on(&states, |tracker, m| {
+            // The same reply wakes the planner, which only files it: when both woke on one
+            // vCPU, the planner goes first instead of waiting out this update's slice.
+            std::thread::yield_now();
             let result = tracker.on_hand_state(m.payload);
             changed(tracker, result, m.payload.header, m.received_ns)
         })

@@ -7,9 +7,7 @@ use crate::error::GpisError;
 use crate::kernel::ThinPlate;
 use crate::observation::{Kind, Observation, voxel_downsample};
 use crate::scene::SceneBox;
-
-/// Queries per block of a batch prediction.
-const BLOCK: usize = 64;
+use crate::tracked::{BLOCK, Block};
 
 /// Mean and variance of the implicit function at a point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,16 +16,6 @@ pub struct Prediction {
     pub mean: f64,
     /// Posterior variance.
     pub variance: f64,
-}
-
-/// The mean at a point and an upper bound on its variance, both in O(n): enough to tell that a
-/// point is certainly inside or outside without the O(n^2) variance.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Screen {
-    /// Posterior mean (exactly [`Prediction::mean`]).
-    pub mean: f64,
-    /// At least the posterior variance.
-    pub variance_bound: f64,
 }
 
 /// The shape model.
@@ -245,58 +233,6 @@ impl Gpis {
             .weighted_sum(p, self.observations.iter().map(|o| &o.point), &self.weights)
     }
 
-    /// Mean and a variance bound at `p` in one O(n) pass. Conditioning on fewer observations
-    /// never lowers a GP's variance, so the variance given the single most informative
-    /// observation, k0 - k(p, o)^2 / (k0 + noise_o), bounds the posterior's from above.
-    pub fn screen(&self, p: &[f64; 3]) -> Screen {
-        let prior = self.kernel.prior_variance();
-        let mut mean = 0.0;
-        let mut explained: f64 = 0.0;
-        for (o, w) in self.observations.iter().zip(&self.weights) {
-            let k = self.kernel.between(p, &o.point);
-            mean += w * k;
-            explained = explained.max(k * k / (prior + o.kind.noise(&self.config.noise)));
-        }
-        Screen {
-            mean,
-            variance_bound: (prior - explained).max(0.0),
-        }
-    }
-
-    /// A tighter variance bound at `p` than [`Gpis::screen`]'s: the variance given the `m`
-    /// observations nearest to `p` (the most correlated), in O(n + m^3). The prior variance
-    /// when those do not factor (never below the true variance either way).
-    pub fn variance_bound_near(&self, p: &[f64; 3], m: usize) -> f64 {
-        let prior = self.kernel.prior_variance();
-        let m = m.min(self.len());
-        if m == 0 {
-            return prior;
-        }
-        let mut near: Vec<(f64, usize)> = self
-            .observations
-            .iter()
-            .enumerate()
-            .map(|(i, o)| (self.kernel.between(p, &o.point), i))
-            .collect();
-        near.select_nth_unstable_by(m - 1, |a, b| b.0.total_cmp(&a.0));
-        let near = &near[..m];
-        let noise = &self.config.noise;
-        let gram = nalgebra::DMatrix::from_fn(m, m, |a, b| {
-            let (oa, ob) = (&self.observations[near[a].1], &self.observations[near[b].1]);
-            let k = self.kernel.between(&oa.point, &ob.point);
-            if a == b { k + oa.kind.noise(noise) } else { k }
-        });
-        let Some(factor) = gram.cholesky() else {
-            return prior;
-        };
-        let k = nalgebra::DVector::from_iterator(m, near.iter().map(|(k, _)| *k));
-        let explained = factor
-            .l()
-            .solve_lower_triangular(&k)
-            .map_or(0.0, |v| v.norm_squared());
-        (prior - explained).max(0.0)
-    }
-
     /// Mean and variance at `p`: O(n^2) for the variance.
     pub fn predict(&self, p: &[f64; 3]) -> Prediction {
         let mut k = self.covariances(p);
@@ -310,63 +246,48 @@ impl Gpis {
     }
 
     /// Predictions at many points: in blocks whose forward substitution streams whole rows
-    /// (vectorisable), split over the machine's cores. Same results as [`Gpis::predict`].
+    /// (vectorisable), split over the machine's cores. Same results as [`Gpis::predict`]
+    /// within rounding (the mean is taken as (L^-1 k) . (L^-1 y), the same quantity as k . w).
     pub fn predict_batch(&self, points: &[[f64; 3]]) -> Vec<Prediction> {
-        let mut out = vec![
-            Prediction {
-                mean: 0.0,
-                variance: 0.0
-            };
-            points.len()
-        ];
         if points.is_empty() {
-            return out;
+            return Vec::new();
         }
         let threads = std::thread::available_parallelism()
             .map_or(1, |n| n.get())
             .min(points.len().div_ceil(BLOCK));
         let chunk = points.len().div_ceil(threads);
-        std::thread::scope(|scope| {
-            for (queries, dst) in points.chunks(chunk).zip(out.chunks_mut(chunk)) {
-                scope.spawn(move || self.predict_blocks(queries, dst));
-            }
+        let prior = self.kernel.prior_variance();
+        let parts: Vec<Vec<Prediction>> = std::thread::scope(|scope| {
+            let workers: Vec<_> = points
+                .chunks(chunk)
+                .map(|part| {
+                    scope.spawn(move || {
+                        let mut out = Vec::with_capacity(part.len());
+                        for queries in part.chunks(BLOCK) {
+                            let mut block = Block::new(queries);
+                            block.follow(self);
+                            out.extend(block.predictions(prior));
+                        }
+                        out
+                    })
+                })
+                .collect();
+            workers
+                .into_iter()
+                .map(|w| w.join().expect("a prediction thread panicked"))
+                .collect()
         });
-        out
+        parts.concat()
     }
 
-    fn predict_blocks(&self, queries: &[[f64; 3]], out: &mut [Prediction]) {
-        let n = self.len();
-        // Row i holds k(x_i, q_j) for the block's queries, then (L^-1 K*)[i][j].
-        let mut rows = vec![0.0; n * BLOCK];
-        for (block, dst) in queries.chunks(BLOCK).zip(out.chunks_mut(BLOCK)) {
-            for (i, o) in self.observations.iter().enumerate() {
-                let row = &mut rows[i * BLOCK..(i + 1) * BLOCK];
-                for (r, q) in row.iter_mut().zip(block) {
-                    *r = self.kernel.between(&o.point, q);
-                }
-            }
-            for (j, d) in dst.iter_mut().enumerate() {
-                d.mean = (0..n).map(|i| self.weights[i] * rows[i * BLOCK + j]).sum();
-            }
-            for i in 0..n {
-                let l = self.factor.row(i);
-                let (solved, rest) = rows.split_at_mut(i * BLOCK);
-                let row = &mut rest[..BLOCK];
-                for (k, lik) in l[..i].iter().enumerate() {
-                    let prev = &solved[k * BLOCK..(k + 1) * BLOCK];
-                    for (r, p) in row.iter_mut().zip(prev) {
-                        *r -= lik * p;
-                    }
-                }
-                let pivot = l[i];
-                row.iter_mut().for_each(|r| *r /= pivot);
-            }
-            let prior = self.kernel.prior_variance();
-            for (j, d) in dst.iter_mut().enumerate() {
-                let explained: f64 = (0..n).map(|i| rows[i * BLOCK + j].powi(2)).sum();
-                d.variance = (prior - explained).max(0.0);
-            }
-        }
+    /// The Cholesky factor of the support points' covariance (noise included).
+    pub(crate) fn factor(&self) -> &IncrementalCholesky {
+        &self.factor
+    }
+
+    /// L^-1 y, one entry per support point.
+    pub(crate) fn whitened(&self) -> &[f64] {
+        &self.whitened
     }
 
     /// Gradient of the mean (points outwards across the surface).

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use shared_types::{HandState, HandStatus, Phase, TrialControl};
 
+use crate::com::{CentreOfMass, CentreOfMassGrid, Stopped};
 use crate::config::GpisConfig;
 use crate::error::GpisError;
 use crate::model::{Gpis, checked_cloud};
@@ -38,6 +39,8 @@ pub struct Tracker {
     applied: BTreeSet<u32>,
     /// A cloud that arrived before its trial's start (e.g. from history after a restart).
     early_cloud: Option<(u32, Vec<[f64; 3]>)>,
+    /// The centre-of-mass grid, following the model from update to update.
+    com: CentreOfMassGrid,
 }
 
 impl Tracker {
@@ -51,7 +54,18 @@ impl Tracker {
             log: None,
             applied: BTreeSet::new(),
             early_cloud: None,
+            com: CentreOfMassGrid::new(config.com_grid),
         }
+    }
+
+    /// The current model's centre of mass ([`CentreOfMassGrid::update`]); None before the
+    /// trial's camera cloud.
+    pub fn centre_of_mass(
+        &mut self,
+        stop: fn() -> bool,
+    ) -> Option<Result<Option<CentreOfMass>, Stopped>> {
+        let model = self.model.as_ref()?;
+        Some(self.com.update(model, stop))
     }
 
     /// The current model, once a camera cloud came.

@@ -1,0 +1,203 @@
+//! Mean and variance at fixed points, kept as the model grows. A prediction needs
+//! v = L^-1 k(X, q) (mean v . L^-1 y, variance k0 - |v|^2), and both L and L^-1 y only ever
+//! gain rows, so an added observation extends v by one entry in O(n) per point where a fresh
+//! prediction costs O(n^2). The centre-of-mass grid follows the model this way.
+
+use crate::com::Stopped;
+use crate::model::{Gpis, Prediction};
+use crate::observation::Observation;
+use crate::{GpisConfig, SceneBox};
+
+/// Queries per block: the forward substitution streams a block's rows (vectorisable).
+pub(crate) const BLOCK: usize = 64;
+
+/// New rows that share one sweep over the old ones.
+const GROUP: usize = 8;
+
+/// Rows to add at or above which the blocks are split over the machine's cores: a trial's
+/// first model. An attempt adds a few rows, milliseconds on one core, and a second thread then
+/// would only take the core the planner needs when the same reply wakes it.
+const PARALLEL_ROWS: usize = 32;
+
+/// At most [`BLOCK`] queries and their forward-substituted covariances so far.
+#[derive(Debug, Clone)]
+pub(crate) struct Block {
+    queries: Vec<[f64; 3]>,
+    /// (L^-1 k(X, q_j))[i] at `i * BLOCK + j`, for the support points followed.
+    rows: Vec<f64>,
+    /// Per query: sum over the rows of v_i (L^-1 y)_i.
+    mean: [f64; BLOCK],
+    /// Per query: sum over the rows of v_i^2.
+    explained: [f64; BLOCK],
+}
+
+impl Block {
+    pub(crate) fn new(queries: &[[f64; 3]]) -> Self {
+        debug_assert!(queries.len() <= BLOCK);
+        Self {
+            queries: queries.to_vec(),
+            rows: Vec::new(),
+            mean: [0.0; BLOCK],
+            explained: [0.0; BLOCK],
+        }
+    }
+
+    fn followed(&self) -> usize {
+        self.rows.len() / BLOCK
+    }
+
+    /// Brings the block to all of `model`'s support points. New rows go in groups that share
+    /// one sweep over the rows before them (each old row read once per group); every row still
+    /// subtracts its terms in index order, so the bytes do not depend on how the rows came.
+    pub(crate) fn follow(&mut self, model: &Gpis) {
+        let (factor, whitened) = (model.factor(), model.whitened());
+        let kernel = model.kernel();
+        let mut first = self.followed();
+        while first < model.len() {
+            let count = GROUP.min(model.len() - first);
+            let mut group = [[0.0; BLOCK]; GROUP];
+            for (m, row) in group[..count].iter_mut().enumerate() {
+                let point = &model.observations()[first + m].point;
+                for (r, q) in row.iter_mut().zip(&self.queries) {
+                    *r = kernel.between(point, q);
+                }
+            }
+            let pivots: [&[f64]; GROUP] =
+                std::array::from_fn(|m| factor.row((first + m).min(model.len() - 1)));
+            for (k, prev) in self.rows.chunks_exact(BLOCK).enumerate() {
+                for (row, l) in group[..count].iter_mut().zip(&pivots) {
+                    let lik = l[k];
+                    for (r, p) in row.iter_mut().zip(prev) {
+                        *r -= lik * p;
+                    }
+                }
+            }
+            for m in 0..count {
+                let (done, rest) = group.split_at_mut(m);
+                let row = &mut rest[0];
+                let l = pivots[m];
+                for (k, prev) in done.iter().enumerate() {
+                    let lik = l[first + k];
+                    for (r, p) in row.iter_mut().zip(prev) {
+                        *r -= lik * p;
+                    }
+                }
+                let (pivot, z) = (l[first + m], whitened[first + m]);
+                for (j, r) in row.iter_mut().enumerate() {
+                    *r /= pivot;
+                    self.mean[j] += *r * z;
+                    self.explained[j] += *r * *r;
+                }
+                self.rows.extend_from_slice(row);
+            }
+            first += count;
+        }
+    }
+
+    /// The block's predictions, one per query.
+    pub(crate) fn predictions(&self, prior: f64) -> impl Iterator<Item = Prediction> + '_ {
+        (0..self.queries.len()).map(move |j| Prediction {
+            mean: self.mean[j],
+            variance: (prior - self.explained[j]).max(0.0),
+        })
+    }
+}
+
+/// Fixed query points whose predictions follow one growing model.
+#[derive(Debug, Clone)]
+pub struct TrackedPoints {
+    points: Vec<[f64; 3]>,
+    blocks: Vec<Block>,
+    /// The model the blocks follow; another model (or this one rebuilt differently) starts
+    /// the blocks again.
+    followed: Option<Followed>,
+}
+
+/// What identifies the model followed: its settings, scene and support points so far.
+#[derive(Debug, Clone)]
+struct Followed {
+    config: GpisConfig,
+    scene: SceneBox,
+    observations: Vec<Observation>,
+    prior: f64,
+}
+
+impl TrackedPoints {
+    /// Points with no model followed yet.
+    pub fn new(points: Vec<[f64; 3]>) -> Self {
+        let blocks = points.chunks(BLOCK).map(Block::new).collect();
+        Self {
+            points,
+            blocks,
+            followed: None,
+        }
+    }
+
+    /// The query points.
+    pub fn points(&self) -> &[[f64; 3]] {
+        &self.points
+    }
+
+    /// Brings the predictions to `model`: O(n) per point and added support point when `model`
+    /// grew from the one followed last, a fresh start otherwise. Looks at `stop` after each
+    /// block; a stopped update leaves the points to start again.
+    pub fn follow(&mut self, model: &Gpis, stop: fn() -> bool) -> Result<(), Stopped> {
+        if !self.grew_from_followed(model) {
+            *self = Self::new(std::mem::take(&mut self.points));
+        }
+        let added = model.len() - self.followed.as_ref().map_or(0, |f| f.observations.len());
+        self.followed = None;
+        let threads = if added >= PARALLEL_ROWS {
+            std::thread::available_parallelism().map_or(1, |t| t.get())
+        } else {
+            1
+        };
+        let per_thread = self.blocks.len().div_ceil(threads).max(1);
+        let parts: Vec<bool> = std::thread::scope(|scope| {
+            let workers: Vec<_> = self
+                .blocks
+                .chunks_mut(per_thread)
+                .map(|part| {
+                    scope.spawn(move || {
+                        part.iter_mut().all(|b| {
+                            b.follow(model);
+                            !stop()
+                        })
+                    })
+                })
+                .collect();
+            workers
+                .into_iter()
+                .map(|w| w.join().expect("a prediction thread panicked"))
+                .collect()
+        });
+        if parts.iter().any(|done| !done) {
+            *self = Self::new(std::mem::take(&mut self.points));
+            return Err(Stopped);
+        }
+        self.followed = Some(Followed {
+            config: *model.config(),
+            scene: *model.scene(),
+            observations: model.observations().to_vec(),
+            prior: model.kernel().prior_variance(),
+        });
+        Ok(())
+    }
+
+    fn grew_from_followed(&self, model: &Gpis) -> bool {
+        self.followed.as_ref().is_some_and(|f| {
+            f.config == *model.config()
+                && f.scene == *model.scene()
+                && model.observations().starts_with(&f.observations)
+        })
+    }
+
+    /// Mean and variance at each point, in the points' order, under the model followed last
+    /// (none before the first [`TrackedPoints::follow`]).
+    pub fn predictions(&self) -> impl Iterator<Item = Prediction> + '_ {
+        let prior = self.followed.as_ref().map(|f| f.prior);
+        prior
+            .into_iter()
+            .flat_map(move |prior| self.blocks.iter().flat_map(move |b| b.predictions(prior)))
+    }
+}
