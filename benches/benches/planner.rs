@@ -1,12 +1,12 @@
-//! Grasp quality and search costs: PFC with N_S = 10 and 100 for three contacts, and one BO ask() in
-//! 12-D at 10, 60 and 300 observations.
+//! Grasp quality and search costs: PFC with N_S = 10 and 100 for three contacts, one BO ask() in
+//! 12-D at 10, 60 and 300 observations, and the surrogate's refit at 60 and 300.
 
 use std::time::Duration;
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
 use glance_planner::{
-    BayesOpt, BoConfig, ComEstimate, Contact, Domain, Optimizer, PfcConfig, Sphere,
-    probability_of_force_closure,
+    BayesOpt, BoConfig, ComEstimate, Contact, Domain, Hyper, Optimizer, PfcConfig, Sphere,
+    Surrogate, probability_of_force_closure,
 };
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -67,5 +67,31 @@ fn ask(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, pfc, ask);
+/// The surrogate's marginal-likelihood refit (every `refit_every` observations) at the sizes of
+/// a search and of the attempts-to-10 study's longest runs.
+fn refit(c: &mut Criterion) {
+    let mut group = c.benchmark_group("bo_refit_12d");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
+    for n in [60, 300] {
+        let mut gp = Surrogate::new(Hyper::PAPER);
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        for _ in 0..n {
+            let x: Vec<f64> = (0..12).map(|_| rng.random::<f64>()).collect();
+            let y = -x.iter().map(|v| (v - 0.3).powi(2)).sum::<f64>();
+            gp.add(x, y);
+        }
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter_batched(
+                || gp.clone(),
+                |mut gp| gp.fit_marginal_likelihood(),
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, pfc, ask, refit);
 criterion_main!(benches);

@@ -5,7 +5,7 @@
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
-use crate::quality::ferrari_canny;
+use crate::quality::{HullView, ferrari_canny, hull_view};
 use crate::surface::Surface;
 use crate::wrench::{ConeModel, Contact, grasp_wrenches, tangents};
 
@@ -226,6 +226,56 @@ fn perturb(
     (out, friction)
 }
 
+/// Tolerance of a [`Reference`]'s decisions, relative to the wrenches' scale: far above
+/// qhull's joggle (~1e-11), so a sample it decides is one qhull would decide the same way.
+const DECIDED: f64 = 1e-9;
+
+/// The hull of the unperturbed grasp, which settles most perturbed copies without a hull of
+/// their own. Two exact bounds: moving every wrench by at most d moves the hull's support
+/// function by at most d, so epsilon(sample) >= epsilon(reference) - d; and epsilon is at most
+/// the sample's support in any unit direction, such as a reference facet's normal.
+struct Reference {
+    wrenches: Vec<[f64; 6]>,
+    view: Option<HullView>,
+}
+
+impl Reference {
+    fn new(wrenches: Vec<[f64; 6]>) -> Self {
+        let view = hull_view(&wrenches);
+        Self { wrenches, view }
+    }
+
+    /// Whether `sample`'s epsilon exceeds `threshold`, when the bounds tell; None when only
+    /// its own hull can.
+    fn decide(&self, sample: &[[f64; 6]], threshold: f64) -> Option<bool> {
+        let view = self.view.as_ref()?;
+        if sample.len() != self.wrenches.len() {
+            return None;
+        }
+        let scale = sample.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let margin = DECIDED * scale.max(1.0);
+        let moved = sample
+            .iter()
+            .zip(&self.wrenches)
+            .map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>())
+            .fold(0.0f64, f64::max)
+            .sqrt();
+        if view.epsilon - moved > threshold + margin {
+            return Some(true);
+        }
+        let support = |n: &[f64; 6]| {
+            sample
+                .iter()
+                .map(|w| w.iter().zip(n).map(|(a, b)| a * b).sum::<f64>())
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        view.near_normals
+            .iter()
+            .any(|n| support(n) < threshold - margin)
+            .then_some(false)
+    }
+}
+
 /// PFC of `contacts` with torques scaled by `length` (the object's largest radius, m).
 pub fn probability_of_force_closure(
     contacts: &[Contact],
@@ -243,35 +293,46 @@ pub fn probability_of_force_closure(
         NoiseModel::Physical => model_normals(contacts, surface),
         NoiseModel::Literal => vec![None; contacts.len()],
     };
-    // Draw every sample first (one RNG, fixed order: deterministic), then build the hulls on
-    // all cores: qhull dominates the cost, and each thread builds its own (Qh is not Send).
-    let wrench_sets: Vec<Vec<[f64; 6]>> = (0..config.samples)
-        .map(|_| {
-            let (sampled, friction) = perturb(contacts, &anchors, config, surface, rng);
-            let centre = com.sample(rng);
-            grasp_wrenches(&sampled, &friction, &centre, length, &cone)
-        })
-        .collect();
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(wrench_sets.len());
-    let chunk = wrench_sets.len().div_ceil(threads);
-    let closed: usize = std::thread::scope(|scope| {
-        let handles: Vec<_> = wrench_sets
-            .chunks(chunk)
-            .map(|sets| {
-                scope.spawn(move || {
-                    sets.iter()
-                        .filter(|w| ferrari_canny(w) > config.epsilon_threshold)
-                        .count()
+    let threshold = config.epsilon_threshold;
+    let friction = vec![config.friction_mean; contacts.len()];
+    let reference = Reference::new(grasp_wrenches(
+        contacts, &friction, &com.mean, length, &cone,
+    ));
+    // Draw every sample first (one RNG, fixed order: deterministic); the reference settles
+    // most, and the rest get their own hulls on all cores (each thread builds its own: Qh is
+    // not Send). Either way a sample's verdict is its hull's, so the count does not depend on
+    // which settled it.
+    let mut closed = 0;
+    let mut undecided = Vec::new();
+    for _ in 0..config.samples {
+        let (sampled, friction) = perturb(contacts, &anchors, config, surface, rng);
+        let centre = com.sample(rng);
+        let wrenches = grasp_wrenches(&sampled, &friction, &centre, length, &cone);
+        match reference.decide(&wrenches, threshold) {
+            Some(true) => closed += 1,
+            Some(false) => {}
+            None => undecided.push(wrenches),
+        }
+    }
+    if !undecided.is_empty() {
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(undecided.len());
+        let chunk = undecided.len().div_ceil(threads);
+        closed += std::thread::scope(|scope| {
+            let handles: Vec<_> = undecided
+                .chunks(chunk)
+                .map(|sets| {
+                    scope
+                        .spawn(move || sets.iter().filter(|w| ferrari_canny(w) > threshold).count())
                 })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a hull thread never panics"))
-            .sum()
-    });
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a hull thread never panics"))
+                .sum::<usize>()
+        });
+    }
     closed as f64 / config.samples as f64
 }
 
@@ -290,4 +351,62 @@ pub fn nominal_epsilon(
         length,
         &config.cone(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::surface::Sphere;
+
+    /// Three contacts on a 5 cm sphere's equator, spread by `spread` radians from 120 degrees
+    /// apart: 0 is a sound grasp, larger ones slide towards losing closure.
+    fn grasp(spread: f64) -> Vec<Contact> {
+        (0..3)
+            .map(|k| {
+                let a = k as f64 * (std::f64::consts::TAU / 3.0 - spread);
+                let n = [a.cos(), a.sin(), 0.0];
+                Contact {
+                    point: n.map(|v| v * 0.05),
+                    normal: n,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn what_the_reference_settles_its_hull_would_settle_the_same_way() {
+        let sphere = Sphere {
+            centre: [0.0; 3],
+            radius: 0.05,
+        };
+        let config = PfcConfig::physical();
+        let com = ComEstimate::certain([0.0; 3]);
+        for spread in [0.0, 0.6, 0.9, 1.2, 1.6, 2.0] {
+            let (mut settled, mut total) = (0, 0);
+            let contacts = grasp(spread);
+            let anchors = model_normals(&contacts, Some(&sphere));
+            let friction = vec![config.friction_mean; 3];
+            let cone = config.cone();
+            let reference =
+                Reference::new(grasp_wrenches(&contacts, &friction, &com.mean, 0.05, &cone));
+            let mut rng = ChaCha8Rng::seed_from_u64(9);
+            for _ in 0..60 {
+                let (sampled, friction) =
+                    perturb(&contacts, &anchors, &config, Some(&sphere), &mut rng);
+                let w = grasp_wrenches(&sampled, &friction, &com.mean, 0.05, &cone);
+                total += 1;
+                if let Some(verdict) = reference.decide(&w, config.epsilon_threshold) {
+                    settled += 1;
+                    assert_eq!(verdict, ferrari_canny(&w) > config.epsilon_threshold);
+                }
+            }
+            // A sound grasp and a hopeless one are mostly settled; those between need hulls.
+            if spread == 0.0 || spread >= 1.6 {
+                assert!(settled * 4 > total * 3, "{spread}: {settled} of {total}");
+            }
+        }
+    }
 }

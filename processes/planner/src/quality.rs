@@ -17,11 +17,25 @@ fn is_flat(wrenches: &[[f64; 6]]) -> bool {
     largest <= 0.0 || sv.iter().filter(|&&s| s > 1e-9 * largest).count() < 6
 }
 
-/// Epsilon of a wrench set, 0 when not force closure. Never fails: flat sets are caught by a
-/// rank check, and any qhull error means there is no 6-D hull around the origin.
-pub fn ferrari_canny(wrenches: &[[f64; 6]]) -> f64 {
+/// Facet normals a [`HullView`] keeps: the hull's faces nearest the origin, the likeliest to
+/// show that a perturbed copy of the set is not force closure.
+const NEAR_FACETS: usize = 8;
+
+/// A wrench set's hull as seen from the origin.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HullView {
+    /// Ferrari-Canny epsilon ([`ferrari_canny`]).
+    pub epsilon: f64,
+    /// Outward unit normals of the facets nearest the origin (signed: the origin may lie
+    /// outside them), nearest first.
+    pub near_normals: Vec<[f64; 6]>,
+}
+
+/// The hull of a wrench set, or None when the set spans fewer than 6 dimensions or qhull
+/// builds no hull (no 6-D hull around the origin: epsilon 0).
+pub fn hull_view(wrenches: &[[f64; 6]]) -> Option<HullView> {
     if wrenches.len() < 7 || is_flat(wrenches) {
-        return 0.0;
+        return None;
     }
     let scale = wrenches
         .iter()
@@ -36,20 +50,42 @@ pub fn ferrari_canny(wrenches: &[[f64; 6]]) -> f64 {
         .qhull_args(["QJ"])
         .map(|b| b.build_managed(6, coords));
     let Ok(Ok(qh)) = built else {
-        return 0.0;
+        return None;
     };
-    let mut epsilon = f64::INFINITY;
-    for facet in qh.facets() {
-        if facet.normal().is_none() {
-            continue;
-        }
-        // Facet hyperplanes are n.x + offset = 0 with outward unit n: the origin is inside iff
-        // every offset is negative, and its distance to the facet is then -offset.
-        let distance = -facet.offset();
-        if distance <= BOUNDARY * scale {
-            return 0.0;
-        }
-        epsilon = epsilon.min(distance);
+    // Facet hyperplanes are n.x + offset = 0 with outward unit n: the origin is inside iff
+    // every offset is negative, and its distance to the facet is then -offset.
+    let mut facets: Vec<(f64, [f64; 6])> = qh
+        .facets()
+        .filter_map(|facet| {
+            let normal: [f64; 6] = facet.normal()?.try_into().ok()?;
+            Some((-facet.offset(), normal))
+        })
+        .collect();
+    let nearest = facets
+        .iter()
+        .map(|(distance, _)| *distance)
+        .fold(f64::INFINITY, f64::min);
+    if !nearest.is_finite() {
+        return None;
     }
-    if epsilon.is_finite() { epsilon } else { 0.0 }
+    let keep = NEAR_FACETS.min(facets.len());
+    if keep > 0 {
+        facets.select_nth_unstable_by(keep - 1, |a, b| a.0.total_cmp(&b.0));
+    }
+    facets.truncate(keep);
+    facets.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Some(HullView {
+        epsilon: if nearest <= BOUNDARY * scale {
+            0.0
+        } else {
+            nearest
+        },
+        near_normals: facets.into_iter().map(|(_, n)| n).collect(),
+    })
+}
+
+/// Epsilon of a wrench set, 0 when not force closure. Never fails: flat sets are caught by a
+/// rank check, and any qhull error means there is no 6-D hull around the origin.
+pub fn ferrari_canny(wrenches: &[[f64; 6]]) -> f64 {
+    hull_view(wrenches).map_or(0.0, |h| h.epsilon)
 }

@@ -146,8 +146,45 @@ impl Surrogate {
         }
     }
 
+    /// The log marginal likelihood this model's observations would have under `hyper`, from
+    /// one batch Cholesky of the kernel matrix (`squared`: the inputs' squared distances):
+    /// O(n^3 / 3) where rebuilding the model row by row costs several times that. None when
+    /// the matrix does not factor (a repeated query, which [`Surrogate::add`] jitters).
+    fn batch_log_marginal_likelihood(
+        &self,
+        squared: &nalgebra::DMatrix<f64>,
+        hyper: Hyper,
+    ) -> Option<f64> {
+        let n = self.targets.len();
+        let (signal2, scale) = (hyper.signal_sd.powi(2), -0.5 / hyper.length.powi(2));
+        let k = nalgebra::DMatrix::from_fn(n, n, |i, j| {
+            let k = signal2 * (squared[(i, j)] * scale).exp();
+            if i == j {
+                k + hyper.noise_sd.powi(2)
+            } else {
+                k
+            }
+        });
+        let factor = k.cholesky()?;
+        let offset = self.targets.iter().sum::<f64>() / n as f64;
+        let residuals =
+            nalgebra::DVector::from_iterator(n, self.targets.iter().map(|y| y - offset));
+        let fit = residuals.dot(&factor.solve(&residuals));
+        let log_det: f64 = factor
+            .l_dirty()
+            .diagonal()
+            .iter()
+            .map(|d| d.ln())
+            .sum::<f64>()
+            * 2.0;
+        let lml = -0.5 * fit - 0.5 * log_det - 0.5 * n as f64 * (2.0 * std::f64::consts::PI).ln();
+        lml.is_finite().then_some(lml)
+    }
+
     /// Chooses length, signal and noise on a log grid by marginal likelihood, scaled to the
-    /// spread of the targets, and refits with the best.
+    /// spread of the targets, and refits with the best. The grid's 72 candidates are scored
+    /// from one matrix of squared distances, split over the machine's cores (each candidate
+    /// scored alone, so the choice does not depend on how many).
     pub fn fit_marginal_likelihood(&mut self) {
         if self.len() < 3 {
             return;
@@ -157,26 +194,93 @@ impl Surrogate {
         let spread = (self.targets.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / n)
             .sqrt()
             .max(1e-9);
-        let mut best: Option<(f64, Hyper)> = None;
+        let mut candidates = Vec::new();
         for length in [0.05, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0, 1.5] {
             for signal in [0.5, 1.0, 2.0] {
                 for noise in [1e-3, 1e-2, 1e-1] {
-                    let hyper = Hyper {
+                    candidates.push(Hyper {
                         signal_sd: signal * spread,
                         length,
                         noise_sd: noise * spread,
-                    };
+                    });
+                }
+            }
+        }
+        let count = self.len();
+        let squared = nalgebra::DMatrix::from_fn(count, count, |i, j| {
+            squared_distance(&self.inputs[i], &self.inputs[j])
+        });
+        let score = |hyper: Hyper| {
+            self.batch_log_marginal_likelihood(&squared, hyper)
+                .or_else(|| {
                     let mut trial = self.clone();
                     trial.refit(hyper);
-                    let lml = trial.log_marginal_likelihood();
-                    if lml.is_finite() && best.is_none_or(|(b, _)| lml > b) {
-                        best = Some((lml, hyper));
-                    }
-                }
+                    Some(trial.log_marginal_likelihood())
+                })
+                .filter(|lml| lml.is_finite())
+        };
+        let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+        let chunk = candidates.len().div_ceil(threads);
+        let scores: Vec<Option<f64>> = std::thread::scope(|scope| {
+            let workers: Vec<_> = candidates
+                .chunks(chunk)
+                .map(|part| scope.spawn(|| part.iter().map(|&h| score(h)).collect::<Vec<_>>()))
+                .collect();
+            workers
+                .into_iter()
+                .flat_map(|w| w.join().expect("a likelihood thread panicked"))
+                .collect()
+        });
+        let mut best: Option<(f64, Hyper)> = None;
+        for (lml, hyper) in scores.into_iter().zip(candidates) {
+            if let Some(lml) = lml
+                && best.is_none_or(|(b, _)| lml > b)
+            {
+                best = Some((lml, hyper));
             }
         }
         if let Some((_, hyper)) = best {
             self.refit(hyper);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Hyper, Surrogate, squared_distance};
+
+    #[test]
+    fn the_batch_likelihood_is_the_grown_models() {
+        let mut gp = Surrogate::new(Hyper::PAPER);
+        for i in 0..40 {
+            let x: Vec<f64> = (0..12)
+                .map(|d| ((i * 7 + d * 3) % 17) as f64 / 17.0)
+                .collect();
+            gp.add(x, (f64::from(i) * 0.37).sin());
+        }
+        let n = gp.len();
+        let squared =
+            nalgebra::DMatrix::from_fn(n, n, |i, j| squared_distance(&gp.inputs[i], &gp.inputs[j]));
+        for hyper in [
+            Hyper {
+                signal_sd: 0.5,
+                length: 0.2,
+                noise_sd: 0.05,
+            },
+            Hyper {
+                signal_sd: 2.0,
+                length: 1.0,
+                noise_sd: 0.01,
+            },
+        ] {
+            let batch = gp.batch_log_marginal_likelihood(&squared, hyper).unwrap();
+            let mut grown = gp.clone();
+            grown.refit(hyper);
+            let want = grown.log_marginal_likelihood();
+            assert!(
+                (batch - want).abs() <= 1e-9 * want.abs(),
+                "{batch} vs {want}"
+            );
         }
     }
 }
