@@ -230,48 +230,57 @@ fn perturb(
 /// qhull's joggle (~1e-11), so a sample it decides is one qhull would decide the same way.
 const DECIDED: f64 = 1e-9;
 
+/// Reference facets whose normals are tried as witnesses that a sample is not force closure:
+/// the ones nearest the origin (of some 900 for three contacts; all of them settle a few more
+/// samples near the threshold than 64 do, for twice the work).
+const WITNESSES: usize = 64;
+
 /// The hull of the unperturbed grasp, which settles most perturbed copies without a hull of
-/// their own. Two exact bounds: moving every wrench by at most d moves the hull's support
-/// function by at most d, so epsilon(sample) >= epsilon(reference) - d; and epsilon is at most
-/// the sample's support in any unit direction, such as a reference facet's normal.
+/// their own, by two exact bounds on a sample's epsilon:
+/// - from below: every unit direction u lies in the normal cone of some reference vertex j,
+///   a non-negative mix of the normals n_F of the facets F at j, and the sample's support
+///   h(u) >= u.w_j >= min over those F of n_F.w_j when all of these are positive (the norm of
+///   a mix of unit normals is at most the sum of its weights). So epsilon >= the least n_F.w_j
+///   over every facet F and vertex j of it, with w_j the sample's wrench of that index;
+/// - from above: epsilon is at most the sample's support along any unit direction, such as a
+///   reference facet's normal.
 struct Reference {
-    wrenches: Vec<[f64; 6]>,
     view: Option<HullView>,
 }
 
 impl Reference {
-    fn new(wrenches: Vec<[f64; 6]>) -> Self {
-        let view = hull_view(&wrenches);
-        Self { wrenches, view }
+    fn new(wrenches: &[[f64; 6]]) -> Self {
+        Self {
+            view: hull_view(wrenches),
+        }
     }
 
     /// Whether `sample`'s epsilon exceeds `threshold`, when the bounds tell; None when only
     /// its own hull can.
     fn decide(&self, sample: &[[f64; 6]], threshold: f64) -> Option<bool> {
         let view = self.view.as_ref()?;
-        if sample.len() != self.wrenches.len() {
-            return None;
-        }
         let scale = sample.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
         let margin = DECIDED * scale.max(1.0);
-        let moved = sample
-            .iter()
-            .zip(&self.wrenches)
-            .map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>())
-            .fold(0.0f64, f64::max)
-            .sqrt();
-        if view.epsilon - moved > threshold + margin {
+        let along = |n: &[f64; 6], w: &[f64; 6]| n.iter().zip(w).map(|(a, b)| a * b).sum::<f64>();
+        let mut below = f64::INFINITY;
+        for facet in &view.facets {
+            for &j in &facet.vertices {
+                below = below.min(along(&facet.normal, sample.get(j)?));
+            }
+        }
+        if below > threshold + margin {
             return Some(true);
         }
         let support = |n: &[f64; 6]| {
             sample
                 .iter()
-                .map(|w| w.iter().zip(n).map(|(a, b)| a * b).sum::<f64>())
+                .map(|w| along(n, w))
                 .fold(f64::NEG_INFINITY, f64::max)
         };
-        view.near_normals
+        view.facets
             .iter()
-            .any(|n| support(n) < threshold - margin)
+            .take(WITNESSES)
+            .any(|f| support(&f.normal) < threshold - margin)
             .then_some(false)
     }
 }
@@ -295,7 +304,7 @@ pub fn probability_of_force_closure(
     };
     let threshold = config.epsilon_threshold;
     let friction = vec![config.friction_mean; contacts.len()];
-    let reference = Reference::new(grasp_wrenches(
+    let reference = Reference::new(&grasp_wrenches(
         contacts, &friction, &com.mean, length, &cone,
     ));
     // Draw every sample first (one RNG, fixed order: deterministic); the reference settles
@@ -390,8 +399,9 @@ mod tests {
             let anchors = model_normals(&contacts, Some(&sphere));
             let friction = vec![config.friction_mean; 3];
             let cone = config.cone();
-            let reference =
-                Reference::new(grasp_wrenches(&contacts, &friction, &com.mean, 0.05, &cone));
+            let reference = Reference::new(&grasp_wrenches(
+                &contacts, &friction, &com.mean, 0.05, &cone,
+            ));
             let mut rng = ChaCha8Rng::seed_from_u64(9);
             for _ in 0..60 {
                 let (sampled, friction) =
@@ -403,8 +413,9 @@ mod tests {
                     assert_eq!(verdict, ferrari_canny(&w) > config.epsilon_threshold);
                 }
             }
-            // A sound grasp and a hopeless one are mostly settled; those between need hulls.
-            if spread == 0.0 || spread >= 1.6 {
+            // Sound grasps and hopeless ones are mostly settled; those near the threshold
+            // need their hulls.
+            if spread <= 0.6 || spread >= 1.6 {
                 assert!(settled * 4 > total * 3, "{spread}: {settled} of {total}");
             }
         }

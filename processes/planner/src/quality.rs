@@ -17,18 +17,24 @@ fn is_flat(wrenches: &[[f64; 6]]) -> bool {
     largest <= 0.0 || sv.iter().filter(|&&s| s > 1e-9 * largest).count() < 6
 }
 
-/// Facet normals a [`HullView`] keeps: the hull's faces nearest the origin, the likeliest to
-/// show that a perturbed copy of the set is not force closure.
-const NEAR_FACETS: usize = 8;
+/// One facet of a hull: n.x = distance on the plane, n the outward unit normal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HullFacet {
+    /// Outward unit normal.
+    pub normal: [f64; 6],
+    /// Signed distance of the plane from the origin (negative: the origin is outside it).
+    pub distance: f64,
+    /// Indices of its vertices in the wrench set.
+    pub vertices: Vec<usize>,
+}
 
 /// A wrench set's hull as seen from the origin.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HullView {
     /// Ferrari-Canny epsilon ([`ferrari_canny`]).
     pub epsilon: f64,
-    /// Outward unit normals of the facets nearest the origin (signed: the origin may lie
-    /// outside them), nearest first.
-    pub near_normals: Vec<[f64; 6]>,
+    /// Every facet, nearest the origin first.
+    pub facets: Vec<HullFacet>,
 }
 
 /// The hull of a wrench set, or None when the set spans fewer than 6 dimensions or qhull
@@ -54,33 +60,31 @@ pub fn hull_view(wrenches: &[[f64; 6]]) -> Option<HullView> {
     };
     // Facet hyperplanes are n.x + offset = 0 with outward unit n: the origin is inside iff
     // every offset is negative, and its distance to the facet is then -offset.
-    let mut facets: Vec<(f64, [f64; 6])> = qh
+    let mut facets: Vec<HullFacet> = qh
         .facets()
         .filter_map(|facet| {
             let normal: [f64; 6] = facet.normal()?.try_into().ok()?;
-            Some((-facet.offset(), normal))
+            let vertices = facet
+                .vertices()?
+                .iter()
+                .map(|v| v.point_id(&qh).ok().and_then(|i| usize::try_from(i).ok()))
+                .collect::<Option<Vec<usize>>>()?;
+            Some(HullFacet {
+                normal,
+                distance: -facet.offset(),
+                vertices,
+            })
         })
         .collect();
-    let nearest = facets
-        .iter()
-        .map(|(distance, _)| *distance)
-        .fold(f64::INFINITY, f64::min);
-    if !nearest.is_finite() {
-        return None;
-    }
-    let keep = NEAR_FACETS.min(facets.len());
-    if keep > 0 {
-        facets.select_nth_unstable_by(keep - 1, |a, b| a.0.total_cmp(&b.0));
-    }
-    facets.truncate(keep);
-    facets.sort_by(|a, b| a.0.total_cmp(&b.0));
+    facets.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+    let nearest = facets.first()?.distance;
     Some(HullView {
         epsilon: if nearest <= BOUNDARY * scale {
             0.0
         } else {
             nearest
         },
-        near_normals: facets.into_iter().map(|(_, n)| n).collect(),
+        facets,
     })
 }
 
