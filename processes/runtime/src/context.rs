@@ -65,6 +65,13 @@ impl ProcessContext {
     /// dead nodes of the instance.
     pub fn from_env(default_name: &str, stage: Stage) -> Result<Self, RuntimeError> {
         let name = std::env::var(env::PROCESS).unwrap_or_else(|_| default_name.to_owned());
+        if let Some(slice) = crate::sched::apply_from_env()? {
+            tracing::info!(
+                process = name,
+                slice_us = slice.as_micros(),
+                "scheduler slice"
+            );
+        }
         let instance = Instance::from_env()?;
         Self::new(&name, stage, instance).map(|ctx| {
             ctx.with_paths(

@@ -82,6 +82,9 @@ pub enum RuntimeError {
     /// A JSON-lines file cannot be read or written.
     #[error(transparent)]
     JsonLines(#[from] crate::json_lines::JsonLinesError),
+    /// The scheduler slice the environment names cannot be applied.
+    #[error(transparent)]
+    Slice(#[from] crate::sched::SliceError),
     #[error(
         "a {stage} process may not {port} '{topic}': the topic graph (shared_types::topics::ROUTES) does not give its role that port"
     )]

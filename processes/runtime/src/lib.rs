@@ -21,6 +21,7 @@ pub mod logging;
 pub mod metrics;
 pub mod poll;
 pub mod run_folder;
+pub mod sched;
 pub mod settings;
 
 pub use channel::{Publisher, Received, Subscriber};

@@ -208,6 +208,8 @@ pub struct ProcessEntry {
     required: bool,
     #[serde(default)]
     restart: Restart,
+    #[serde(default)]
+    slice_us: Option<u64>,
 }
 
 fn default_readiness() -> Readiness {
@@ -398,11 +400,35 @@ impl Pipeline {
                     ));
                 }
             }
+            let mut env = p.env.clone();
+            if let Some(slice) = p.slice_us {
+                if !glance_runtime::sched::SLICES_US.contains(&slice) {
+                    return Err(invalid(
+                        key("slice_us"),
+                        format!("{slice} is outside the kernel's 100..=100000 microseconds"),
+                    ));
+                }
+                if env
+                    .insert(
+                        glance_runtime::sched::SLICE_US.to_owned(),
+                        slice.to_string(),
+                    )
+                    .is_some()
+                {
+                    return Err(invalid(
+                        key("env"),
+                        format!(
+                            "sets {} as well as slice_us: give one",
+                            glance_runtime::sched::SLICE_US
+                        ),
+                    ));
+                }
+            }
             processes.push(ProcessSpec {
                 name: p.name.clone(),
                 exec,
                 args: p.args.clone(),
-                env: p.env.clone(),
+                env,
                 after,
                 ready: p.ready,
                 ready_timeout: std::time::Duration::from_millis(p.ready_timeout_ms),

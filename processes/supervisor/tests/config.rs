@@ -88,6 +88,12 @@ fn bad_numbers_and_references_are_refused() {
         ),
         ("[process.restart]\nbackoff_ms = 0", "restart.backoff_ms"),
         ("after = [\"ghost\"]", "after"),
+        ("slice_us = 50", "slice_us"),
+        ("slice_us = 200000", "slice_us"),
+        (
+            "slice_us = 100\nenv = { GLANCE_SLICE_US = \"300\" }",
+            "'a'.env",
+        ),
         ("after = [\"a\"]", "after"),
     ] {
         let e = error_of(&format!("{HEAD}{}", process("a", extra)));
@@ -102,6 +108,24 @@ fn bad_numbers_and_references_are_refused() {
         "[pipeline]\nname = \"t\"\nstop_timeout_ms = 0\n[[process]]\nname = \"a\"\nexec = \"/bin/sh\"\n",
     );
     assert!(e.contains("pipeline.stop_timeout_ms"), "{e}");
+}
+
+#[test]
+fn a_slice_reaches_the_process_through_its_environment() {
+    let p = parse(&format!(
+        "{HEAD}{}{}",
+        process("a", "slice_us = 100"),
+        process("b", "")
+    ))
+    .unwrap();
+    let slice = |i: usize| {
+        p.processes[i]
+            .env
+            .get(glance_runtime::sched::SLICE_US)
+            .cloned()
+    };
+    assert_eq!(slice(0).as_deref(), Some("100"));
+    assert_eq!(slice(1), None);
 }
 
 #[test]
