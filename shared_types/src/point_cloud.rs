@@ -54,6 +54,13 @@ impl Payload for PointCloud {
             Field::new("camera_pose.orientation"),
         )?;
         let n = check.count(Field::new("count"), u64::from(self.count), CLOUD_CAPACITY)?;
+        // Every coordinate in one pass without early exit, which the compiler vectorises; the
+        // point-by-point pass below only runs to name a bad point.
+        let coordinates: &[f32] = bytemuck::cast_slice(&self.points[..n]);
+        let finite = coordinates.iter().fold(true, |all, v| all & v.is_finite());
+        if finite {
+            return Ok(());
+        }
         for (i, p) in self.points[..n].iter().enumerate() {
             check.finite_f32(Field::at("points", i), p)?;
         }
