@@ -152,25 +152,28 @@ impl TrackedPoints {
         } else {
             1
         };
-        let per_thread = self.blocks.len().div_ceil(threads).max(1);
-        let parts: Vec<bool> = std::thread::scope(|scope| {
-            let workers: Vec<_> = self
-                .blocks
-                .chunks_mut(per_thread)
-                .map(|part| {
-                    scope.spawn(move || {
-                        part.iter_mut().all(|b| {
-                            b.follow(model);
-                            !stop()
-                        })
-                    })
-                })
-                .collect();
-            workers
-                .into_iter()
-                .map(|w| w.join().expect("a prediction thread panicked"))
-                .collect()
-        });
+        let follow_all = |part: &mut [Block]| {
+            part.iter_mut().all(|b| {
+                b.follow(model);
+                !stop()
+            })
+        };
+        let parts: Vec<bool> = if threads == 1 {
+            vec![follow_all(&mut self.blocks)]
+        } else {
+            let per_thread = self.blocks.len().div_ceil(threads).max(1);
+            std::thread::scope(|scope| {
+                let workers: Vec<_> = self
+                    .blocks
+                    .chunks_mut(per_thread)
+                    .map(|part| scope.spawn(move || follow_all(part)))
+                    .collect();
+                workers
+                    .into_iter()
+                    .map(|w| w.join().expect("a prediction thread panicked"))
+                    .collect()
+            })
+        };
         if parts.iter().any(|done| !done) {
             *self = Self::new(std::mem::take(&mut self.points));
             return Err(Stopped);
