@@ -37,9 +37,9 @@ pub struct HullView {
     pub facets: Vec<HullFacet>,
 }
 
-/// The hull of a wrench set, or None when the set spans fewer than 6 dimensions or qhull
-/// builds no hull (no 6-D hull around the origin: epsilon 0).
-pub fn hull_view(wrenches: &[[f64; 6]]) -> Option<HullView> {
+/// The qhull hull of a wrench set and the set's largest coordinate, or None when the set spans
+/// fewer than 6 dimensions or qhull builds no hull (no 6-D hull around the origin).
+fn hull(wrenches: &[[f64; 6]]) -> Option<(Qh<'static>, f64)> {
     if wrenches.len() < 7 || is_flat(wrenches) {
         return None;
     }
@@ -55,41 +55,67 @@ pub fn hull_view(wrenches: &[[f64; 6]]) -> Option<HullView> {
         .capture_stderr(true)
         .qhull_args(["QJ"])
         .map(|b| b.build_managed(6, coords));
-    let Ok(Ok(qh)) = built else {
-        return None;
-    };
-    // Facet hyperplanes are n.x + offset = 0 with outward unit n: the origin is inside iff
-    // every offset is negative, and its distance to the facet is then -offset.
-    let mut facets: Vec<HullFacet> = qh
-        .facets()
-        .filter_map(|facet| {
-            let normal: [f64; 6] = facet.normal()?.try_into().ok()?;
-            let vertices = facet
-                .vertices()?
-                .iter()
-                .map(|v| v.point_id(&qh).ok().and_then(|i| usize::try_from(i).ok()))
-                .collect::<Option<Vec<usize>>>()?;
-            Some(HullFacet {
-                normal,
-                distance: -facet.offset(),
-                vertices,
-            })
-        })
-        .collect();
+    match built {
+        Ok(Ok(qh)) => Some((qh, scale)),
+        _ => None,
+    }
+}
+
+/// Epsilon from the nearest facet's signed distance: 0 within [`BOUNDARY`] of the origin or
+/// beyond it. Facet hyperplanes are n.x + offset = 0 with outward unit n: the origin is inside
+/// iff every offset is negative, and its distance to the facet is then -offset.
+fn epsilon_of(nearest: f64, scale: f64) -> f64 {
+    if nearest <= BOUNDARY * scale {
+        0.0
+    } else {
+        nearest
+    }
+}
+
+/// The hull of a wrench set seen from the origin, or None where [`ferrari_canny`] gives 0
+/// without a hull (a flat set, or no hull built) or a facet cannot be read whole.
+pub fn hull_view(wrenches: &[[f64; 6]]) -> Option<HullView> {
+    let (qh, scale) = hull(wrenches)?;
+    // Every facet with a normal, or none: the PFC's bounds need them all.
+    let mut facets = Vec::new();
+    for facet in qh.facets() {
+        let Some(normal) = facet.normal() else {
+            continue;
+        };
+        let vertices = facet
+            .vertices()?
+            .iter()
+            .map(|v| v.point_id(&qh).ok().and_then(|i| usize::try_from(i).ok()))
+            .collect::<Option<Vec<usize>>>()?;
+        facets.push(HullFacet {
+            normal: normal.try_into().ok()?,
+            distance: -facet.offset(),
+            vertices,
+        });
+    }
     facets.sort_by(|a, b| a.distance.total_cmp(&b.distance));
     let nearest = facets.first()?.distance;
     Some(HullView {
-        epsilon: if nearest <= BOUNDARY * scale {
-            0.0
-        } else {
-            nearest
-        },
+        epsilon: epsilon_of(nearest, scale),
         facets,
     })
 }
 
 /// Epsilon of a wrench set, 0 when not force closure. Never fails: flat sets are caught by a
-/// rank check, and any qhull error means there is no 6-D hull around the origin.
+/// rank check, and any qhull error means there is no 6-D hull around the origin. Only the
+/// nearest facet's distance is kept (no [`HullView`]): this is the PFC's hot path.
 pub fn ferrari_canny(wrenches: &[[f64; 6]]) -> f64 {
-    hull_view(wrenches).map_or(0.0, |h| h.epsilon)
+    let Some((qh, scale)) = hull(wrenches) else {
+        return 0.0;
+    };
+    let nearest = qh
+        .facets()
+        .filter(|facet| facet.normal().is_some())
+        .map(|facet| -facet.offset())
+        .fold(f64::INFINITY, f64::min);
+    if nearest.is_finite() {
+        epsilon_of(nearest, scale)
+    } else {
+        0.0
+    }
 }
