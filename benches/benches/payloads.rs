@@ -12,7 +12,7 @@ use shared_types::{ContactSet, Payload, PointCloud, Stage, TactileFrame, topics}
 
 fn validation(c: &mut Criterion) {
     let mut cloud: Box<PointCloud> = bytemuck::allocation::zeroed_box();
-    fill_cloud(&mut cloud, 0, 1, true);
+    fill_cloud(&mut cloud, 0, true);
     cloud.count = CLOUD_CAPACITY as u32;
     let mut frame = TactileFrame::zeroed();
     fill_frame(&mut frame, 0, true);
@@ -52,7 +52,7 @@ fn publish_drain(c: &mut Criterion) {
     group.bench_function("point_cloud_64k", |b| {
         b.iter(|| {
             cloud_pub
-                .publish(|c| fill_cloud(c, 1, 1, true))
+                .publish(|c| fill_cloud(c, 1, true))
                 .expect("publish");
             cloud_sub.drain(|m| {
                 std::hint::black_box(m.payload.count);

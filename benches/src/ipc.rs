@@ -3,13 +3,11 @@
 
 use std::time::Duration;
 
-use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext};
-use shared_types::{ContactSet, PointCloud, QoS, StageEvent, TactileFrame, Topic};
-use tracing::{info, warn};
+use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext, Publisher, Subscriber};
+use shared_types::{ContactSet, Header, PointCloud, QoS, StageEvent, TactileFrame, Topic};
 
 use crate::scenario::{
-    CpuTracker, MEASURED, Plan, Scenario, Transport, contacts_from, fill_cloud, fill_frame,
-    record_round_trip,
+    CpuTracker, Link, MEASURED, Plan, Scenario, Transport, contacts_from, fill_cloud, fill_frame,
 };
 
 /// The four services of one iceoryx2 transport under test.
@@ -99,16 +97,48 @@ pub fn echo(ctx: &ProcessContext, transport: Transport, poll: Duration) -> anyho
     Ok(())
 }
 
-/// Where a scenario's messages are: sent, missed, and the one awaiting its reply.
-#[derive(Debug, Default)]
-struct Round {
-    sent: u64,
-    missed: u64,
-    awaiting: Option<u64>,
+/// The driver's end of Glance's path: it waits for each reply the way the simulator waits for
+/// a frame's contacts ([`Subscriber::wait_for`]: poll, then block).
+struct GlanceLink {
+    clouds: Publisher<PointCloud>,
+    frames: Publisher<TactileFrame>,
+    acks: Subscriber<ContactSet>,
+    contacts: Subscriber<ContactSet>,
+    poll: Duration,
 }
 
-/// Driver: per scenario, sends warm-up then measured messages at the plan's period and waits
-/// for each reply (with a deadline that counts misses).
+impl Link for GlanceLink {
+    fn send(&mut self, scenario: Scenario, seq: u64, measured: bool) -> anyhow::Result<()> {
+        match scenario {
+            Scenario::CloudHop => self.clouds.publish(|c| fill_cloud(c, seq, measured))?,
+            Scenario::TactileRtt => self.frames.publish(|f| fill_frame(f, seq, measured))?,
+        }
+        Ok(())
+    }
+
+    fn reply(
+        &mut self,
+        scenario: Scenario,
+        seq: u64,
+        timeout: Duration,
+    ) -> anyhow::Result<Option<(Header, u64)>> {
+        let replies = match scenario {
+            Scenario::CloudHop => &self.acks,
+            Scenario::TactileRtt => &self.contacts,
+        };
+        let mut reply = None;
+        replies.wait_for(timeout, self.poll, |m| {
+            let taken = m.payload.header.seq == seq;
+            if taken {
+                reply = Some((m.payload.header, m.received_ns));
+            }
+            taken
+        })?;
+        Ok(reply)
+    }
+}
+
+/// Driver: the plan over Glance's path ([`Plan::drive`]).
 pub fn drive(
     ctx: &ProcessContext,
     transport: Transport,
@@ -116,83 +146,12 @@ pub fn drive(
     plan: &Plan,
 ) -> anyhow::Result<()> {
     let ch = Channels::of(transport)?;
-    let cloud_pub = ctx.publisher(&ch.cloud)?;
-    let frame_pub = ctx.publisher(&ch.frame)?;
-    let acks = ctx.subscriber(&ch.ack)?;
-    let contacts = ctx.subscriber(&ch.contacts)?;
-    let mut cpu = CpuTracker::default();
-    for scenario in Scenario::ALL {
-        let replies = match scenario {
-            Scenario::CloudHop => &acks,
-            Scenario::TactileRtt => &contacts,
-        };
-        let total = plan.warmup + plan.count;
-        let mut round = Round::default();
-        let handlers = Handlers::new()
-            .on_within(
-                replies,
-                Duration::from_millis(plan.reply_timeout_ms),
-                |round: &mut Round, m| {
-                    let header = m.payload.header;
-                    if Some(header.seq) != round.awaiting {
-                        return Ok(Flow::Continue);
-                    }
-                    round.awaiting = None;
-                    if header.attempt != MEASURED {
-                        return Ok(Flow::Continue);
-                    }
-                    cpu.note(scenario);
-                    if scenario == Scenario::TactileRtt {
-                        record_round_trip(&mut ctx.metrics(), transport, &header, m.received_ns);
-                    }
-                    Ok(Flow::Continue)
-                },
-                |round| {
-                    if round.awaiting.take().is_some() {
-                        round.missed += 1;
-                    }
-                    Ok(Flow::Continue)
-                },
-            )
-            .on_tick(|round| {
-                if round.awaiting.is_some() {
-                    return Ok(Flow::Continue);
-                }
-                if round.sent == total {
-                    return Ok(Flow::Stop);
-                }
-                let measured = round.sent >= plan.warmup;
-                let seq = round.sent;
-                round.awaiting = Some(seq);
-                round.sent += 1;
-                match scenario {
-                    Scenario::CloudHop => {
-                        cloud_pub.publish(|c| fill_cloud(c, seq, scenario as u32, measured))?
-                    }
-                    Scenario::TactileRtt => frame_pub.publish(|f| fill_frame(f, seq, measured))?,
-                }
-                Ok(Flow::Continue)
-            });
-        EventLoop::new()
-            .spin(poll)
-            .tick(Duration::from_micros(plan.period_us.max(1)))
-            .serve(&mut round, handlers)?;
-        let Round { sent, missed, .. } = round;
-        if missed > 0 {
-            warn!(
-                transport = transport.label(),
-                scenario = scenario.label(),
-                missed,
-                "replies missed their deadline"
-            );
-        }
-        info!(
-            transport = transport.label(),
-            scenario = scenario.label(),
-            sent,
-            "done"
-        );
-    }
-    cpu.store(&mut ctx.metrics(), transport);
-    Ok(())
+    let mut link = GlanceLink {
+        clouds: ctx.publisher(&ch.cloud)?,
+        frames: ctx.publisher(&ch.frame)?,
+        acks: ctx.subscriber(&ch.ack)?,
+        contacts: ctx.subscriber(&ch.contacts)?,
+        poll,
+    };
+    plan.drive(ctx, transport, &mut link)
 }

@@ -16,11 +16,9 @@ use iceoryx2::prelude::*;
 use iceoryx2::sample::Sample;
 use iceoryx2::waitset::WaitSet;
 use shared_types::{ContactSet, Header, Payload, PointCloud, Stage, StageEvent, TactileFrame};
-use tracing::info;
 
 use crate::scenario::{
-    CpuTracker, MEASURED, Plan, Scenario, Transport, contacts_from, fill_cloud, fill_frame,
-    record_round_trip,
+    CpuTracker, Link, MEASURED, Plan, Scenario, Transport, contacts_from, fill_cloud, fill_frame,
 };
 
 /// How often a blocked echo looks for SIGTERM.
@@ -135,8 +133,9 @@ enum Block<'a> {
     Set(&'a WaitSet<ipc::Service>),
 }
 
-/// Polls for up to `poll`, then blocks until one of `listeners` fires or `timeout` passes;
-/// their notifications are spent before it returns.
+/// Polls for up to `poll`, then blocks until one of `listeners` fires or `timeout` passes. As
+/// on Glance's path, a sample found by the poll leaves its notification for [`spend`] to take
+/// once the sample is handled; a block spends the notifications it woke for.
 fn wait(
     poll: Duration,
     timeout: Duration,
@@ -144,17 +143,23 @@ fn wait(
     block: Block<'_>,
     listeners: &[&Listener<ipc::Service>],
 ) -> Result<()> {
-    if poll.is_zero() || !poll_until(poll.min(timeout), &ready) {
-        match block {
-            Block::One(l) => {
-                l.timed_wait(|_| {}, timeout)?;
-                return Ok(());
-            }
-            Block::Set(set) => {
-                set.wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, timeout)?;
-            }
+    if !poll.is_zero() && poll_until(poll.min(timeout), &ready) {
+        return Ok(());
+    }
+    match block {
+        Block::One(l) => {
+            l.timed_wait(|_| {}, timeout)?;
+        }
+        Block::Set(set) => {
+            set.wait_and_process_once_with_timeout(|_| CallbackProgression::Stop, timeout)?;
+            spend(listeners)?;
         }
     }
+    Ok(())
+}
+
+/// Takes the pending notifications of `listeners`, so the next block blocks.
+fn spend(listeners: &[&Listener<ipc::Service>]) -> Result<()> {
     for l in listeners {
         l.try_wait(|_| {})?;
     }
@@ -178,6 +183,8 @@ pub fn echo(ctx: &ProcessContext, transport: Transport, poll: Duration) -> Resul
     let hop_stage = Scenario::CloudHop.stage(transport);
     let mut cpu = CpuTracker::default();
     let mut last_dump = Instant::now();
+    // As Glance's loop: it polls for the next message of a stream, and an idle echo blocks.
+    let mut streaming = true;
     while !termination_requested() {
         let mut handled = false;
         while let Some(cloud) = clouds.take()? {
@@ -204,22 +211,78 @@ pub fn echo(ctx: &ProcessContext, transport: Transport, poll: Duration) -> Resul
             ctx.dump_metrics()?;
             last_dump = Instant::now();
         }
-        if !handled {
+        if handled {
+            spend(&[&clouds.listener, &frames.listener])?;
+            streaming = true;
+        } else {
             wait(
-                poll,
+                if streaming { poll } else { Duration::ZERO },
                 STOP_CHECK,
                 || clouds.has() || frames.has(),
                 Block::Set(&waitset),
                 &[&clouds.listener, &frames.listener],
             )?;
+            streaming = false;
         }
     }
     cpu.store(&mut ctx.metrics(), transport);
     Ok(())
 }
 
-/// Driver over raw iceoryx2: per scenario, sends warm-up then measured messages at the plan's
-/// period and waits for each reply.
+/// The driver's end of raw iceoryx2.
+struct RawLink {
+    clouds: Out<PointCloud>,
+    frames: Out<TactileFrame>,
+    acks: In<ContactSet>,
+    contacts: In<ContactSet>,
+    poll: Duration,
+}
+
+impl Link for RawLink {
+    fn send(&mut self, scenario: Scenario, seq: u64, measured: bool) -> Result<()> {
+        match scenario {
+            Scenario::CloudHop => self.clouds.send(|c| fill_cloud(c, seq, measured)),
+            Scenario::TactileRtt => self.frames.send(|f| fill_frame(f, seq, measured)),
+        }
+    }
+
+    fn reply(
+        &mut self,
+        scenario: Scenario,
+        seq: u64,
+        timeout: Duration,
+    ) -> Result<Option<(Header, u64)>> {
+        let replies = match scenario {
+            Scenario::CloudHop => &self.acks,
+            Scenario::TactileRtt => &self.contacts,
+        };
+        let due = Instant::now() + timeout;
+        spend(&[&replies.listener])?;
+        loop {
+            if let Some(reply) = replies.take()? {
+                let header = reply.payload().header;
+                if header.seq == seq {
+                    return Ok(Some((header, monotonic_ns())));
+                }
+                continue;
+            }
+            let left = due.saturating_duration_since(Instant::now());
+            if left.is_zero() || termination_requested() {
+                return Ok(None);
+            }
+            let block = Block::One(&replies.listener);
+            wait(
+                self.poll,
+                left,
+                || replies.has(),
+                block,
+                &[&replies.listener],
+            )?;
+        }
+    }
+}
+
+/// Driver: the plan over raw iceoryx2 ([`Plan::drive`]).
 pub fn drive(
     ctx: &ProcessContext,
     transport: Transport,
@@ -227,65 +290,12 @@ pub fn drive(
     plan: &Plan,
 ) -> Result<()> {
     let node = node(ctx)?;
-    let clouds = open_out::<PointCloud>(&node, transport, "cloud")?;
-    let frames = open_out::<TactileFrame>(&node, transport, "frame")?;
-    let acks = open_in::<ContactSet>(&node, transport, "cloud-ack")?;
-    let contacts = open_in::<ContactSet>(&node, transport, "contacts")?;
-    let period = Duration::from_micros(plan.period_us.max(1));
-    let timeout = Duration::from_millis(plan.reply_timeout_ms);
-    let mut cpu = CpuTracker::default();
-    for scenario in Scenario::ALL {
-        let replies = match scenario {
-            Scenario::CloudHop => &acks,
-            Scenario::TactileRtt => &contacts,
-        };
-        let (mut missed, mut next) = (0u64, Instant::now());
-        for seq in 0..plan.warmup + plan.count {
-            std::thread::sleep(next.saturating_duration_since(Instant::now()));
-            next += period;
-            let measured = seq >= plan.warmup;
-            match scenario {
-                Scenario::CloudHop => {
-                    clouds.send(|c| fill_cloud(c, seq, scenario as u32, measured))?
-                }
-                Scenario::TactileRtt => frames.send(|f| fill_frame(f, seq, measured))?,
-            }
-            let due = Instant::now() + timeout;
-            let answered = loop {
-                if let Some(reply) = replies.take()? {
-                    let header = reply.payload().header;
-                    if header.seq != seq {
-                        continue;
-                    }
-                    if measured {
-                        cpu.note(scenario);
-                        if scenario == Scenario::TactileRtt {
-                            record_round_trip(
-                                &mut ctx.metrics(),
-                                transport,
-                                &header,
-                                monotonic_ns(),
-                            );
-                        }
-                    }
-                    break true;
-                }
-                let left = due.saturating_duration_since(Instant::now());
-                if left.is_zero() || termination_requested() {
-                    break false;
-                }
-                let block = Block::One(&replies.listener);
-                wait(poll, left, || replies.has(), block, &[&replies.listener])?;
-            };
-            missed += u64::from(!answered);
-        }
-        info!(
-            transport = transport.label(),
-            scenario = scenario.label(),
-            missed,
-            "done"
-        );
-    }
-    cpu.store(&mut ctx.metrics(), transport);
-    Ok(())
+    let mut link = RawLink {
+        clouds: open_out(&node, transport, "cloud")?,
+        frames: open_out(&node, transport, "frame")?,
+        acks: open_in(&node, transport, "cloud-ack")?,
+        contacts: open_in(&node, transport, "contacts")?,
+        poll,
+    };
+    plan.drive(ctx, transport, &mut link)
 }

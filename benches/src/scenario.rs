@@ -1,10 +1,13 @@
 //! What the benchmark measures, and the parts both transports share.
 
+use std::time::{Duration, Instant};
+
 use glance_runtime::clock::process_cpu_ns;
 use glance_runtime::metrics::bench_stage;
-use glance_runtime::{CpuUsage, Metrics};
+use glance_runtime::{CpuUsage, Metrics, ProcessContext, termination_requested};
 use shared_types::point_cloud::CLOUD_CAPACITY;
 use shared_types::{ContactSet, FINGERS, Header, PointCloud, Pose, StageEvent, TactileFrame};
+use tracing::{info, warn};
 
 /// A transport under test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -89,9 +92,9 @@ pub fn hop_points() -> usize {
 }
 
 /// Fills a cloud with `hop_points()` points on a small sphere.
-pub fn fill_cloud(cloud: &mut PointCloud, seq: u64, scenario_trial: u32, measured: bool) {
+pub fn fill_cloud(cloud: &mut PointCloud, seq: u64, measured: bool) {
     cloud.header.seq = seq;
-    cloud.header.trial = scenario_trial;
+    cloud.header.trial = Scenario::CloudHop as u32;
     cloud.header.attempt = u32::from(measured);
     cloud.camera_pose = Pose::IDENTITY;
     let n = hop_points();
@@ -206,6 +209,80 @@ pub struct Plan {
     pub reply_timeout_ms: u64,
 }
 
+impl Plan {
+    /// How long a driver waits for a reply.
+    pub fn reply_timeout(&self) -> Duration {
+        Duration::from_millis(self.reply_timeout_ms)
+    }
+
+    /// Runs every scenario's warm-up and measured messages over `link`, one per period, and
+    /// records each measured reply (its CPU span and, for the round trip, its latency). Every
+    /// driver paces this way, as the simulator does: it sleeps between messages and waits (or
+    /// polls) only for a reply, so no transport spins while idle.
+    pub fn drive(
+        &self,
+        ctx: &ProcessContext,
+        transport: Transport,
+        link: &mut impl Link,
+    ) -> anyhow::Result<()> {
+        let period = Duration::from_micros(self.period_us.max(1));
+        let mut cpu = CpuTracker::default();
+        for scenario in Scenario::ALL {
+            let (mut missed, mut next) = (0u64, Instant::now());
+            for seq in 0..self.warmup + self.count {
+                if termination_requested() {
+                    anyhow::bail!("stopped by a signal during {}", scenario.label());
+                }
+                std::thread::sleep(next.saturating_duration_since(Instant::now()));
+                next += period;
+                let measured = seq >= self.warmup;
+                link.send(scenario, seq, measured)?;
+                let Some((reply, received_ns)) = link.reply(scenario, seq, self.reply_timeout())?
+                else {
+                    missed += 1;
+                    continue;
+                };
+                if measured {
+                    cpu.note(scenario);
+                    if scenario == Scenario::TactileRtt {
+                        record_round_trip(&mut ctx.metrics(), transport, &reply, received_ns);
+                    }
+                }
+            }
+            if missed > 0 {
+                warn!(
+                    transport = transport.label(),
+                    scenario = scenario.label(),
+                    missed,
+                    "replies missed their deadline"
+                );
+            }
+            info!(
+                transport = transport.label(),
+                scenario = scenario.label(),
+                "done"
+            );
+        }
+        cpu.store(&mut ctx.metrics(), transport);
+        Ok(())
+    }
+}
+
+/// A driver's end of one transport: what [`Plan::drive`] needs from it.
+pub trait Link {
+    /// Sends message `seq` of `scenario` (filled by [`fill_cloud`] or [`fill_frame`]).
+    fn send(&mut self, scenario: Scenario, seq: u64, measured: bool) -> anyhow::Result<()>;
+
+    /// Waits up to `timeout` for the reply to message `seq` (dropping stale ones): its header
+    /// and when it was received (CLOCK_MONOTONIC ns), or none if it did not come in time.
+    fn reply(
+        &mut self,
+        scenario: Scenario,
+        seq: u64,
+        timeout: Duration,
+    ) -> anyhow::Result<Option<(Header, u64)>>;
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -215,7 +292,7 @@ mod tests {
     #[test]
     fn bench_payloads_are_valid_and_the_cloud_is_64_kib() {
         let mut cloud = PointCloud::zeroed();
-        fill_cloud(&mut cloud, 3, Scenario::CloudHop as u32, true);
+        fill_cloud(&mut cloud, 3, true);
         cloud.validate().unwrap();
         assert!(cloud.used_len() <= HOP_BYTES && cloud.used_len() > HOP_BYTES - 12);
         let mut frame = TactileFrame::zeroed();

@@ -4,18 +4,16 @@
 use std::io::{ErrorKind, Read, Write};
 use std::os::unix::net::{UnixListener, UnixStream};
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use bytemuck::Zeroable;
 use glance_runtime::ProcessContext;
 use glance_runtime::clock::monotonic_ns;
-use shared_types::{ContactSet, Payload, PointCloud, Stage, StageEvent, TactileFrame};
-use tracing::info;
+use shared_types::{ContactSet, Header, Payload, PointCloud, Stage, StageEvent, TactileFrame};
 
 use crate::scenario::{
-    CpuTracker, MEASURED, Plan, Scenario, Transport, contacts_from, fill_cloud, fill_frame,
-    record_round_trip,
+    CpuTracker, Link, MEASURED, Plan, Scenario, Transport, contacts_from, fill_cloud, fill_frame,
 };
 
 const KIND_CLOUD: u8 = 1;
@@ -126,68 +124,81 @@ pub fn echo(ctx: &ProcessContext, socket: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Driver: the same plan as over iceoryx2, paced by sleeping to the next period.
-pub fn drive(ctx: &ProcessContext, socket: &Path, plan: &Plan) -> Result<()> {
-    let mut stream = UnixStream::connect(socket)
-        .with_context(|| format!("connecting to {}", socket.display()))?;
-    stream.set_read_timeout(Some(Duration::from_millis(plan.reply_timeout_ms)))?;
-    let mut cloud: Box<PointCloud> = bytemuck::allocation::zeroed_box();
-    let mut frame: Box<TactileFrame> = bytemuck::allocation::zeroed_box();
-    let mut reply = ContactSet::zeroed();
-    let mut buffer = Vec::with_capacity(1 + core::mem::size_of::<PointCloud>());
-    let mut cpu = CpuTracker::default();
-    let period = Duration::from_micros(plan.period_us);
-    for scenario in Scenario::ALL {
-        let mut next = Instant::now();
-        for seq in 0..plan.warmup + plan.count {
-            next += period;
-            if let Some(wait) = next.checked_duration_since(Instant::now()) {
-                std::thread::sleep(wait);
+/// The driver's end of the socket: every message is copied into one buffer and written.
+struct SocketLink {
+    stream: UnixStream,
+    timeout: Option<Duration>,
+    cloud: Box<PointCloud>,
+    frame: Box<TactileFrame>,
+    buffer: Vec<u8>,
+}
+
+/// Appends `kind` and the first `len` bytes of `payload` to `buffer`, stamped as published
+/// now; the stamp is taken off again, so the next fill starts without one.
+fn stamp_into<T: Payload>(buffer: &mut Vec<u8>, kind: u8, payload: &mut T, len: usize) {
+    payload
+        .header_mut()
+        .push_stamp(Stage::Probe, StageEvent::Publish, monotonic_ns());
+    buffer.push(kind);
+    buffer.extend_from_slice(&bytemuck::bytes_of(payload)[..len]);
+    payload.header_mut().stamp_count = 0;
+}
+
+impl Link for SocketLink {
+    fn send(&mut self, scenario: Scenario, seq: u64, measured: bool) -> Result<()> {
+        self.buffer.clear();
+        match scenario {
+            Scenario::CloudHop => {
+                fill_cloud(&mut self.cloud, seq, measured);
+                let used = self.cloud.used_len();
+                stamp_into(&mut self.buffer, KIND_CLOUD, self.cloud.as_mut(), used);
             }
-            let measured = seq >= plan.warmup;
-            buffer.clear();
-            match scenario {
-                Scenario::CloudHop => {
-                    fill_cloud(&mut cloud, seq, scenario as u32, measured);
-                    cloud
-                        .header
-                        .push_stamp(Stage::Probe, StageEvent::Publish, monotonic_ns());
-                    buffer.push(KIND_CLOUD);
-                    buffer
-                        .extend_from_slice(&bytemuck::bytes_of(cloud.as_ref())[..cloud.used_len()]);
-                    cloud.header.stamp_count = 0;
-                }
-                Scenario::TactileRtt => {
-                    fill_frame(&mut frame, seq, measured);
-                    frame
-                        .header
-                        .push_stamp(Stage::Probe, StageEvent::Publish, monotonic_ns());
-                    buffer.push(KIND_FRAME);
-                    buffer.extend_from_slice(bytemuck::bytes_of(frame.as_ref()));
-                    frame.header.stamp_count = 0;
-                }
-            }
-            stream.write_all(&buffer)?;
-            stream
-                .read_exact(bytemuck::bytes_of_mut(&mut reply))
-                .with_context(|| format!("no reply to message {seq} of {}", scenario.label()))?;
-            let received = monotonic_ns();
-            reply.validate()?;
-            if reply.header.seq != seq {
-                bail!(
-                    "reply to message {} arrived for message {seq}",
-                    reply.header.seq
-                );
-            }
-            if measured {
-                cpu.note(scenario);
-                if scenario == Scenario::TactileRtt {
-                    record_round_trip(&mut ctx.metrics(), Transport::Uds, &reply.header, received);
-                }
+            Scenario::TactileRtt => {
+                fill_frame(&mut self.frame, seq, measured);
+                let size = core::mem::size_of::<TactileFrame>();
+                stamp_into(&mut self.buffer, KIND_FRAME, self.frame.as_mut(), size);
             }
         }
-        info!(transport = "uds", scenario = scenario.label(), "done");
+        self.stream.write_all(&self.buffer)?;
+        Ok(())
     }
-    cpu.store(&mut ctx.metrics(), Transport::Uds);
-    Ok(())
+
+    fn reply(
+        &mut self,
+        scenario: Scenario,
+        seq: u64,
+        timeout: Duration,
+    ) -> Result<Option<(Header, u64)>> {
+        if self.timeout != Some(timeout) {
+            self.stream.set_read_timeout(Some(timeout))?;
+            self.timeout = Some(timeout);
+        }
+        let mut reply = ContactSet::zeroed();
+        self.stream
+            .read_exact(bytemuck::bytes_of_mut(&mut reply))
+            .with_context(|| format!("no reply to message {seq} of {}", scenario.label()))?;
+        let received = monotonic_ns();
+        reply.validate()?;
+        if reply.header.seq != seq {
+            bail!(
+                "reply to message {} arrived for message {seq}",
+                reply.header.seq
+            );
+        }
+        Ok(Some((reply.header, received)))
+    }
+}
+
+/// Driver: the plan over the socket ([`Plan::drive`]).
+pub fn drive(ctx: &ProcessContext, socket: &Path, plan: &Plan) -> Result<()> {
+    let stream = UnixStream::connect(socket)
+        .with_context(|| format!("connecting to {}", socket.display()))?;
+    let mut link = SocketLink {
+        stream,
+        timeout: None,
+        cloud: bytemuck::allocation::zeroed_box(),
+        frame: bytemuck::allocation::zeroed_box(),
+        buffer: Vec::with_capacity(1 + core::mem::size_of::<PointCloud>()),
+    };
+    plan.drive(ctx, Transport::Uds, &mut link)
 }

@@ -54,10 +54,15 @@ impl Payload for PointCloud {
             Field::new("camera_pose.orientation"),
         )?;
         let n = check.count(Field::new("count"), u64::from(self.count), CLOUD_CAPACITY)?;
-        // Every coordinate in one pass without early exit, which the compiler vectorises; the
-        // point-by-point pass below only runs to name a bad point.
-        let coordinates: &[f32] = bytemuck::cast_slice(&self.points[..n]);
-        let finite = coordinates.iter().fold(true, |all, v| all & v.is_finite());
+        // Every coordinate in one pass without early exit, which the compiler vectorises: a
+        // float is not finite when all its exponent bits are set. The point-by-point pass below
+        // only runs to name a bad point.
+        const EXPONENT: u32 = 0x7f80_0000;
+        let words: &[u32] = bytemuck::cast_slice(&self.points[..n]);
+        let finite = words
+            .iter()
+            .fold(0u32, |bad, &w| bad | u32::from(w & EXPONENT == EXPONENT))
+            == 0;
         if finite {
             return Ok(());
         }

@@ -257,7 +257,9 @@ impl<T: Payload> Subscriber<T> {
 
     /// Waits until `accept` takes a valid sample or `timeout` passes (lock-step replies):
     /// polls for up to `poll` (see [`poll_until`]), then blocks on the event. Samples `accept`
-    /// declines (stale replies) are dropped. Returns whether one was taken.
+    /// declines (stale replies) are dropped. Returns whether one was taken. A sample found by
+    /// the poll leaves its notification pending until the next call spends it (or a block
+    /// returns at once for it, once).
     pub fn wait_for(
         &self,
         timeout: std::time::Duration,
@@ -266,6 +268,9 @@ impl<T: Payload> Subscriber<T> {
     ) -> Result<bool, RuntimeError> {
         let deadline = std::time::Instant::now() + timeout;
         let wait_error = |e| RuntimeError::ipc("wait on", self.topic, e);
+        // The notifications of samples a poll took earlier are spent here, while the peer works
+        // on the request, rather than between a sample's arrival and its taking.
+        self.listener.try_wait(|_| {}).map_err(wait_error)?;
         loop {
             let mut taken = false;
             self.drain(|m| taken = taken || accept(m))?;
@@ -277,8 +282,6 @@ impl<T: Payload> Subscriber<T> {
                 return Ok(false);
             }
             if !poll.is_zero() && poll_until(poll.min(left), || self.has_samples()) {
-                // The sample's notification is spent here, or the next block would not block.
-                self.listener.try_wait(|_| {}).map_err(wait_error)?;
                 continue;
             }
             self.listener.timed_wait(|_| {}, left).map_err(wait_error)?;

@@ -143,29 +143,48 @@ impl EventLoop {
             ),
             None => None,
         };
+        // The spin is for the next message of a stream: it runs after data, not after a tick
+        // or a missed deadline, so an idle process blocks at once.
+        let mut streaming = !self.spin.is_zero();
         loop {
-            if !self.spin.is_zero()
-                && let Some(exit) = self.spin_once(sources, &mut callback)
-            {
-                return Ok(exit);
+            // After a sample taken in the spin, the WaitSet only looks at what else is due (the
+            // tick, deadlines, the sample's own notification) and the loop spins again: a
+            // blocking wait here would send every other message through a kernel wake-up.
+            if streaming {
+                streaming = match self.spin_once(sources, &mut callback) {
+                    Spin::Exit(exit) => return Ok(exit),
+                    Spin::Handled => true,
+                    Spin::Idle => false,
+                };
             }
+            let timeout = if streaming {
+                Duration::ZERO
+            } else {
+                Duration::MAX
+            };
             let mut flow = Flow::Continue;
             let result = waitset
-                .wait_and_process_once(|id| {
-                    if tick_guard.as_ref().is_some_and(|t| id.has_event_from(t)) {
-                        flow = callback(Wake::Tick);
-                    } else if let Some(i) = guards.iter().position(|g| id.has_event_from(g)) {
-                        // Consume the notification, or the WaitSet wakes at once again.
-                        let _ = sources[i].wakeable.listener().try_wait(|_| {});
-                        flow = callback(Wake::Data(i));
-                    } else if let Some(i) = guards.iter().position(|g| id.has_missed_deadline(g)) {
-                        flow = callback(Wake::Missed(i));
-                    }
-                    match flow {
-                        Flow::Continue => CallbackProgression::Continue,
-                        Flow::Stop => CallbackProgression::Stop,
-                    }
-                })
+                .wait_and_process_once_with_timeout(
+                    |id| {
+                        if tick_guard.as_ref().is_some_and(|t| id.has_event_from(t)) {
+                            flow = callback(Wake::Tick);
+                        } else if let Some(i) = guards.iter().position(|g| id.has_event_from(g)) {
+                            // Consume the notification, or the WaitSet wakes at once again.
+                            let _ = sources[i].wakeable.listener().try_wait(|_| {});
+                            streaming = !self.spin.is_zero();
+                            flow = callback(Wake::Data(i));
+                        } else if let Some(i) =
+                            guards.iter().position(|g| id.has_missed_deadline(g))
+                        {
+                            flow = callback(Wake::Missed(i));
+                        }
+                        match flow {
+                            Flow::Continue => CallbackProgression::Continue,
+                            Flow::Stop => CallbackProgression::Stop,
+                        }
+                    },
+                    timeout,
+                )
                 .map_err(|e| RuntimeError::ipc("wait on", "waitset", e))?;
             match result {
                 WaitSetRunResult::StopRequest => return Ok(LoopExit::Stopped),
@@ -184,12 +203,9 @@ impl EventLoop {
     }
 
     /// Polls every source until one has data (handled at once) or the spin budget is spent,
-    /// yielding the vCPU between looks.
-    fn spin_once(
-        &self,
-        sources: &[Source<'_>],
-        callback: &mut impl FnMut(Wake) -> Flow,
-    ) -> Option<LoopExit> {
+    /// yielding the vCPU between looks. The sample's notification is left for the WaitSet,
+    /// which resets the source's deadline when it sees it.
+    fn spin_once(&self, sources: &[Source<'_>], callback: &mut impl FnMut(Wake) -> Flow) -> Spin {
         let (mut ready, mut signalled) = (None, false);
         poll_until(self.spin, || {
             signalled = termination_requested();
@@ -197,10 +213,24 @@ impl EventLoop {
             signalled || ready.is_some()
         });
         if signalled {
-            return Some(LoopExit::Signal);
+            return Spin::Exit(LoopExit::Signal);
         }
-        let i = ready?;
-        let _ = sources[i].wakeable.listener().try_wait(|_| {});
-        (callback(Wake::Data(i)) == Flow::Stop).then_some(LoopExit::Stopped)
+        match ready {
+            None => Spin::Idle,
+            Some(i) => match callback(Wake::Data(i)) {
+                Flow::Stop => Spin::Exit(LoopExit::Stopped),
+                Flow::Continue => Spin::Handled,
+            },
+        }
     }
+}
+
+/// What a spin ended with.
+enum Spin {
+    /// The loop ends.
+    Exit(LoopExit),
+    /// A source had data and its handler ran.
+    Handled,
+    /// The budget passed with nothing to handle.
+    Idle,
 }

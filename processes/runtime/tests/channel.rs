@@ -118,6 +118,72 @@ fn spinning_loop_takes_data_and_ticks() {
     );
 }
 
+/// Times this thread has blocked (voluntary context switches; a yield is not one).
+fn blocked_so_far() -> i64 {
+    let mut usage = unsafe { std::mem::zeroed::<libc::rusage>() };
+    // SAFETY: `usage` is a valid rusage for the kernel to fill.
+    assert_eq!(
+        unsafe { libc::getrusage(libc::RUSAGE_THREAD, &mut usage) },
+        0
+    );
+    usage.ru_nvcsw
+}
+
+#[test]
+fn a_spinning_loop_takes_a_stream_without_blocking_and_still_ticks_and_keeps_deadlines() {
+    const MESSAGES: u64 = 60;
+    let ctx = context("stream");
+    let sub = ctx.subscriber(&topics::TACTILE_CONTACTS).unwrap();
+    let instance = ctx.instance().clone();
+    let sender = std::thread::spawn(move || {
+        let ctx = ProcessContext::new("sender", Stage::Probe, instance).unwrap();
+        let publisher = ctx.publisher(&topics::TACTILE_CONTACTS).unwrap();
+        for seq in 1..=MESSAGES {
+            std::thread::sleep(Duration::from_millis(1));
+            publisher.publish(|c| c.header.seq = seq).unwrap();
+        }
+    });
+    let (mut got, mut ticks, mut missed_early) = (Vec::new(), 0, false);
+    let mut blocked_at_first = None;
+    let mut blocked_during = 0;
+    let sources = [Source::with_deadline(&sub, Duration::from_millis(50))];
+    EventLoop::new()
+        .spin(Duration::from_secs(1))
+        .tick(Duration::from_millis(5))
+        .run(&sources, |wake| match wake {
+            Wake::Data(0) => {
+                sub.drain(|m| got.push(m.payload.header.seq)).unwrap();
+                if !got.is_empty() {
+                    let first = *blocked_at_first.get_or_insert_with(blocked_so_far);
+                    blocked_during = blocked_so_far() - first;
+                }
+                Flow::Continue
+            }
+            Wake::Missed(0) if got.len() as u64 == MESSAGES => Flow::Stop,
+            Wake::Missed(_) => {
+                missed_early = true;
+                Flow::Continue
+            }
+            _ => {
+                ticks += 1;
+                Flow::Continue
+            }
+        })
+        .unwrap();
+    sender.join().unwrap();
+    assert_eq!(got, (1..=MESSAGES).collect::<Vec<_>>());
+    assert!(
+        blocked_during <= 2,
+        "the loop blocked {blocked_during} times between {MESSAGES} messages 1 ms apart, \
+         all within its 1 s spin"
+    );
+    assert!(ticks > 0, "no tick while the spin took the stream");
+    assert!(
+        !missed_early,
+        "a deadline was missed while samples kept arriving"
+    );
+}
+
 /// Opens `topic` as a peer built with another layout would: same name, other attribute.
 fn foreign_service(instance: &Instance, topic: &str, version: &str) -> impl Sized {
     use iceoryx2::prelude::*;
