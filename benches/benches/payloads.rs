@@ -1,12 +1,13 @@
 //! Micro-benchmarks of the plumbing every message pays for: validation of each payload on
-//! receive, and an in-process publish -> drain through iceoryx2 shared memory.
+//! receive, an in-process publish -> drain through iceoryx2 shared memory, and the metrics
+//! snapshot a process's loop takes on each tick.
 
 use std::time::Duration;
 
 use bytemuck::Zeroable;
 use criterion::{Criterion, criterion_group, criterion_main};
 use glance_benches::scenario::{contacts_from, fill_cloud, fill_frame};
-use glance_runtime::{Instance, ProcessContext};
+use glance_runtime::{Instance, Metrics, ProcessContext};
 use shared_types::point_cloud::CLOUD_CAPACITY;
 use shared_types::{ContactSet, Payload, PointCloud, Stage, TactileFrame, topics};
 
@@ -62,9 +63,24 @@ fn publish_drain(c: &mut Criterion) {
     group.finish();
 }
 
+/// A process's metrics as the simulator's look after a run: a dozen histograms, one with tens of
+/// thousands of samples spread over three decades.
+fn metrics_snapshot(c: &mut Criterion) {
+    let mut metrics = Metrics::new("bench");
+    for stage in 0..12 {
+        let name = format!("stage/bench/{stage}");
+        for i in 0..40_000u64 {
+            metrics.record(&name, 1_000 + (i * 7919) % 1_000_000);
+        }
+    }
+    c.bench_function("metrics/snapshot", |b| {
+        b.iter(|| std::hint::black_box(metrics.snapshot()))
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_secs(1));
-    targets = validation, publish_drain
+    targets = validation, publish_drain, metrics_snapshot
 }
 criterion_main!(benches);

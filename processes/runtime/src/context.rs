@@ -1,7 +1,7 @@
 //! A process's place in the pipeline: its name, instance, iceoryx2 node, metrics and the
 //! readiness signal to the supervisor.
 
-use std::cell::{RefCell, RefMut};
+use std::cell::{OnceCell, RefCell, RefMut};
 use std::path::PathBuf;
 use std::rc::Rc;
 
@@ -11,6 +11,7 @@ use iceoryx2_bb_posix::signal::SignalHandler;
 use shared_types::{Payload, Stage, Topic};
 
 use crate::channel::{Publisher, Subscriber};
+use crate::dump_writer::DumpWriter;
 use crate::env;
 use crate::error::RuntimeError;
 use crate::instance::Instance;
@@ -47,6 +48,7 @@ pub struct ProcessContext {
     node: Node<ipc::Service>,
     metrics: Rc<RefCell<Metrics>>,
     metrics_dir: Option<PathBuf>,
+    dumps: OnceCell<DumpWriter>,
     ready_file: Option<PathBuf>,
 }
 
@@ -101,6 +103,7 @@ impl ProcessContext {
             node,
             metrics: Rc::new(RefCell::new(Metrics::new(name))),
             metrics_dir: None,
+            dumps: OnceCell::new(),
             ready_file: None,
         })
     }
@@ -168,12 +171,21 @@ impl ProcessContext {
         Ok(())
     }
 
-    /// Writes the metrics dump now (when a metrics directory was given).
+    /// Hands the metrics dump of now to the dump thread (when a metrics directory was given),
+    /// which writes it without holding up the caller's loop; a write that failed since the
+    /// last call is returned here, and the final dump is on disk once the context is dropped.
     pub fn dump_metrics(&self) -> Result<(), RuntimeError> {
-        if let Some(dir) = &self.metrics_dir {
-            self.metrics.borrow().dump_to(dir)?;
-        }
-        Ok(())
+        let Some(dir) = &self.metrics_dir else {
+            return Ok(());
+        };
+        let dumps = match self.dumps.get() {
+            Some(dumps) => dumps,
+            None => {
+                let writer = DumpWriter::new(dir.clone())?;
+                self.dumps.get_or_init(|| writer)
+            }
+        };
+        dumps.submit(self.metrics.borrow().encode())
     }
 
     /// Whether SIGINT or SIGTERM has arrived.
@@ -198,7 +210,10 @@ pub fn termination_requested() -> bool {
 
 impl Drop for ProcessContext {
     fn drop(&mut self) {
-        if let Err(e) = self.dump_metrics() {
+        let finished = self
+            .dump_metrics()
+            .and_then(|()| self.dumps.take().map_or(Ok(()), |mut w| w.finish()));
+        if let Err(e) = finished {
             tracing::warn!(process = %self.name, "final metrics dump failed: {e}");
         }
     }

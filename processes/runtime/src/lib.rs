@@ -9,6 +9,7 @@ pub mod channel;
 pub mod cleanup;
 pub mod clock;
 pub mod context;
+pub mod dump_writer;
 pub mod env;
 pub mod error;
 pub mod event_loop;

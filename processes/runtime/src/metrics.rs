@@ -1,6 +1,6 @@
 //! Latency histograms, CPU accounting and rejection counters of one process, and the dump file
-//! through which the supervisor collects them. Dumps are written atomically (temp + rename), so
-//! a reader never sees half a file and a crash keeps the last complete dump.
+//! through which the supervisor collects them. Dumps are written atomically (temp + sync +
+//! rename), so a reader never sees half a file and a crash keeps the last complete dump.
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
 use hdrhistogram::Histogram;
-use hdrhistogram::serialization::{Deserializer, Serializer, V2DeflateSerializer};
+use hdrhistogram::serialization::{Deserializer, Serializer, V2Serializer};
 use serde::{Deserialize, Serialize};
 
 use crate::error::RuntimeError;
@@ -96,7 +96,7 @@ impl Metrics {
 
     /// The serialisable form of the current state.
     pub fn snapshot(&self) -> MetricsDump {
-        let mut serializer = V2DeflateSerializer::new();
+        let mut serializer = V2Serializer::new();
         let histograms = self
             .histograms
             .iter()
@@ -117,15 +117,33 @@ impl Metrics {
         }
     }
 
-    /// Writes the dump to `dir/<process>-<pid>.json`, atomically.
-    pub fn dump_to(&self, dir: &Path) -> Result<PathBuf, RuntimeError> {
+    /// The dump as it goes to disk: its file name in the metrics directory and its bytes.
+    pub fn encode(&self) -> DumpFile {
         let snapshot = self.snapshot();
-        let path = dir.join(format!("{}-{}.json", snapshot.process, snapshot.pid));
+        DumpFile {
+            name: format!("{}-{}.json", snapshot.process, snapshot.pid),
+            bytes: serde_json::to_vec_pretty(&snapshot).expect("a dump always serialises"),
+        }
+    }
+}
+
+/// An encoded dump, ready to be written.
+#[derive(Debug, Clone)]
+pub struct DumpFile {
+    /// File name within the metrics directory (`<process>-<pid>.json`).
+    pub name: String,
+    /// The JSON text.
+    pub bytes: Vec<u8>,
+}
+
+impl DumpFile {
+    /// Writes the dump into `dir`, atomically; returns its path.
+    pub fn write_in(&self, dir: &Path) -> Result<PathBuf, RuntimeError> {
+        let path = dir.join(&self.name);
         let tmp = path.with_extension("json.tmp");
-        let text = serde_json::to_vec_pretty(&snapshot).expect("a dump always serialises");
         let write = || -> std::io::Result<()> {
             let mut f = fs::File::create(&tmp)?;
-            f.write_all(&text)?;
+            f.write_all(&self.bytes)?;
             f.sync_data()?;
             fs::rename(&tmp, &path)
         };
@@ -134,8 +152,8 @@ impl Metrics {
     }
 }
 
-/// A process's metrics as written to disk: histograms as base64 V2-deflate (the HdrHistogram
-/// interchange encoding, readable by other HdrHistogram tools).
+/// A process's metrics as written to disk: histograms as base64 V2 (the HdrHistogram
+/// interchange encoding, readable by other HdrHistogram tools; V2-deflate reads too).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetricsDump {
@@ -242,7 +260,7 @@ mod tests {
                 messages: 4,
             },
         );
-        let path = m.dump_to(dir.path()).unwrap();
+        let path = m.encode().write_in(dir.path()).unwrap();
         let back = MetricsDump::load(&path).unwrap();
         let h = back.histogram("hop/x").unwrap().unwrap();
         assert_eq!(h.len(), 4);
