@@ -198,6 +198,7 @@ pub struct Received<'a, T> {
 pub struct Subscriber<T: Payload> {
     topic: &'static str,
     hop_metric: String,
+    validate_metric: String,
     subscriber: IpcSubscriber<T>,
     listener: Listener<ipc::Service>,
     metrics: Rc<RefCell<Metrics>>,
@@ -233,6 +234,7 @@ impl<T: Payload> Subscriber<T> {
         Ok(Self {
             topic: topic.name,
             hop_metric: format!("hop/{}", topic.name),
+            validate_metric: format!("validate/{}", topic.name),
             subscriber,
             listener,
             metrics,
@@ -288,9 +290,9 @@ impl<T: Payload> Subscriber<T> {
         }
     }
 
-    /// Takes every waiting sample: valid ones go to `handle` (and their publish-to-receive time
-    /// into the `hop/<topic>` histogram), invalid ones are counted and logged. Returns how many
-    /// valid samples were handled.
+    /// Takes every waiting sample: valid ones go to `handle` (their publish-to-received time
+    /// into the `hop/<topic>` histogram, the validation's part of it into `validate/<topic>`),
+    /// invalid ones are counted and logged. Returns how many valid samples were handled.
     pub fn drain(&self, mut handle: impl FnMut(Received<'_, T>)) -> Result<usize, RuntimeError> {
         let mut handled = 0;
         loop {
@@ -302,16 +304,18 @@ impl<T: Payload> Subscriber<T> {
                 return Ok(handled);
             };
             let payload = sample.payload();
+            let taken_ns = monotonic_ns();
             if let Err(err) = payload.validate() {
                 self.reject(&err);
                 continue;
             }
             let received_ns = monotonic_ns();
+            let mut metrics = self.metrics.borrow_mut();
+            metrics.record(&self.validate_metric, received_ns.saturating_sub(taken_ns));
             if let Some(sent) = payload.header().last(StageEvent::Publish) {
-                self.metrics
-                    .borrow_mut()
-                    .record(&self.hop_metric, received_ns.saturating_sub(sent.t_ns));
+                metrics.record(&self.hop_metric, received_ns.saturating_sub(sent.t_ns));
             }
+            drop(metrics);
             handle(Received {
                 payload,
                 received_ns,

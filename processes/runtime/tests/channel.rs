@@ -52,6 +52,11 @@ fn has_samples_sees_a_published_sample() {
     sub.drain(|m| seen.push(m.payload.header.seq)).unwrap();
     assert_eq!(seen, [5]);
     assert!(!sub.has_samples());
+    let metrics = ctx.metrics();
+    for name in ["hop/tactile/contacts", "validate/tactile/contacts"] {
+        let recorded = metrics.histogram(name).map(|h| h.len());
+        assert_eq!(recorded, Some(1), "{name} holds the one sample");
+    }
 }
 
 #[test]
