@@ -71,7 +71,7 @@ fn run(kill: Option<(&str, usize)>, hogs: usize) -> Record {
     let dir = tempfile::tempdir().unwrap();
     let config = exploration_config(
         dir.path(),
-        "objects = [\"softball\"]\nmethods = [\"bo\"]\nattempts = 15\nseed = 5",
+        "objects = [\"softball\"]\nmethods = [\"bo\"]\nattempts = 17\nseed = 5",
     );
     let _hogs = Hogs::start(hogs);
     let mut pipeline = Pipeline::start(

@@ -135,8 +135,8 @@ fn a_shrunken_experiment_resumes_and_writes_table_one_for_both_methods() {
     assert_eq!(methods, ["bo", "baseline", "bo", "baseline"], "{csv}");
     let ten = std::fs::read_to_string(out.join("ten-grasps.csv")).unwrap();
     assert_eq!(ten.lines().count(), 3, "{ten}");
-    // A grasp run ends at its 2nd grasp above PFC 0.8 (or at its cap, pre-exploration not
-    // counted): no attempt after it.
+    // A grasp run ends at its 2nd grasp above PFC 0.8 (or at its cap, pre-exploration
+    // included): no attempt after it.
     for trial in [13, 14] {
         let pfcs: Vec<f64> = lines_of(&out, trial)
             .iter()

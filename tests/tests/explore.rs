@@ -27,7 +27,8 @@ fn glance_run_explores_every_trial_and_writes_its_results() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    for (trial, method, expected) in [(1, "baseline", 3), (2, "bo", 2 + 3)] {
+    // Every method gets the trial's 3 attempts, BO's 2 prior grasps among them.
+    for (trial, method, expected) in [(1, "baseline", 3), (2, "bo", 3)] {
         let of_trial: Vec<&Value> = lines.iter().filter(|l| l["trial"] == trial).collect();
         let attempts: Vec<u64> = of_trial
             .iter()

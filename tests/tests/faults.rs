@@ -33,7 +33,7 @@ fn killed_planner_and_shape_model_restart_and_the_trial_completes_without_duplic
         .filter(|l| l["kind"] == "attempt")
         .map(|l| l["attempt"].as_u64().unwrap())
         .collect();
-    let expected = 2 + 8;
+    let expected = 8;
     assert_eq!(attempts, (1..=expected).collect::<Vec<_>>());
     let summary = lines.iter().find(|l| l["kind"] == "summary").unwrap();
     assert_eq!(summary["attempts"], expected);

@@ -13,7 +13,7 @@ fn results() -> String {
     let dir = tempfile::tempdir().unwrap();
     let config = exploration_config(
         dir.path(),
-        "objects = [\"softball\"]\nmethods = [\"bo\"]\nattempts = 4\nseed = 9",
+        "objects = [\"softball\"]\nmethods = [\"bo\"]\nattempts = 6\nseed = 9",
     );
     let mut pipeline = Pipeline::start(&instance, "repeat", &config, &["planner", "sim"]);
     let status = pipeline.wait_exit(TIMEOUT);

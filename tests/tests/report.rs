@@ -1,4 +1,4 @@
-//! The must-show run: BO explores the softball for 15 attempts (after its pre-exploration)
+//! The must-show run: BO explores the softball for 30 attempts (its pre-exploration included)
 //! over the real processes with the shipped settings; the
 //! best PFC is above 0, the shape model comes closer to the true surface, and the run folder
 //! holds every file of the report, each linked from `report.md`.
@@ -29,7 +29,7 @@ fn files_in(dir: &Path, ext: &str) -> Vec<String> {
 fn a_short_exploration_finds_a_grasp_improves_the_shape_and_reports_it_all() {
     let instance = unique_instance("report");
     let config = shipped_exploration_config(
-        "objects = [\"softball\"]\nmethods = [\"bo\"]\nattempts = 15\nseed = 1",
+        "objects = [\"softball\"]\nmethods = [\"bo\"]\nattempts = 30\nseed = 1",
     );
     let mut pipeline = Pipeline::start(&instance, "report", &config, &["sim", "gpis", "planner"]);
     let status = pipeline.wait_exit(TIMEOUT);

@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use glance_supervisor::config::Invalid;
-use glance_trials::{Goal, TrialSpec, TrialsSection, plan};
+use glance_trials::{Goal, TrialFlags, TrialSpec, TrialsSection, plan};
 use shared_types::Method;
 
 use crate::config::{ExperimentSection, TenGraspsSection};
@@ -16,15 +16,9 @@ use crate::shard::Shard;
 /// Flags that shrink (or reshape) the config's experiment.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct Shrink {
-    /// Objects to run instead of the config's (comma-separated).
-    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
-    pub objects: Option<Vec<String>>,
-    /// Trials per object and method.
-    #[arg(long, value_name = "N")]
-    pub trials: Option<u32>,
-    /// N_STOP: attempts per trial.
-    #[arg(long, value_name = "N")]
-    pub attempts: Option<u32>,
+    /// Objects, methods, trials, attempts and seed in place of the `[trials]` table's.
+    #[command(flatten)]
+    pub trials: TrialFlags,
     /// Pipelines side by side (each takes the next trial when free).
     #[arg(long, value_name = "N")]
     pub lanes: Option<u32>,
@@ -135,7 +129,7 @@ impl ExperimentPlan {
         experiment: Option<&ExperimentSection>,
         shrink: &Shrink,
     ) -> Result<Self, PlanError> {
-        let mut section = trials
+        let section = trials
             .cloned()
             .ok_or(PlanError::NoTrials(name.to_owned()))?;
         let mut experiment = experiment.cloned().unwrap_or(ExperimentSection {
@@ -150,18 +144,10 @@ impl ExperimentPlan {
             }),
             _ => Ok(v),
         };
-        if let Some(objects) = &shrink.objects {
-            if objects.is_empty() {
-                return Err(PlanError::Flag {
-                    flag: "objects",
-                    value: String::new(),
-                    problem: "names no object".into(),
-                });
-            }
-            section.objects = objects.clone();
-        }
-        section.trials = at_least_one("trials", shrink.trials)?.unwrap_or(section.trials);
-        section.attempts = at_least_one("attempts", shrink.attempts)?.unwrap_or(section.attempts);
+        let section = shrink
+            .trials
+            .apply(&section)
+            .map_err(|Invalid { key, problem }| PlanError::Invalid { key, problem })?;
         experiment.lanes = at_least_one("lanes", shrink.lanes)?.unwrap_or(experiment.lanes);
         if shrink.no_ten_grasps {
             experiment.ten_grasps = None;
@@ -329,9 +315,12 @@ mod tests {
     #[test]
     fn numbers_table_trials_then_the_grasp_runs_with_their_seeds() {
         let shrink = Shrink {
-            objects: Some(vec!["softball".into()]),
-            trials: Some(2),
-            attempts: Some(20),
+            trials: TrialFlags {
+                objects: Some(vec!["softball".into()]),
+                trials: Some(2),
+                attempts: Some(20),
+                ..TrialFlags::default()
+            },
             runs: Some(2),
             cap: Some(50),
             ..Shrink::default()
@@ -354,7 +343,10 @@ mod tests {
             Some(&trials()),
             None,
             &Shrink {
-                trials: Some(0),
+                trials: TrialFlags {
+                    trials: Some(0),
+                    ..TrialFlags::default()
+                },
                 ..Shrink::default()
             },
         )
@@ -373,7 +365,10 @@ mod tests {
         };
         more_lanes.record(dir.path()).unwrap();
         let fewer = Shrink {
-            trials: Some(1),
+            trials: TrialFlags {
+                trials: Some(1),
+                ..TrialFlags::default()
+            },
             ..Shrink::default()
         };
         let other = ExperimentPlan::new("paper", Some(&trials()), None, &fewer).unwrap();

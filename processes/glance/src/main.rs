@@ -18,7 +18,7 @@ use glance_supervisor::budget::Budget;
 use glance_supervisor::check::{Verdict, check_processes};
 use glance_supervisor::latency::{Latency, table};
 use glance_supervisor::supervise::Ending;
-use glance_trials::TrialSummary;
+use glance_trials::{TrialFlags, TrialSummary};
 
 /// The latency pipeline used by `glance bench` when no config is given.
 const LATENCY_CONFIG: &str = include_str!("../../../configs/latency.toml");
@@ -62,6 +62,9 @@ enum Command {
         config: Option<PathBuf>,
         #[command(flatten)]
         options: RunFlags,
+        /// Objects, methods, trials, attempts and seed in place of the `[trials]` table's.
+        #[command(flatten)]
+        trials: TrialFlags,
     },
     /// Run the paper's protocol (docs/design.md, section 5): every object with every method, many
     /// trials, on several pipelines side by side; then Table I (Markdown and CSV), the
@@ -202,8 +205,22 @@ fn load_or_builtin(path: Option<PathBuf>, text: &str, name: &str) -> Result<Conf
 
 fn dispatch(command: Command) -> Result<ExitCode> {
     match command {
-        Command::Run { config, options } => {
-            let config = load_or_builtin(config, EXPLORE_CONFIG, "configs/explore.toml")?;
+        Command::Run {
+            config,
+            options,
+            trials,
+        } => {
+            let mut config = load_or_builtin(config, EXPLORE_CONFIG, "configs/explore.toml")?;
+            if trials != TrialFlags::default() {
+                let section = config
+                    .trials
+                    .as_ref()
+                    .context("--objects, --methods, --trials, --attempts and --seed change the [trials] table, and this config has none")?;
+                let changed = trials
+                    .apply(section)
+                    .map_err(|e| anyhow::anyhow!("{}: {}", e.key, e.problem))?;
+                config.trials = Some(changed);
+            }
             supervise(&config, options.into(), false)
         }
         Command::Bench { config, options } => {

@@ -27,9 +27,9 @@ struct Planner {
 #[command(
     about = "Glance grasp planner",
     long_about = "Glance grasp planner. Per trial (trial/control start) it waits for camera/cloud \
-        and the first gpis/model, then runs the trial's method: BO (pre-exploration grasps for \
-        the prior, then N_STOP Expected-Improvement asks) or the baseline (N_STOP Gaussian \
-        grasps with the thumb near the camera cloud). Each query becomes a guarded close on \
+        and the first gpis/model, then runs the trial's method for N_STOP hand attempts: BO \
+        (pre-exploration grasps for the prior, then Expected-Improvement asks, all within \
+        N_STOP) or the baseline (Gaussian grasps with the thumb near the camera cloud). Each query becomes a guarded close on \
         hand/command (kinematics IK); the attempt is scored from the contacts hand/state reports \
         the close done with \
         (PFC with the COM of the gpis/model that includes it, and y) and published on \

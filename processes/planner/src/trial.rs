@@ -1,7 +1,7 @@
-//! The grasp search of one trial as a step machine the planner process drives: with BO,
-//! pre-exploration (Gaussian grasps around antipodal pinches until enough are good) then N_STOP Expected-Improvement
-//! asks seeded with every prior grasp; with the baseline, N_STOP Gaussian grasps with the thumb
-//! near the camera cloud.
+//! The grasp search of one trial as a step machine the planner process drives. Every method
+//! gets N_STOP hand attempts: BO spends them on pre-exploration (Gaussian grasps around
+//! antipodal pinches until enough are good) and then Expected-Improvement asks seeded with
+//! every prior grasp; the baseline on Gaussian grasps with the thumb near the camera cloud.
 
 use glance_gpis::SceneBox;
 use shared_types::Method;
@@ -67,7 +67,7 @@ pub fn grasp_domain(camera: &[[f64; 3]]) -> Option<Domain> {
 pub enum Stage {
     /// Baseline grasps building the BO prior.
     Prior,
-    /// The N_STOP attempts of the method.
+    /// The method's own attempts, up to N_STOP with the prior's.
     Search,
     /// Done: the hold tests follow.
     Finished,
@@ -96,7 +96,6 @@ pub struct TrialPlanner {
     bo: Option<BayesOpt>,
     prior_attempts: usize,
     prior_good: usize,
-    searched: u32,
     progress: Progress,
     /// Stop once this many grasps with PFC above the second value are found (see
     /// [`TrialPlanner::with_goal`]).
@@ -128,7 +127,6 @@ impl TrialPlanner {
             bo,
             prior_attempts: 0,
             prior_good: 0,
-            searched: 0,
             progress: Progress {
                 best_y: f64::NEG_INFINITY,
                 ..Progress::default()
@@ -151,20 +149,21 @@ impl TrialPlanner {
         self
     }
 
-    /// Where the trial is.
+    /// Where the trial is. N_STOP is the budget of hand attempts of every method: BO's
+    /// pre-exploration spends from it, so every method gets the same number of attempts.
     pub fn stage(&self) -> Stage {
         let prior = &self.config.prior;
-        if self.goal.is_some_and(|(grasps, _)| self.reached >= grasps) {
+        if self.goal.is_some_and(|(grasps, _)| self.reached >= grasps)
+            || self.progress.attempts >= self.n_stop
+        {
             Stage::Finished
         } else if self.method == Method::Bo
             && self.prior_good < prior.min_good
             && self.prior_attempts < prior.max_attempts
         {
             Stage::Prior
-        } else if self.searched < self.n_stop {
-            Stage::Search
         } else {
-            Stage::Finished
+            Stage::Search
         }
     }
 
@@ -192,7 +191,7 @@ impl TrialPlanner {
                 self.prior_attempts += 1;
                 self.prior_good += usize::from(e.pfc > self.config.prior.good_pfc);
             }
-            Stage::Search => self.searched += 1,
+            Stage::Search => {}
             Stage::Finished => return,
         }
         self.sampler.tell(x, e.y);
@@ -219,11 +218,11 @@ mod tests {
         let camera = vec![[0.0, 0.0, 0.05], [0.01, 0.0, 0.06]];
         let mut config = PlannerConfig::default();
         config.bo.candidates = 50;
-        TrialPlanner::new(method, config, domain, camera, [0.0, 0.0, 0.05], 3, 4).unwrap()
+        TrialPlanner::new(method, config, domain, camera, [0.0, 0.0, 0.05], 3, 10).unwrap()
     }
 
     #[test]
-    fn bo_explores_a_prior_then_searches_n_stop_times() {
+    fn bo_explores_a_prior_then_searches_within_the_same_budget() {
         let mut t = planner(Method::Bo);
         let mut stages = Vec::new();
         let mut k = 0;
@@ -250,7 +249,7 @@ mod tests {
         for method in [Method::Bo, Method::Baseline] {
             let mut first = planner(method);
             let mut told = Vec::new();
-            // BO: past its prior into the search; the baseline: short of its 4 attempts.
+            // BO: past its prior into the search; the baseline: short of its 10 attempts.
             let n = if method == Method::Bo { 8 } else { 3 };
             for k in 0..n {
                 let x = first.ask().unwrap();
@@ -276,8 +275,8 @@ mod tests {
                 t.tell(&x, Evaluation { pfc, y: pfc });
                 n += 1;
             }
-            // 0.8 does not exceed the goal's 0.8; the first 0.9 is the second attempt (N_STOP
-            // is 4, and BO's prior alone would take 6).
+            // 0.8 does not exceed the goal's 0.8; the first 0.9 is the second attempt (BO's
+            // prior alone would take 6).
             assert_eq!(n, 2, "{method:?}");
             assert_eq!(t.stage(), Stage::Finished);
         }
@@ -287,7 +286,7 @@ mod tests {
             unbounded.tell(&x, Evaluation { pfc: 1.0, y: 1.0 });
             n += 1;
         }
-        assert_eq!(n, 4, "no goal: N_STOP");
+        assert_eq!(n, 10, "no goal: N_STOP");
     }
 
     #[test]
@@ -299,6 +298,6 @@ mod tests {
             t.tell(&x, Evaluation { pfc: 0.0, y: -1.0 });
             n += 1;
         }
-        assert_eq!(n, 4);
+        assert_eq!(n, 10);
     }
 }

@@ -14,6 +14,6 @@ pub mod summary;
 pub use results::{ResultLine, ResultsFile};
 pub use run::{TrialsError, TrialsOutcome, run_trials};
 pub use runner::{TrialRunner, progress_bar};
-pub use section::{TrialsSection, check_object};
+pub use section::{TrialFlags, TrialsSection, check_object};
 pub use spec::{Goal, TrialQueue, TrialSpec, plan};
 pub use summary::{TrialFailure, TrialSummary};

@@ -17,7 +17,7 @@ pub struct TrialsSection {
     /// Trials per object and method.
     #[serde(default = "default_trials")]
     pub trials: u32,
-    /// N_STOP: attempts of the method per trial (BO's pre-exploration comes on top).
+    /// N_STOP: hand attempts per trial, BO's pre-exploration included.
     #[serde(default = "default_attempts")]
     pub attempts: u32,
     /// Seed of the first trial; trial k uses seed + k.
@@ -47,13 +47,73 @@ impl TrialsSection {
         for (i, o) in self.objects.iter().enumerate() {
             check_object(format!("trials.objects[{i}]"), o)?;
         }
-        if self.trials == 0 || self.attempts == 0 {
-            return Err(Invalid::new(
-                "trials",
-                "trials and attempts must be at least 1",
-            ));
+        if self.trials == 0 {
+            return Err(Invalid::new("trials.trials", "must be at least 1"));
+        }
+        if self.attempts == 0 {
+            return Err(Invalid::new("trials.attempts", "must be at least 1"));
         }
         Ok(())
+    }
+}
+
+/// Flags that replace values of the `[trials]` table for one run, so a one-off run needs no
+/// config file of its own (`glance run` and `glance experiment` take them alike).
+#[derive(Debug, Clone, Default, PartialEq, clap::Args)]
+pub struct TrialFlags {
+    /// Objects to run instead of the config's (comma-separated).
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub objects: Option<Vec<String>>,
+    /// Methods to run instead of the config's (comma-separated: bo, baseline).
+    #[arg(long, value_delimiter = ',', value_name = "NAMES", value_parser = parse_method)]
+    pub methods: Option<Vec<Method>>,
+    /// Trials per object and method.
+    #[arg(long, value_name = "N")]
+    pub trials: Option<u32>,
+    /// N_STOP: hand attempts per trial, BO's pre-exploration included.
+    #[arg(long, value_name = "N")]
+    pub attempts: Option<u32>,
+    /// Seed of the first trial (trial k uses seed + k).
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+}
+
+fn parse_method(name: &str) -> Result<Method, String> {
+    Method::from_label(name).ok_or_else(|| format!("`{name}` is not a method (bo, baseline)"))
+}
+
+impl TrialFlags {
+    /// `section` with the flags' values in place of its own, checked; the key of a bad
+    /// value names its flag (`--trials`).
+    pub fn apply(&self, section: &TrialsSection) -> Result<TrialsSection, Invalid> {
+        let mut out = section.clone();
+        if let Some(objects) = &self.objects {
+            out.objects = objects.clone();
+        }
+        if let Some(methods) = &self.methods {
+            out.methods = methods.clone();
+        }
+        out.trials = self.trials.unwrap_or(out.trials);
+        out.attempts = self.attempts.unwrap_or(out.attempts);
+        out.seed = self.seed.unwrap_or(out.seed);
+        out.check().map_err(|e| {
+            // `trials.objects[2]` -> `objects`: the flag, when it gave the bad value.
+            let field = e.key.trim_start_matches("trials.");
+            let field = field.split('[').next().unwrap_or(field);
+            let given = match field {
+                "objects" => self.objects.as_ref().map(|o| o.join(",")),
+                "methods" => self
+                    .methods
+                    .as_ref()
+                    .map(|m| m.iter().map(|m| m.label()).collect::<Vec<_>>().join(",")),
+                "trials" => self.trials.map(|n| n.to_string()),
+                "attempts" => self.attempts.map(|n| n.to_string()),
+                _ => None,
+            };
+            let key = given.map(|value| format!("--{field} {value}"));
+            Invalid::new(key.unwrap_or_else(|| e.key.clone()), e.problem)
+        })?;
+        Ok(out)
     }
 }
 
@@ -69,4 +129,53 @@ pub fn check_object(key: String, name: &str) -> Result<(), Invalid> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table() -> TrialsSection {
+        TrialsSection {
+            objects: vec!["softball".into()],
+            methods: vec![Method::Bo],
+            trials: 3,
+            attempts: 60,
+            seed: 1,
+        }
+    }
+
+    #[test]
+    fn flags_replace_the_tables_values_and_a_bad_one_is_named_with_its_value() {
+        let flags = TrialFlags {
+            objects: Some(vec!["book".into(), "pitcher".into()]),
+            methods: Some(vec![Method::Bo, Method::Baseline]),
+            attempts: Some(15),
+            seed: Some(9),
+            ..TrialFlags::default()
+        };
+        let changed = flags.apply(&table()).unwrap();
+        assert_eq!(changed.objects, ["book", "pitcher"]);
+        assert_eq!(changed.methods, [Method::Bo, Method::Baseline]);
+        assert_eq!((changed.trials, changed.attempts, changed.seed), (3, 15, 9));
+        assert_eq!(TrialFlags::default().apply(&table()).unwrap(), table());
+        let zero = TrialFlags {
+            attempts: Some(0),
+            ..TrialFlags::default()
+        };
+        let e = zero.apply(&table()).unwrap_err();
+        assert_eq!(
+            (e.key.as_str(), e.problem.as_str()),
+            ("--attempts 0", "must be at least 1")
+        );
+        let unnamed = TrialFlags {
+            objects: Some(vec![String::new()]),
+            ..TrialFlags::default()
+        };
+        assert_eq!(unnamed.apply(&table()).unwrap_err().key, "--objects ");
+        let mut bad_table = table();
+        bad_table.trials = 0;
+        let e = TrialFlags::default().apply(&bad_table).unwrap_err();
+        assert_eq!(e.key, "trials.trials", "a value no flag gave keeps its key");
+    }
 }
