@@ -11,6 +11,7 @@ pub mod plan;
 pub mod run;
 pub mod shard;
 pub mod soak;
+pub mod stats;
 pub mod table;
 pub mod ten_grasps;
 

@@ -1,12 +1,15 @@
 //! The paper's Table I from the experiment's trials: per object and method the best PFC
 //! (mean, std), the stable grasps (total, mean and std per trial), the GPIS evolution
 //! (Hausdorff improvement and variance drop, percent), and the lift and shake success rates of
-//! the tested stable grasps. Written as Markdown and CSV.
+//! the tested stable grasps; then, per object, bootstrap 95 % intervals of the two means and a
+//! Mann-Whitney U test of BO against the baseline. Written as Markdown and CSV.
 
 use std::fmt::Write as _;
 
 use glance_trials::TrialSummary;
 use shared_types::Method;
+
+use crate::stats::{Interval, RankTest, bootstrap_mean, mann_whitney};
 
 /// Mean and sample standard deviation (0 for fewer than two values).
 pub fn mean_std(values: &[f64]) -> (f64, f64) {
@@ -43,6 +46,14 @@ pub struct Cell {
     pub shake_pct: Option<f64>,
     /// Grasps tested with lift and shake.
     pub hold_tests: u32,
+    /// Best PFC of each trial.
+    pub best_values: Vec<f64>,
+    /// Stable grasps of each trial.
+    pub stable_values: Vec<f64>,
+    /// Bootstrap 95 % interval of the mean best PFC (seeded with the cell's first trial seed).
+    pub best_pfc_ci: Option<Interval>,
+    /// Bootstrap 95 % interval of the mean stable grasps per trial.
+    pub stable_ci: Option<Interval>,
 }
 
 fn mean_of(values: impl Iterator<Item = f64>) -> Option<f64> {
@@ -58,6 +69,7 @@ impl Cell {
         }
         let best: Vec<f64> = trials.iter().map(|t| t.best_pfc).collect();
         let stable: Vec<f64> = trials.iter().map(|t| f64::from(t.stable_grasps)).collect();
+        let seed = trials.iter().map(|t| t.seed).min().unwrap_or(0);
         let tests: u32 = trials.iter().map(|t| t.hold_tests).sum();
         let rate = |passed: u32| (tests > 0).then(|| 100.0 * f64::from(passed) / f64::from(tests));
         Some(Self {
@@ -78,6 +90,10 @@ impl Cell {
             lift_pct: rate(trials.iter().map(|t| t.lift_passed).sum()),
             shake_pct: rate(trials.iter().map(|t| t.shake_passed).sum()),
             hold_tests: tests,
+            best_pfc_ci: bootstrap_mean(&best, seed),
+            stable_ci: bootstrap_mean(&stable, seed),
+            best_values: best,
+            stable_values: stable,
         })
     }
 }
@@ -91,6 +107,10 @@ pub struct Row {
     pub bo: Option<Cell>,
     /// The baseline's cell.
     pub baseline: Option<Cell>,
+    /// BO's best PFC per trial against the baseline's (U test).
+    pub best_pfc_test: Option<RankTest>,
+    /// BO's stable grasps per trial against the baseline's.
+    pub stable_test: Option<RankTest>,
 }
 
 /// The rows, in the order of `objects`.
@@ -105,10 +125,17 @@ pub fn rows(objects: &[String], trials: &[TrialSummary]) -> Vec<Row> {
                     .collect();
                 Cell::of(&picked)
             };
+            let (bo, baseline) = (of(Method::Bo), of(Method::Baseline));
+            let test = |values: fn(&Cell) -> &[f64]| match (&bo, &baseline) {
+                (Some(a), Some(b)) => mann_whitney(values(a), values(b)),
+                _ => None,
+            };
             Row {
                 object: object.clone(),
-                bo: of(Method::Bo),
-                baseline: of(Method::Baseline),
+                best_pfc_test: test(|c| &c.best_values),
+                stable_test: test(|c| &c.stable_values),
+                bo,
+                baseline,
             }
         })
         .collect()
@@ -176,6 +203,50 @@ pub fn markdown(rows: &[Row]) -> String {
             n(&r.baseline),
         );
     }
+    out.push_str(&statistics(rows));
+    out
+}
+
+fn interval(ci: Option<Interval>, digits: usize) -> String {
+    ci.map_or_else(
+        || "–".into(),
+        |ci| format!("[{:.digits$}, {:.digits$}]", ci.lo, ci.hi),
+    )
+}
+
+fn p_value(test: Option<RankTest>) -> String {
+    test.map_or_else(|| "–".into(), |t| format!("{:.2e}", t.p))
+}
+
+/// Per object: the bootstrap 95 % intervals of the means and the U test's two-sided p of BO
+/// against the baseline.
+fn statistics(rows: &[Row]) -> String {
+    let mut out = String::from(
+        "\nBootstrap 95 % intervals of the means over trials, and the two-sided p of a \
+         Mann-Whitney U test of BO's per-trial values against the baseline's:\n\n\
+         | object | best PFC BO | best PFC baseline | p (best PFC) | stable grasps per trial BO \
+         | stable grasps per trial baseline | p (stable grasps) |\n\
+         |---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        let ci = |c: &Option<Cell>, best: bool, digits| {
+            let ci = c
+                .as_ref()
+                .and_then(|c| if best { c.best_pfc_ci } else { c.stable_ci });
+            interval(ci, digits)
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            r.object,
+            ci(&r.bo, true, 2),
+            ci(&r.baseline, true, 2),
+            p_value(r.best_pfc_test),
+            ci(&r.bo, false, 1),
+            ci(&r.baseline, false, 1),
+            p_value(r.stable_test),
+        );
+    }
     out
 }
 
@@ -183,14 +254,21 @@ pub fn markdown(rows: &[Row]) -> String {
 pub fn csv(rows: &[Row]) -> String {
     let mut out = String::from(
         "object,method,trials,best_pfc_mean,best_pfc_std,stable_total,stable_mean,stable_std,\
-         hausdorff_improvement_pct,variance_drop_pct,hold_tests,lift_pct,shake_pct\n",
+         hausdorff_improvement_pct,variance_drop_pct,hold_tests,lift_pct,shake_pct,\
+         best_pfc_ci_lo,best_pfc_ci_hi,stable_ci_lo,stable_ci_hi,p_best_pfc_vs_baseline,\
+         p_stable_vs_baseline\n",
     );
     for r in rows {
         for (method, cell) in [("bo", &r.bo), ("baseline", &r.baseline)] {
             let Some(c) = cell else { continue };
+            let num = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.4}"));
+            let p = |t: Option<RankTest>| {
+                let t = t.filter(|_| method == "bo");
+                t.map_or_else(String::new, |t| format!("{:.4e}", t.p))
+            };
             let _ = writeln!(
                 out,
-                "{},{method},{},{:.4},{:.4},{},{:.3},{:.3},{},{},{},{},{}",
+                "{},{method},{},{:.4},{:.4},{},{:.3},{:.3},{},{},{},{},{},{},{},{},{},{},{}",
                 r.object,
                 c.trials,
                 c.best_pfc.0,
@@ -205,6 +283,12 @@ pub fn csv(rows: &[Row]) -> String {
                 c.hold_tests,
                 c.lift_pct.map_or_else(String::new, |v| format!("{v:.2}")),
                 c.shake_pct.map_or_else(String::new, |v| format!("{v:.2}")),
+                num(c.best_pfc_ci.map(|ci| ci.lo)),
+                num(c.best_pfc_ci.map(|ci| ci.hi)),
+                num(c.stable_ci.map(|ci| ci.lo)),
+                num(c.stable_ci.map(|ci| ci.hi)),
+                p(r.best_pfc_test),
+                p(r.stable_test),
             );
         }
     }
@@ -259,5 +343,28 @@ mod tests {
         let csv = csv(&rows);
         assert_eq!(csv.lines().count(), 3, "{csv}");
         assert!(csv.contains("softball,bo,2,0.7500,"), "{csv}");
+
+        // BO's two best PFCs both beat the baseline's one: U = 2 of 2 pairs.
+        let test = rows[0].best_pfc_test.unwrap();
+        assert_eq!(test.u, 2.0);
+        assert!(test.z > 0.0 && test.p > 0.0 && test.p <= 1.0, "{test:?}");
+        assert!(rows[1].best_pfc_test.is_none(), "no trials, no test");
+        let ci = bo.best_pfc_ci.unwrap();
+        assert!(0.5 <= ci.lo && ci.hi <= 1.0, "{ci:?}");
+        assert!(
+            md.contains("| softball | [0.50, 1.00] | [0.20, 0.20] |"),
+            "{md}"
+        );
+        let header = csv.lines().next().unwrap();
+        assert!(
+            header.ends_with(",p_best_pfc_vs_baseline,p_stable_vs_baseline"),
+            "{header}"
+        );
+        let (bo_line, baseline_line) = (csv.lines().nth(1).unwrap(), csv.lines().nth(2).unwrap());
+        assert!(
+            !bo_line.ends_with(",,"),
+            "BO's line has the p-values: {bo_line}"
+        );
+        assert!(baseline_line.ends_with(",,"), "{baseline_line}");
     }
 }
