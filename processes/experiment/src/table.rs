@@ -46,10 +46,6 @@ pub struct Cell {
     pub shake_pct: Option<f64>,
     /// Grasps tested with lift and shake.
     pub hold_tests: u32,
-    /// Best PFC of each trial.
-    pub best_values: Vec<f64>,
-    /// Stable grasps of each trial.
-    pub stable_values: Vec<f64>,
     /// Bootstrap 95 % interval of the mean best PFC (seeded with the cell's first trial seed).
     pub best_pfc_ci: Option<Interval>,
     /// Bootstrap 95 % interval of the mean stable grasps per trial.
@@ -92,8 +88,6 @@ impl Cell {
             hold_tests: tests,
             best_pfc_ci: bootstrap_mean(&best, seed),
             stable_ci: bootstrap_mean(&stable, seed),
-            best_values: best,
-            stable_values: stable,
         })
     }
 }
@@ -118,24 +112,23 @@ pub fn rows(objects: &[String], trials: &[TrialSummary]) -> Vec<Row> {
     objects
         .iter()
         .map(|object| {
-            let of = |method: Method| {
-                let picked: Vec<&TrialSummary> = trials
+            let of = |method: Method| -> Vec<&TrialSummary> {
+                trials
                     .iter()
                     .filter(|t| &t.object == object && t.method == method)
-                    .collect();
-                Cell::of(&picked)
+                    .collect()
             };
             let (bo, baseline) = (of(Method::Bo), of(Method::Baseline));
-            let test = |values: fn(&Cell) -> &[f64]| match (&bo, &baseline) {
-                (Some(a), Some(b)) => mann_whitney(values(a), values(b)),
-                _ => None,
+            let test = |value: fn(&TrialSummary) -> f64| {
+                let values = |of: &[&TrialSummary]| of.iter().map(|t| value(t)).collect::<Vec<_>>();
+                mann_whitney(&values(&bo), &values(&baseline))
             };
             Row {
                 object: object.clone(),
-                best_pfc_test: test(|c| &c.best_values),
-                stable_test: test(|c| &c.stable_values),
-                bo,
-                baseline,
+                best_pfc_test: test(|t| t.best_pfc),
+                stable_test: test(|t| f64::from(t.stable_grasps)),
+                bo: Cell::of(&bo),
+                baseline: Cell::of(&baseline),
             }
         })
         .collect()
