@@ -13,8 +13,10 @@ checked_enum! {
     pub enum Method {
         /// Bayesian optimisation with Expected Improvement.
         Bo = 1 => "bo",
-        /// Gaussian sampling with the thumb near a camera point.
+        /// The paper's baseline: widely spread random pinches, the thumb near a camera point.
         Baseline = 2 => "baseline",
+        /// BO's pre-exploration sampler (random antipodal pinches) for the whole budget.
+        Antipodal = 3 => "antipodal",
     }
 }
 

@@ -153,6 +153,10 @@ fn a_shrunken_experiment_resumes_and_writes_table_one_for_both_methods() {
         "ten-grasps.md",
         "ten-grasps.png",
         "ten-grasps.svg",
+        "best-pfc.png",
+        "best-pfc.svg",
+        "stable-grasps.png",
+        "stable-grasps.svg",
     ] {
         assert!(out.join(file).is_file(), "{file} is missing");
     }

@@ -18,7 +18,7 @@ use glance_trials::{ResultLine, TrialQueue, TrialSpec, TrialSummary, progress_ba
 use crate::config::Config;
 use crate::plan::{ExperimentPlan, PlanError};
 use crate::run::{RunError, RunOptions, run};
-use crate::{table, ten_grasps};
+use crate::{progress, table, ten_grasps};
 
 /// Why an experiment stopped or could not report.
 #[derive(Debug, thiserror::Error)]
@@ -277,6 +277,13 @@ pub(crate) fn write_tables(
     };
     write("table1.md", &table_md)?;
     write("table1.csv", &table::csv(&rows))?;
+    let figures = progress::curves(&plan.objects, &plan.methods, &plan.table, |spec| {
+        let f = done.get(&spec.trial)?;
+        lines.get(&f.run_dir).map(Vec::as_slice)
+    });
+    for (stem, figure) in ["best-pfc", "stable-grasps"].iter().zip(&figures) {
+        glance_report::plots::write_png_and_svg(&dir.join(stem), figure)?;
+    }
     write(
         "trials.json",
         &serde_json::to_string_pretty(&summaries).expect("summaries serialise"),
@@ -313,7 +320,9 @@ pub(crate) fn write_tables(
          GPIS evolution: improvement of the Hausdorff distance to the true surface and drop of \
          the mean surface variance from the first to the last attempt, percent (mean over \
          trials). Lifting and shaking: passed over tested stable grasps (at most 3 per trial). \
-         CSV: [table1.csv](table1.csv); every trial: [trials.json](trials.json).\n",
+         CSV: [table1.csv](table1.csv); every trial: [trials.json](trials.json).\n\n\
+         ![best PFC so far against the attempt](best-pfc.png)\n\n\
+         ![stable grasps so far against the attempt](stable-grasps.png)\n",
         plan.name,
         planned - missing.len(),
         planned,

@@ -8,6 +8,7 @@ pub mod config;
 pub mod lanes;
 pub mod merge;
 pub mod plan;
+pub mod progress;
 pub mod run;
 pub mod shard;
 pub mod soak;

@@ -1,8 +1,10 @@
 //! The paper's Table I from the experiment's trials: per object and method the best PFC
 //! (mean, std), the stable grasps (total, mean and std per trial), the GPIS evolution
 //! (Hausdorff improvement and variance drop, percent), and the lift and shake success rates of
-//! the tested stable grasps; then, per object, bootstrap 95 % intervals of the two means and a
-//! Mann-Whitney U test of BO against the baseline. Written as Markdown and CSV.
+//! the tested stable grasps; then, per object and method, bootstrap 95 % intervals of the two
+//! means and a Mann-Whitney U test of BO against each other method. The paper's layout holds
+//! BO and its baseline; further baselines get a table of the same columns. Written as
+//! Markdown and CSV.
 
 use std::fmt::Write as _;
 
@@ -92,19 +94,41 @@ impl Cell {
     }
 }
 
-/// One object: BO and the baseline side by side.
+/// BO's per-trial values against another method's (U tests).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Comparison {
+    /// The method BO is compared with.
+    pub against: Method,
+    /// Best PFC per trial.
+    pub best_pfc: Option<RankTest>,
+    /// Stable grasps per trial.
+    pub stable: Option<RankTest>,
+}
+
+/// One object: every method with trials, and BO against each of the others.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
     /// The object.
     pub object: String,
-    /// BO's cell.
-    pub bo: Option<Cell>,
-    /// The baseline's cell.
-    pub baseline: Option<Cell>,
-    /// BO's best PFC per trial against the baseline's (U test).
-    pub best_pfc_test: Option<RankTest>,
-    /// BO's stable grasps per trial against the baseline's.
-    pub stable_test: Option<RankTest>,
+    /// The cells of the methods with trials, in [`Method::ALL`] order.
+    pub cells: Vec<(Method, Cell)>,
+    /// BO against each other method with trials (none without BO trials).
+    pub tests: Vec<Comparison>,
+}
+
+impl Row {
+    /// The cell of `method`, if it has trials.
+    pub fn cell(&self, method: Method) -> Option<&Cell> {
+        self.cells
+            .iter()
+            .find(|(m, _)| *m == method)
+            .map(|(_, c)| c)
+    }
+
+    /// BO against `method`.
+    pub fn test(&self, method: Method) -> Option<&Comparison> {
+        self.tests.iter().find(|t| t.against == method)
+    }
 }
 
 /// The rows, in the order of `objects`.
@@ -118,17 +142,31 @@ pub fn rows(objects: &[String], trials: &[TrialSummary]) -> Vec<Row> {
                     .filter(|t| &t.object == object && t.method == method)
                     .collect()
             };
-            let (bo, baseline) = (of(Method::Bo), of(Method::Baseline));
-            let test = |value: fn(&TrialSummary) -> f64| {
+            let bo = of(Method::Bo);
+            let test = |other: &[&TrialSummary], value: fn(&TrialSummary) -> f64| {
                 let values = |of: &[&TrialSummary]| of.iter().map(|t| value(t)).collect::<Vec<_>>();
-                mann_whitney(&values(&bo), &values(&baseline))
+                mann_whitney(&values(&bo), &values(other))
             };
+            let cells: Vec<(Method, Cell)> = Method::ALL
+                .iter()
+                .filter_map(|&m| Cell::of(&of(m)).map(|c| (m, c)))
+                .collect();
+            let tests = cells
+                .iter()
+                .filter(|(m, _)| *m != Method::Bo && !bo.is_empty())
+                .map(|&(against, _)| {
+                    let other = of(against);
+                    Comparison {
+                        against,
+                        best_pfc: test(&other, |t| t.best_pfc),
+                        stable: test(&other, |t| f64::from(t.stable_grasps)),
+                    }
+                })
+                .collect();
             Row {
                 object: object.clone(),
-                best_pfc_test: test(|t| t.best_pfc),
-                stable_test: test(|t| f64::from(t.stable_grasps)),
-                bo: Cell::of(&bo),
-                baseline: Cell::of(&baseline),
+                cells,
+                tests,
             }
         })
         .collect()
@@ -146,14 +184,14 @@ pub fn markdown(rows: &[Row]) -> String {
          | lifting % BO | lifting % baseline | shaking % BO | shaking % baseline | trials BO / baseline |\n\
          |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
-    let pfc = |c: &Option<Cell>| {
-        c.as_ref().map_or_else(
+    let pfc = |c: Option<&Cell>| {
+        c.map_or_else(
             || "–".into(),
             |c| format!("{:.2} ({:.2})", c.best_pfc.0, c.best_pfc.1),
         )
     };
-    let gpis = |c: &Option<Cell>| {
-        c.as_ref().map_or_else(
+    let gpis = |c: Option<&Cell>| {
+        c.map_or_else(
             || "–".into(),
             |c| {
                 format!(
@@ -164,37 +202,68 @@ pub fn markdown(rows: &[Row]) -> String {
             },
         )
     };
-    let stable = |c: &Option<Cell>| {
-        c.as_ref().map_or_else(
+    let stable = |c: Option<&Cell>| {
+        c.map_or_else(
             || "–".into(),
             |c| format!("{} ({:.1}, {:.1})", c.stable_total, c.stable.0, c.stable.1),
         )
     };
-    let rate = |c: &Option<Cell>, lift: bool| {
-        c.as_ref().map_or_else(
+    let rate = |c: Option<&Cell>, lift: bool| {
+        c.map_or_else(
             || "–".into(),
             |c| opt(if lift { c.lift_pct } else { c.shake_pct }, 1),
         )
     };
-    let n = |c: &Option<Cell>| c.as_ref().map_or(0, |c| c.trials);
+    let n = |c: Option<&Cell>| c.map_or(0, |c| c.trials);
     for r in rows {
+        let (bo, baseline) = (r.cell(Method::Bo), r.cell(Method::Baseline));
         let _ = writeln!(
             out,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |",
             r.object,
-            pfc(&r.bo),
-            pfc(&r.baseline),
-            gpis(&r.bo),
-            gpis(&r.baseline),
-            stable(&r.bo),
-            stable(&r.baseline),
-            rate(&r.bo, true),
-            rate(&r.baseline, true),
-            rate(&r.bo, false),
-            rate(&r.baseline, false),
-            n(&r.bo),
-            n(&r.baseline),
+            pfc(bo),
+            pfc(baseline),
+            gpis(bo),
+            gpis(baseline),
+            stable(bo),
+            stable(baseline),
+            rate(bo, true),
+            rate(baseline, true),
+            rate(bo, false),
+            rate(baseline, false),
+            n(bo),
+            n(baseline),
         );
+    }
+    let others: Vec<(&str, Method, &Cell)> = rows
+        .iter()
+        .flat_map(|r| {
+            r.cells
+                .iter()
+                .filter(|(m, _)| !matches!(m, Method::Bo | Method::Baseline))
+                .map(move |(m, c)| (r.object.as_str(), *m, c))
+        })
+        .collect();
+    if !others.is_empty() {
+        out.push_str(
+            "\nThe further baselines, in the same columns:\n\n\
+             | object | method | best PFC (std) | GPIS evolution [%] (Hausdorff, variance) \
+             | stable grasps total (mean, std) | lifting % | shaking % | trials |\n\
+             |---|---|---:|---:|---:|---:|---:|---:|\n",
+        );
+        for (object, method, c) in others {
+            let _ = writeln!(
+                out,
+                "| {object} | {} | {} | {} | {} | {} | {} | {} |",
+                method.label(),
+                pfc(Some(c)),
+                gpis(Some(c)),
+                stable(Some(c)),
+                rate(Some(c), true),
+                rate(Some(c), false),
+                c.trials,
+            );
+        }
     }
     out.push_str(&statistics(rows));
     out
@@ -211,58 +280,53 @@ fn p_value(test: Option<RankTest>) -> String {
     test.map_or_else(|| "–".into(), |t| format!("{:.2e}", t.p))
 }
 
-/// Per object: the bootstrap 95 % intervals of the means and the U test's two-sided p of BO
-/// against the baseline.
+/// Per object and method: the bootstrap 95 % intervals of the means and the U test's
+/// two-sided p of BO against that method.
 fn statistics(rows: &[Row]) -> String {
     let mut out = String::from(
         "\nBootstrap 95 % intervals of the means over trials, and the two-sided p of a \
-         Mann-Whitney U test of BO's per-trial values against the baseline's:\n\n\
-         | object | best PFC BO | best PFC baseline | p (best PFC) | stable grasps per trial BO \
-         | stable grasps per trial baseline | p (stable grasps) |\n\
-         |---|---:|---:|---:|---:|---:|---:|\n",
+         Mann-Whitney U test of BO's per-trial values against each other method's:\n\n\
+         | object | method | best PFC | p, BO against it (best PFC) | stable grasps per trial \
+         | p, BO against it (stable grasps) |\n\
+         |---|---|---:|---:|---:|---:|\n",
     );
     for r in rows {
-        let ci = |c: &Option<Cell>, best: bool, digits| {
-            let ci = c
-                .as_ref()
-                .and_then(|c| if best { c.best_pfc_ci } else { c.stable_ci });
-            interval(ci, digits)
-        };
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            r.object,
-            ci(&r.bo, true, 2),
-            ci(&r.baseline, true, 2),
-            p_value(r.best_pfc_test),
-            ci(&r.bo, false, 1),
-            ci(&r.baseline, false, 1),
-            p_value(r.stable_test),
-        );
+        for (method, c) in &r.cells {
+            let test = r.test(*method);
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} | {} | {} |",
+                r.object,
+                method.label(),
+                interval(c.best_pfc_ci, 2),
+                p_value(test.and_then(|t| t.best_pfc)),
+                interval(c.stable_ci, 1),
+                p_value(test.and_then(|t| t.stable)),
+            );
+        }
     }
     out
 }
 
-/// The table as CSV, one line per object and method.
+/// The table as CSV, one line per object and method; a baseline's line has BO's U tests
+/// against it.
 pub fn csv(rows: &[Row]) -> String {
     let mut out = String::from(
         "object,method,trials,best_pfc_mean,best_pfc_std,stable_total,stable_mean,stable_std,\
          hausdorff_improvement_pct,variance_drop_pct,hold_tests,lift_pct,shake_pct,\
-         best_pfc_ci_lo,best_pfc_ci_hi,stable_ci_lo,stable_ci_hi,p_best_pfc_vs_baseline,\
-         p_stable_vs_baseline\n",
+         best_pfc_ci_lo,best_pfc_ci_hi,stable_ci_lo,stable_ci_hi,p_best_pfc_bo_vs_method,\
+         p_stable_bo_vs_method\n",
     );
     for r in rows {
-        for (method, cell) in [("bo", &r.bo), ("baseline", &r.baseline)] {
-            let Some(c) = cell else { continue };
+        for (method, c) in &r.cells {
             let num = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.4}"));
-            let p = |t: Option<RankTest>| {
-                let t = t.filter(|_| method == "bo");
-                t.map_or_else(String::new, |t| format!("{:.4e}", t.p))
-            };
+            let test = r.test(*method);
+            let p = |t: Option<RankTest>| t.map_or_else(String::new, |t| format!("{:.4e}", t.p));
             let _ = writeln!(
                 out,
-                "{},{method},{},{:.4},{:.4},{},{:.3},{:.3},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{:.4},{:.4},{},{:.3},{:.3},{},{},{},{},{},{},{},{},{},{},{}",
                 r.object,
+                method.label(),
                 c.trials,
                 c.best_pfc.0,
                 c.best_pfc.1,
@@ -280,8 +344,8 @@ pub fn csv(rows: &[Row]) -> String {
                 num(c.best_pfc_ci.map(|ci| ci.hi)),
                 num(c.stable_ci.map(|ci| ci.lo)),
                 num(c.stable_ci.map(|ci| ci.hi)),
-                p(r.best_pfc_test),
-                p(r.stable_test),
+                p(test.and_then(|t| t.best_pfc)),
+                p(test.and_then(|t| t.stable)),
             );
         }
     }
@@ -319,14 +383,14 @@ mod tests {
             trial(Method::Baseline, 0.2, 0, 0, 0),
         ];
         let rows = rows(&["softball".into(), "book".into()], &trials);
-        let bo = rows[0].bo.as_ref().unwrap();
+        let bo = rows[0].cell(Method::Bo).unwrap();
         assert_eq!(bo.trials, 2);
         assert!((bo.best_pfc.0 - 0.75).abs() < 1e-12);
         assert!((bo.best_pfc.1 - 0.5f64.sqrt() * 0.5).abs() < 1e-12);
         assert_eq!(bo.stable_total, 6);
         assert_eq!(bo.lift_pct, Some(75.0));
-        assert_eq!(rows[0].baseline.as_ref().unwrap().lift_pct, None);
-        assert!(rows[1].bo.is_none() && rows[1].baseline.is_none());
+        assert_eq!(rows[0].cell(Method::Baseline).unwrap().lift_pct, None);
+        assert!(rows[1].cells.is_empty() && rows[1].tests.is_empty());
         let md = markdown(&rows);
         assert!(
             md.contains("| softball | 0.75 (0.35) | 0.20 (0.00) |"),
@@ -338,26 +402,63 @@ mod tests {
         assert!(csv.contains("softball,bo,2,0.7500,"), "{csv}");
 
         // BO's two best PFCs both beat the baseline's one: U = 2 of 2 pairs.
-        let test = rows[0].best_pfc_test.unwrap();
+        let test = rows[0].test(Method::Baseline).unwrap().best_pfc.unwrap();
         assert_eq!(test.u, 2.0);
         assert!(test.z > 0.0 && test.p > 0.0 && test.p <= 1.0, "{test:?}");
-        assert!(rows[1].best_pfc_test.is_none(), "no trials, no test");
+        assert!(
+            rows[0].test(Method::Bo).is_none(),
+            "BO is not tested against itself"
+        );
         let ci = bo.best_pfc_ci.unwrap();
         assert!(0.5 <= ci.lo && ci.hi <= 1.0, "{ci:?}");
+        assert!(md.contains("| softball | bo | [0.50, 1.00] | – |"), "{md}");
         assert!(
-            md.contains("| softball | [0.50, 1.00] | [0.20, 0.20] |"),
+            md.contains("| softball | baseline | [0.20, 0.20] | "),
             "{md}"
         );
+        assert!(!md.contains("further baselines"), "{md}");
         let header = csv.lines().next().unwrap();
         assert!(
-            header.ends_with(",p_best_pfc_vs_baseline,p_stable_vs_baseline"),
+            header.ends_with(",p_best_pfc_bo_vs_method,p_stable_bo_vs_method"),
             "{header}"
         );
         let (bo_line, baseline_line) = (csv.lines().nth(1).unwrap(), csv.lines().nth(2).unwrap());
         assert!(
-            !bo_line.ends_with(",,"),
-            "BO's line has the p-values: {bo_line}"
+            bo_line.ends_with(",,"),
+            "BO has no test against itself: {bo_line}"
         );
-        assert!(baseline_line.ends_with(",,"), "{baseline_line}");
+        assert!(
+            !baseline_line.ends_with(",,"),
+            "the baseline's line has BO's tests against it: {baseline_line}"
+        );
+    }
+
+    #[test]
+    fn further_baselines_get_their_own_rows_and_bo_is_tested_against_each() {
+        let trials = [
+            trial(Method::Bo, 0.9, 5, 0, 0),
+            trial(Method::Bo, 0.8, 4, 0, 0),
+            trial(Method::Baseline, 0.3, 1, 0, 0),
+            trial(Method::Antipodal, 0.6, 2, 0, 0),
+            trial(Method::Antipodal, 0.95, 6, 0, 0),
+        ];
+        let rows = rows(&["softball".into()], &trials);
+        let against: Vec<Method> = rows[0].tests.iter().map(|t| t.against).collect();
+        assert_eq!(against, [Method::Baseline, Method::Antipodal]);
+        let antipodal = rows[0].test(Method::Antipodal).unwrap().stable.unwrap();
+        // BO's 5 and 4 against 2 and 6: two of four pairs won.
+        assert_eq!(antipodal.u, 2.0);
+        let md = markdown(&rows);
+        assert!(
+            md.contains("| softball | antipodal | 0.77 (0.25) |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| softball | antipodal | [0.60, 0.95] |"),
+            "{md}"
+        );
+        let csv = csv(&rows);
+        assert_eq!(csv.lines().count(), 4, "{csv}");
+        assert!(csv.contains("softball,antipodal,2,"), "{csv}");
     }
 }

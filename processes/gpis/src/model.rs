@@ -219,6 +219,53 @@ impl Gpis {
         })
     }
 
+    /// A touch on the surface, taken in even when it lies outside the scene box: the box then
+    /// grows to the touch plus the minimum margin on that side, its +1 anchors move to the new
+    /// faces, and the model is fitted again over the grown box (O(n^3), and the kernel radius
+    /// follows the new diagonal). A touch beyond the box the camera cloud set is rare, and
+    /// skipping it lost the one observation of the far side it was. Returns whether the box
+    /// grew.
+    pub fn add_contact_growing(&mut self, point: [f64; 3]) -> Result<bool, GpisError> {
+        let grow = point.iter().all(|v| v.is_finite()) && !self.scene.contains(&point);
+        if grow {
+            *self = self.grown_to(&point)?;
+        }
+        self.add_contact(point)?;
+        Ok(grow)
+    }
+
+    /// The model over the scene box grown to take in `point` with the minimum margin, with
+    /// every observation but the old box's anchors.
+    fn grown_to(&self, point: &[f64; 3]) -> Result<Self, GpisError> {
+        let margin = self.config.margin_min_m;
+        let mut scene = self.scene;
+        for (a, &v) in point.iter().enumerate() {
+            if v < scene.min[a] {
+                scene.min[a] = v - margin;
+            }
+            if v > scene.max[a] {
+                scene.max[a] = v + margin;
+            }
+        }
+        let observations: Vec<Observation> = scene
+            .boundary_points(self.config.boundary_per_edge)
+            .into_iter()
+            .map(|point| Observation {
+                point,
+                kind: Kind::Boundary,
+            })
+            .chain(
+                self.observations
+                    .iter()
+                    .filter(|o| o.kind != Kind::Boundary)
+                    .copied(),
+            )
+            .collect();
+        let mut grown = Self::empty(scene, self.config)?;
+        grown.add_all(&observations)?;
+        Ok(grown)
+    }
+
     /// A fingertip that closed on nothing.
     pub fn add_free_space(&mut self, point: [f64; 3]) -> Result<(), GpisError> {
         self.add(Observation {

@@ -186,19 +186,26 @@ impl Tracker {
                 free_space,
             } => {
                 if let Some(model) = &mut self.model {
-                    let touches = contacts.iter().map(|&p| (p, Kind::Tactile));
-                    for (point, kind) in
-                        touches.chain(free_space.iter().map(|&p| (p, Kind::FreeSpace)))
-                    {
-                        // A touch the model cannot take (outside the scene box, or the model is
-                        // full) is skipped, so one bad point never blocks a replay. Fingertips
-                        // that closed past the object often end outside the box: no news.
-                        match model.add(Observation { point, kind }) {
-                            Err(e) if kind == Kind::FreeSpace => {
-                                tracing::debug!(attempt, "skipped a free-space point: {e}")
-                            }
-                            Err(e) => tracing::warn!(attempt, "skipped a {kind:?} point: {e}"),
-                            Ok(()) => {}
+                    // A touch outside the scene box grows the box; one the model cannot take
+                    // (the model is full) is skipped, so one bad point never blocks a replay.
+                    for &point in contacts {
+                        match model.add_contact_growing(point) {
+                            Ok(true) => tracing::info!(
+                                attempt,
+                                "grew the scene box to {:?} .. {:?} for a touch at {point:?}",
+                                model.scene().min,
+                                model.scene().max
+                            ),
+                            Ok(false) => {}
+                            Err(e) => tracing::warn!(attempt, "skipped a touch: {e}"),
+                        }
+                    }
+                    // Fingertips that closed past the object often end outside the box: no
+                    // news, and no reason to grow it.
+                    for &point in free_space {
+                        let kind = Kind::FreeSpace;
+                        if let Err(e) = model.add(Observation { point, kind }) {
+                            tracing::debug!(attempt, "skipped a free-space point: {e}");
                         }
                     }
                 }

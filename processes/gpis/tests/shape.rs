@@ -320,3 +320,55 @@ fn bad_input_gets_clear_errors() {
     assert!(e.to_string().contains("voxel_budget"), "{e}");
     assert_eq!(Kind::FreeSpace.target(), 1.0);
 }
+
+#[test]
+fn a_touch_beyond_the_scene_box_grows_the_box_and_counts() {
+    // The seen face of a slab 10 cm deep: the box the cloud sets stops 3 cm behind the face,
+    // 7 cm short of the far side.
+    let face: Vec<[f64; 3]> = (0..200)
+        .map(|i| {
+            [
+                0.05,
+                -0.02 + 0.04 * (i % 10) as f64 / 9.0,
+                0.2 * (i / 10) as f64 / 19.0,
+            ]
+        })
+        .collect();
+    let mut model = Gpis::from_camera(&face, GpisConfig::default()).unwrap();
+    let far = [-0.05, 0.0, 0.1];
+    assert!(!model.scene().contains(&far));
+    let (n, anchors) = (model.len(), boundary_count(&model));
+    assert!(
+        model.add_free_space([-0.2, 0.0, 0.1]).is_err(),
+        "a fingertip beyond the box is no news and grows nothing"
+    );
+    assert!(model.add_contact_growing(far).unwrap(), "the box grew");
+    assert!(model.scene().contains(&far));
+    assert!(model.scene().min[0] <= -0.05 - GpisConfig::default().margin_min_m + 1e-12);
+    assert_eq!(model.len(), n + 1, "the touch is in, nothing else was lost");
+    assert_eq!(
+        boundary_count(&model),
+        anchors,
+        "the anchors moved to the new faces"
+    );
+    assert!(
+        model.mean(&far).abs() < 0.05,
+        "on the surface: {}",
+        model.mean(&far)
+    );
+    assert!(
+        model.mean(&face[95]).abs() < 0.05,
+        "the seen face stays on the surface"
+    );
+    // A touch inside the grown box is taken without growing it again.
+    assert!(!model.add_contact_growing([-0.05, 0.01, 0.12]).unwrap());
+    assert_eq!(model.len(), n + 2);
+}
+
+fn boundary_count(model: &Gpis) -> usize {
+    model
+        .observations()
+        .iter()
+        .filter(|o| o.kind == Kind::Boundary)
+        .count()
+}

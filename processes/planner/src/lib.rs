@@ -1,17 +1,18 @@
 //! Grasp quality and grasp search for Glance: friction-cone wrenches, the Ferrari-Canny
 //! epsilon (qhull), the probability of force closure under explicit noise, a GP surrogate with
-//! Expected Improvement behind an ask/tell optimiser, the Gaussian-sampling baseline, priors
-//! from pre-exploration grasps, and the target y = lambda * PFC - sum f_IS^2.
+//! Expected Improvement behind an ask/tell optimiser, random pinches from the camera cloud (the
+//! baselines and BO's pre-exploration), priors from pre-exploration grasps, and the target y = lambda * PFC - sum f_IS^2.
 
 #![warn(missing_docs)]
 
 pub mod attempt;
-pub mod baseline;
+pub mod cloud;
 pub mod config;
 pub mod domain;
 pub mod ei;
 pub mod journal;
 pub mod pfc;
+pub mod pinch;
 /// The 12-D query layout, owned by the kinematics that turns a query into a hand command.
 pub use glance_kinematics::query;
 pub mod prior;
@@ -26,11 +27,12 @@ pub mod timeouts;
 pub mod trial;
 pub mod wrench;
 
-pub use baseline::GraspBaseline;
+pub use cloud::{CloudSurface, NoCameraPoints};
 pub use config::PlannerConfig;
 pub use domain::{Domain, DomainError};
 pub use ei::{expected_improvement, log_expected_improvement};
 pub use pfc::{ComEstimate, NoiseModel, PfcConfig, nominal_epsilon, probability_of_force_closure};
+pub use pinch::{PinchSampler, Spread};
 pub use prior::{Evaluation, Prior, PriorConfig, pre_explore};
 pub use quality::ferrari_canny;
 pub use search::{BayesOpt, BoConfig, GaussianSearch, Optimizer};

@@ -1,14 +1,19 @@
 //! The grasp search of one trial as a step machine the planner process drives. Every method
-//! gets N_STOP hand attempts: BO spends them on pre-exploration (Gaussian grasps around
-//! antipodal pinches until enough are good) and then Expected-Improvement asks seeded with
-//! every prior grasp; the baseline on Gaussian grasps with the thumb near the camera cloud.
+//! gets N_STOP hand attempts: BO spends them on pre-exploration (random antipodal pinches
+//! until enough are good) and then Expected-Improvement asks seeded with every prior grasp;
+//! the paper's baseline on widely spread random pinches with the thumb near the camera
+//! cloud; `antipodal` on BO's pre-exploration sampler for the whole budget (the same draws
+//! for the same seed, so BO's gain over its own prior is what the two differ by).
 
 use glance_gpis::SceneBox;
 use shared_types::Method;
 
-use crate::baseline::{AntipodalSampler, GraspBaseline, NoCameraPoints};
+use glance_kinematics::HandModel;
+
+use crate::cloud::NoCameraPoints;
 use crate::config::PlannerConfig;
 use crate::domain::Domain;
+use crate::pinch::{PinchSampler, Spread};
 use crate::prior::Evaluation;
 use crate::query::{APPROACH, DIM, FINGER1, FINGER3_PLANE, THUMB, WRIST_EULER};
 use crate::search::{BayesOpt, Optimizer};
@@ -86,14 +91,31 @@ pub struct Progress {
     pub stable: u32,
 }
 
+/// What asks a trial's queries after any pre-exploration (boxed: both are large and a trial
+/// holds one).
+enum Search {
+    /// Expected Improvement.
+    Bo(Box<BayesOpt>),
+    /// Random pinches.
+    Pinch(Box<PinchSampler>),
+}
+
+impl Search {
+    fn optimizer(&mut self) -> &mut dyn Optimizer {
+        match self {
+            Search::Bo(bo) => bo.as_mut(),
+            Search::Pinch(sampler) => sampler.as_mut(),
+        }
+    }
+}
+
 /// One trial's search.
 pub struct TrialPlanner {
     method: Method,
     config: PlannerConfig,
     n_stop: u32,
-    sampler: GraspBaseline,
-    prior: AntipodalSampler,
-    bo: Option<BayesOpt>,
+    prior: PinchSampler,
+    search: Search,
     prior_attempts: usize,
     prior_good: usize,
     progress: Progress,
@@ -104,27 +126,45 @@ pub struct TrialPlanner {
 }
 
 impl TrialPlanner {
-    /// A trial of `method` over `domain`; `camera` is the cloud the baseline's thumb stays
-    /// near, `centre` the object's estimated centre the pre-exploration grasps pinch across.
+    /// A trial of `method` over `domain` for `hand`; `camera` is the cloud the samplers'
+    /// thumbs stay near, `centre` the object's estimated centre their pinches cross.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         method: Method,
         config: PlannerConfig,
         domain: Domain,
         camera: Vec<[f64; 3]>,
         centre: [f64; 3],
+        hand: &HandModel,
         seed: u64,
         n_stop: u32,
     ) -> Result<Self, NoCameraPoints> {
-        let prior = AntipodalSampler::new(domain.clone(), camera.clone(), centre, seed ^ 0x9A)?;
-        let sampler = GraspBaseline::new(domain.clone(), camera, seed)?;
-        let bo = (method == Method::Bo).then(|| BayesOpt::new(domain, config.bo, seed ^ 0xB0));
+        let pinches = |spread, seed| {
+            PinchSampler::new(
+                domain.clone(),
+                camera.clone(),
+                centre,
+                hand.clone(),
+                spread,
+                seed,
+            )
+        };
+        let prior = pinches(Spread::ANTIPODAL, seed ^ 0x9A)?;
+        let search = match method {
+            Method::Bo => Search::Bo(Box::new(BayesOpt::new(
+                domain.clone(),
+                config.bo,
+                seed ^ 0xB0,
+            ))),
+            Method::Baseline => Search::Pinch(Box::new(pinches(Spread::PAPER, seed)?)),
+            Method::Antipodal => Search::Pinch(Box::new(prior.clone())),
+        };
         Ok(Self {
             method,
             config,
             n_stop,
-            sampler,
             prior,
-            bo,
+            search,
             prior_attempts: 0,
             prior_good: 0,
             progress: Progress {
@@ -145,7 +185,10 @@ impl TrialPlanner {
 
     /// BO's asks end early once `stop` returns true (a stopping process).
     pub fn with_stop(mut self, stop: fn() -> bool) -> Self {
-        self.bo = self.bo.map(|bo| bo.with_stop(stop));
+        self.search = match self.search {
+            Search::Bo(bo) => Search::Bo(Box::new(bo.with_stop(stop))),
+            pinch => pinch,
+        };
         self
     }
 
@@ -174,11 +217,10 @@ impl TrialPlanner {
 
     /// The next query, or `None` when the trial is finished.
     pub fn ask(&mut self) -> Option<Vec<f64>> {
-        match (self.stage(), self.bo.as_mut()) {
-            (Stage::Prior, _) => Some(self.prior.ask()),
-            (Stage::Search, None) => Some(self.sampler.ask()),
-            (Stage::Search, Some(bo)) => Some(bo.ask()),
-            (Stage::Finished, _) => None,
+        match self.stage() {
+            Stage::Prior => Some(self.prior.ask()),
+            Stage::Search => Some(self.search.optimizer().ask()),
+            Stage::Finished => None,
         }
     }
 
@@ -194,10 +236,7 @@ impl TrialPlanner {
             Stage::Search => {}
             Stage::Finished => return,
         }
-        self.sampler.tell(x, e.y);
-        if let Some(bo) = self.bo.as_mut() {
-            bo.tell(x, e.y);
-        }
+        self.search.optimizer().tell(x, e.y);
         let p = &mut self.progress;
         p.attempts += 1;
         p.best_pfc = p.best_pfc.max(e.pfc);
@@ -218,7 +257,18 @@ mod tests {
         let camera = vec![[0.0, 0.0, 0.05], [0.01, 0.0, 0.06]];
         let mut config = PlannerConfig::default();
         config.bo.candidates = 50;
-        TrialPlanner::new(method, config, domain, camera, [0.0, 0.0, 0.05], 3, 10).unwrap()
+        let hand = HandModel::sdh2().unwrap();
+        TrialPlanner::new(
+            method,
+            config,
+            domain,
+            camera,
+            [0.0, 0.0, 0.05],
+            &hand,
+            3,
+            10,
+        )
+        .unwrap()
     }
 
     #[test]

@@ -1,12 +1,10 @@
-//! The grasp-domain pieces: the target against a GPIS model and its payload snapshot, the
-//! baseline's thumb near the camera cloud, and pre-exploration priors seeding BO.
+//! The grasp-domain pieces: the target against a GPIS model and its payload snapshot, and
+//! pre-exploration priors seeding BO (the pinch samplers have their own tests in `pinch`).
 
 use bytemuck::Zeroable;
 use glance_gpis::{Gpis, GpisConfig, snapshot};
-use glance_planner::query::{DIM, THUMB};
 use glance_planner::{
-    BayesOpt, BoConfig, Domain, Evaluation, GaussianSearch, GraspBaseline, Optimizer, PriorConfig,
-    pre_explore, target,
+    BayesOpt, BoConfig, Domain, Evaluation, GaussianSearch, PriorConfig, pre_explore, target,
 };
 use shared_types::GpisModel;
 
@@ -37,47 +35,6 @@ fn target_rewards_quality_and_penalises_fingertips_off_the_surface() {
         "the snapshot gives the same target"
     );
     assert_eq!(GpisModel::zeroed().count, 0);
-}
-
-fn grasp_domain() -> Domain {
-    let mut lower = vec![-0.15; DIM];
-    let mut upper = vec![0.15; DIM];
-    for d in 8..11 {
-        lower[d] = -std::f64::consts::PI;
-        upper[d] = std::f64::consts::PI;
-    }
-    lower[11] = 0.0;
-    upper[11] = 0.05;
-    Domain::new(lower, upper).unwrap()
-}
-
-#[test]
-fn the_baseline_keeps_the_thumb_near_camera_points() {
-    let camera = sphere_cloud();
-    let mut baseline = GraspBaseline::new(grasp_domain(), camera.clone(), 7).unwrap();
-    let mut distances: Vec<f64> = (0..400)
-        .map(|_| {
-            let x = baseline.ask();
-            baseline.tell(&x, 0.0);
-            assert_eq!(x.len(), DIM);
-            let thumb = &x[THUMB];
-            camera
-                .iter()
-                .map(|c| {
-                    ((thumb[0] - c[0]).powi(2)
-                        + (thumb[1] - c[1]).powi(2)
-                        + (thumb[2] - c[2]).powi(2))
-                    .sqrt()
-                })
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect();
-    distances.sort_by(f64::total_cmp);
-    let median = distances[200];
-    // The distance to the nearest point of a 3-D Gaussian offset of sd 5 cm is below its norm
-    // (median norm 7.7 cm), well below what the box-wide sampling of the other dims gives.
-    assert!(median < 0.08, "median thumb distance to the cloud {median}");
-    assert!(GraspBaseline::new(grasp_domain(), vec![], 1).is_err());
 }
 
 #[test]

@@ -11,6 +11,7 @@ pub mod grasp_curves;
 pub mod markdown;
 pub mod picture;
 pub mod plots;
+pub mod progress_curves;
 pub mod summary;
 
 use std::collections::BTreeMap;

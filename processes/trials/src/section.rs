@@ -64,7 +64,7 @@ pub struct TrialFlags {
     /// Objects to run instead of the config's (comma-separated).
     #[arg(long, value_delimiter = ',', value_name = "NAMES")]
     pub objects: Option<Vec<String>>,
-    /// Methods to run instead of the config's (comma-separated: bo, baseline).
+    /// Methods to run instead of the config's (comma-separated: bo, baseline, antipodal).
     #[arg(long, value_delimiter = ',', value_name = "NAMES", value_parser = parse_method)]
     pub methods: Option<Vec<Method>>,
     /// Trials per object and method.
@@ -79,7 +79,10 @@ pub struct TrialFlags {
 }
 
 fn parse_method(name: &str) -> Result<Method, String> {
-    Method::from_label(name).ok_or_else(|| format!("`{name}` is not a method (bo, baseline)"))
+    Method::from_label(name).ok_or_else(|| {
+        let known: Vec<&str> = Method::ALL.iter().map(|m| m.label()).collect();
+        format!("`{name}` is not a method ({})", known.join(", "))
+    })
 }
 
 impl TrialFlags {

@@ -90,6 +90,7 @@ fn build_search(t: &mut Trial, ctx: &Context, out: &mut Outbox) -> bool {
         domain,
         camera.clone(),
         centre,
+        &ctx.hand,
         t.control.seed,
         t.control.n_stop,
     ) {

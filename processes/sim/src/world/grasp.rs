@@ -110,11 +110,13 @@ impl SimWorld {
     /// knuckle always at its target): first each proximal joint opened by the configured angle
     /// with its distal joint turned back by as much, so the distal link keeps the planned
     /// orientation and its pad meets the surface as planned; then both joints opened by that
-    /// angle, then by twice it, for targets where the turned-back distal link would start
-    /// inside the object.
-    pub fn preshapes(&self, targets: &JointAngles) -> [JointAngles; 3] {
+    /// angle, then by two, three and four times it, for targets where the turned-back distal
+    /// link, or a finger opened less, would start inside the object (targets a pinch places
+    /// inside the surface so the close meets it).
+    pub fn preshapes(&self, targets: &JointAngles) -> [JointAngles; 5] {
         let a = self.config.closing.open_angle;
-        [(a, -a), (a, a), (2.0 * a, 2.0 * a)].map(|(proximal, distal)| {
+        let wider = |k: f64| (k * a, k * a);
+        [(a, -a), wider(1.0), wider(2.0), wider(3.0), wider(4.0)].map(|(proximal, distal)| {
             let mut q = *targets;
             for f in Finger::ALL {
                 let (p, d) = f.flexion_joints();
