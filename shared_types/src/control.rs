@@ -17,6 +17,8 @@ checked_enum! {
         Baseline = 2 => "baseline",
         /// BO's pre-exploration sampler (random antipodal pinches) for the whole budget.
         Antipodal = 3 => "antipodal",
+        /// Active touch: pinches towards where the shape model is least known.
+        ActiveTouch = 4 => "active_touch",
     }
 }
 

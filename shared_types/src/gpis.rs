@@ -10,6 +10,9 @@ use crate::payload::Payload;
 /// Capacity of the model's support set.
 pub const GPIS_CAPACITY: usize = 4096;
 
+/// Most uncertain surface points a snapshot carries (for active touch).
+pub const UNCERTAIN_CAPACITY: usize = 32;
+
 /// Tolerance on the symmetry of the COM covariance.
 const SYMMETRY_TOLERANCE: f64 = 1e-9;
 
@@ -38,6 +41,13 @@ pub struct GpisModel {
     pub points: [[f64; 3]; GPIS_CAPACITY],
     /// GP weights alpha = K^-1 (y - prior), one per support point.
     pub weights: [f64; GPIS_CAPACITY],
+    /// Uncertain surface points in use.
+    pub uncertain_count: u32,
+    /// Padding (keeps the layout 8-byte aligned).
+    pub _reserved2: u32,
+    /// Where the surface is least known: points the model may well have on its surface
+    /// (|mean| within two sd of 0) with the largest sd first, x, y, z (metres) and the sd.
+    pub uncertain: [[f64; 4]; UNCERTAIN_CAPACITY],
 }
 
 impl Payload for GpisModel {
@@ -88,6 +98,21 @@ impl Payload for GpisModel {
         for (i, p) in self.points[..n].iter().enumerate() {
             check.finite(Field::at("points", i), p)?;
         }
-        check.finite(Field::new("weights"), &self.weights[..n])
+        check.finite(Field::new("weights"), &self.weights[..n])?;
+        let u = check.count(
+            Field::new("uncertain_count"),
+            u64::from(self.uncertain_count),
+            UNCERTAIN_CAPACITY,
+        )?;
+        for (i, p) in self.uncertain[..u].iter().enumerate() {
+            check.finite(Field::at("uncertain", i), p)?;
+            if p[3] < 0.0 {
+                return Err(check.error(
+                    Field::at("uncertain", i),
+                    Problem::Inconsistent("negative standard deviation"),
+                ));
+            }
+        }
+        Ok(())
     }
 }

@@ -143,6 +143,16 @@ fn gpis_model_is_checked() {
     m.count = GPIS_CAPACITY as u32 + 1;
     assert!(error_text(m.as_ref()).contains("count"));
     m.count = 0;
+    m.uncertain_count = 1;
+    m.uncertain[0] = [0.0, 0.0, 0.0, -1.0];
+    assert!(error_text(m.as_ref()).contains("uncertain[0]"));
+    m.uncertain[0][3] = f64::NAN;
+    assert!(error_text(m.as_ref()).contains("uncertain[0]"));
+    m.uncertain[0][3] = 0.1;
+    m.validate().unwrap();
+    m.uncertain_count = shared_types::gpis::UNCERTAIN_CAPACITY as u32 + 1;
+    assert!(error_text(m.as_ref()).contains("uncertain_count"));
+    m.uncertain_count = 0;
     m.kernel_radius = 0.0;
     assert!(error_text(m.as_ref()).contains("kernel_radius"));
 }

@@ -71,7 +71,7 @@ fn lines_of(out: &Path, trial: u64) -> Vec<Value> {
 fn write_config(dir: &Path, name: &str, trials: &str, study: &str) -> std::path::PathBuf {
     let config = format!(
         "[pipeline]\nname = \"{name}\"\n{}\n[experiment]\nlanes = 2\n\
-         [experiment.ten_grasps]\nobject = \"softball\"\nruns = 1\n{study}\n",
+         [experiment.ten_grasps]\nobjects = [\"softball\"]\nruns = 1\n{study}\n",
         exploration_config(dir, trials)
     );
     let path = dir.join("experiment.toml");
@@ -151,8 +151,8 @@ fn a_shrunken_experiment_resumes_and_writes_table_one_for_both_methods() {
         "report.md",
         "trials.json",
         "ten-grasps.md",
-        "ten-grasps.png",
-        "ten-grasps.svg",
+        "ten-grasps-softball.png",
+        "ten-grasps-softball.svg",
         "best-pfc.png",
         "best-pfc.svg",
         "stable-grasps.png",

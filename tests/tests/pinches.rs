@@ -80,7 +80,8 @@ fn check(object: &str, spread: Spread, name: &str, min_three: usize, min_touchin
 
 #[test]
 fn the_papers_baseline_touches_the_softball_in_half_its_attempts_or_more() {
-    // Before the pinch parameterisation: 0 of 40 with three fingers, 9 touching at all.
+    // Before the pinch parameterisation (a Gaussian over the query box): 0 of 20 with three
+    // fingers, 3 touching at all, 11 refused by the hand.
     check("softball", Spread::PAPER, "baseline", 4, 20);
 }
 

@@ -10,6 +10,7 @@ use glance_supervisor::config::{
 };
 use glance_trials::{TrialsSection, check_object};
 use serde::{Deserialize, Serialize};
+use shared_types::Method;
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -75,12 +76,15 @@ pub struct ExperimentSection {
 }
 
 /// The `[experiment.ten_grasps]` table: attempts needed to find `grasps` grasps with PFC above
-/// `pfc`, over `runs` trials per method of at most `cap` attempts each.
+/// `pfc`, over `runs` trials per object and method of at most `cap` attempts each.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TenGraspsSection {
-    /// The object of the study.
-    pub object: String,
+    /// The objects of the study (the paper's: chips can, pitcher, book).
+    pub objects: Vec<String>,
+    /// The methods it compares (default: the `[trials]` methods).
+    #[serde(default)]
+    pub methods: Option<Vec<Method>>,
     /// Runs per method.
     #[serde(default = "default_runs")]
     pub runs: u32,
@@ -124,7 +128,21 @@ impl ExperimentSection {
             ));
         }
         if let Some(t) = &self.ten_grasps {
-            check_object("experiment.ten_grasps.object".into(), &t.object)?;
+            if t.objects.is_empty() {
+                return Err(Invalid::new(
+                    "experiment.ten_grasps.objects",
+                    "name at least one object",
+                ));
+            }
+            for (i, object) in t.objects.iter().enumerate() {
+                check_object(format!("experiment.ten_grasps.objects[{i}]"), object)?;
+            }
+            if t.methods.as_ref().is_some_and(Vec::is_empty) {
+                return Err(Invalid::new(
+                    "experiment.ten_grasps.methods",
+                    "name at least one method (or leave it out for the [trials] methods)",
+                ));
+            }
             if t.runs == 0 || t.cap == 0 || t.grasps == 0 {
                 return Err(Invalid::new(
                     "experiment.ten_grasps",
@@ -145,7 +163,6 @@ impl ExperimentSection {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use shared_types::Method;
 
     const HEAD: &str = "[pipeline]\nname = \"t\"\n[[process]]\nname = \"a\"\nexec = \"/bin/sh\"\n";
 

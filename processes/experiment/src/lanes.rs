@@ -298,12 +298,21 @@ pub(crate) fn write_tables(
                     Some(ten_grasps::run_of(&lines[&f.run_dir], spec, &study.study))
                 })
                 .collect();
-            let rows = ten_grasps::rows(&plan.methods, &runs, study.study.cap);
-            let md = ten_grasps::markdown(&study.study, &rows);
+            let mut md = String::new();
+            for object in &study.study.objects {
+                let methods = study.study.methods.as_ref().unwrap_or(&plan.methods);
+                let rows = ten_grasps::rows(object, methods, &runs, study.study.cap);
+                md.push_str(&ten_grasps::markdown(&study.study, object, &rows));
+                let stem = format!("ten-grasps-{object}");
+                md.push_str(&format!(
+                    "\n![grasps found against the attempt on the {object}]({stem}.png) \
+                     ([SVG]({stem}.svg))\n\n"
+                ));
+                let figure = ten_grasps::curves(&study.study, object, &runs);
+                glance_report::plots::write_png_and_svg(&dir.join(&stem), &figure)?;
+            }
             write("ten-grasps.md", &md)?;
             write("ten-grasps.csv", &ten_grasps::csv(&runs))?;
-            let figure = ten_grasps::curves(&study.study, &runs);
-            glance_report::plots::write_png_and_svg(&dir.join("ten-grasps"), &figure)?;
             Some(md)
         }
         None => None,
@@ -335,8 +344,7 @@ pub(crate) fn write_tables(
     );
     if let Some(md) = &ten {
         report.push_str(&format!(
-            "\n## Attempts to grasps\n\n{md}\n![grasps found against the attempt](ten-grasps.png)\n\n\
-             Per run: [ten-grasps.csv](ten-grasps.csv) ([SVG plot](ten-grasps.svg)).\n"
+            "\n## Attempts to grasps\n\n{md}Per run: [ten-grasps.csv](ten-grasps.csv).\n"
         ));
     }
     if !missing.is_empty() {

@@ -162,21 +162,24 @@ impl ExperimentPlan {
         let table = plan(&section);
         let ten_grasps = experiment.ten_grasps.map(|study| {
             let mut trials = Vec::new();
-            for method in &section.methods {
-                for _ in 0..study.runs {
-                    let trial = (table.len() + trials.len()) as u32 + 1;
-                    trials.push(TrialSpec {
-                        trial,
-                        object: study.object.clone(),
-                        method: *method,
-                        seed: section.seed + u64::from(trial),
-                        attempts: study.cap,
-                        // A run has its answer at its N-th good grasp: no attempt after it.
-                        goal: Some(Goal {
-                            grasps: study.grasps,
-                            pfc: study.pfc,
-                        }),
-                    });
+            let methods = study.methods.as_ref().unwrap_or(&section.methods);
+            for object in &study.objects {
+                for method in methods {
+                    for _ in 0..study.runs {
+                        let trial = (table.len() + trials.len()) as u32 + 1;
+                        trials.push(TrialSpec {
+                            trial,
+                            object: object.clone(),
+                            method: *method,
+                            seed: section.seed + u64::from(trial),
+                            attempts: study.cap,
+                            // A run has its answer at its N-th good grasp: no attempt after it.
+                            goal: Some(Goal {
+                                grasps: study.grasps,
+                                pfc: study.pfc,
+                            }),
+                        });
+                    }
                 }
             }
             TenGraspsPlan { study, trials }
@@ -294,6 +297,7 @@ mod tests {
             objects: vec!["softball".into(), "book".into()],
             methods: vec![Method::Bo, Method::Baseline],
             trials: 3,
+            trials_of: Default::default(),
             attempts: 60,
             seed: 7,
         }
@@ -303,7 +307,8 @@ mod tests {
         ExperimentSection {
             lanes: 2,
             ten_grasps: Some(TenGraspsSection {
-                object: "chips_can".into(),
+                objects: vec!["chips_can".into()],
+                methods: None,
                 runs: 5,
                 cap: 300,
                 grasps: 10,

@@ -1,6 +1,7 @@
 //! The attempts-to-N-grasps study: per run, the attempt at which the N-th grasp with PFC above
-//! the threshold was found (every attempt counts, pre-exploration included); per method, the
-//! mean and spread over the runs; a plot of the grasps found against the attempt.
+//! the threshold was found (every attempt counts, pre-exploration included); per object and
+//! method, the mean and spread over the runs; per object, a plot of the grasps found against
+//! the attempt.
 
 use std::fmt::Write as _;
 
@@ -16,6 +17,8 @@ use crate::table::mean_std;
 pub struct Run {
     /// The trial of the run.
     pub trial: u32,
+    /// Its object.
+    pub object: String,
     /// Its method.
     pub method: Method,
     /// The attempt of the N-th good grasp; none when the cap came first.
@@ -43,6 +46,7 @@ pub fn run_of(lines: &[ResultLine], spec: &TrialSpec, study: &TenGraspsSection) 
     }
     Run {
         trial: spec.trial,
+        object: spec.object.clone(),
         method: spec.method,
         needed,
         attempts: curve.last().map_or(0, |c| c.0),
@@ -65,12 +69,15 @@ pub struct MethodRow {
     pub needed_capped: (f64, f64),
 }
 
-/// One row per method of `methods`, runs short of N counted as `cap`.
-pub fn rows(methods: &[Method], runs: &[Run], cap: u32) -> Vec<MethodRow> {
+/// One row per method of `methods` for the runs on `object`, runs short of N counted as `cap`.
+pub fn rows(object: &str, methods: &[Method], runs: &[Run], cap: u32) -> Vec<MethodRow> {
     methods
         .iter()
         .map(|m| {
-            let mine: Vec<&Run> = runs.iter().filter(|r| r.method == *m).collect();
+            let mine: Vec<&Run> = runs
+                .iter()
+                .filter(|r| r.method == *m && r.object == object)
+                .collect();
             let reached: Vec<f64> = mine
                 .iter()
                 .filter_map(|r| r.needed)
@@ -91,13 +98,13 @@ pub fn rows(methods: &[Method], runs: &[Run], cap: u32) -> Vec<MethodRow> {
         .collect()
 }
 
-/// The table as Markdown.
-pub fn markdown(study: &TenGraspsSection, rows: &[MethodRow]) -> String {
+/// The table of `object` as Markdown.
+pub fn markdown(study: &TenGraspsSection, object: &str, rows: &[MethodRow]) -> String {
     let mut out = format!(
         "Attempts to find {} grasps with PFC > {} on the {} (cap {} attempts).\n\n\
          | method | runs | reached | attempts (mean, std) of those that reached | attempts with the cap for the rest (mean, std) |\n\
          |---|---:|---:|---:|---:|\n",
-        study.grasps, study.pfc, study.object, study.cap
+        study.grasps, study.pfc, object, study.cap
     );
     for r in rows {
         let reached = if r.reached > 0 {
@@ -116,22 +123,30 @@ pub fn markdown(study: &TenGraspsSection, rows: &[MethodRow]) -> String {
 
 /// One line per run.
 pub fn csv(runs: &[Run]) -> String {
-    let mut out = String::from("trial,method,attempts,needed\n");
+    let mut out = String::from("trial,object,method,attempts,needed\n");
     for r in runs {
         let needed = r.needed.map_or_else(String::new, |n| n.to_string());
-        let _ = writeln!(out, "{},{},{},{needed}", r.trial, r.method, r.attempts);
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{needed}",
+            r.trial, r.object, r.method, r.attempts
+        );
     }
     out
 }
 
-/// The study's plot: grasps found against the attempt, a line per run.
-pub fn curves(study: &TenGraspsSection, runs: &[Run]) -> GraspCurves {
+/// The plot of `object`: grasps found against the attempt, a line per run.
+pub fn curves(study: &TenGraspsSection, object: &str, runs: &[Run]) -> GraspCurves {
     GraspCurves {
-        object: study.object.clone(),
+        object: object.to_owned(),
         pfc: study.pfc,
         grasps: study.grasps,
         cap: study.cap,
-        runs: runs.iter().map(|r| (r.method, r.curve.clone())).collect(),
+        runs: runs
+            .iter()
+            .filter(|r| r.object == object)
+            .map(|r| (r.method, r.curve.clone()))
+            .collect(),
     }
 }
 
@@ -142,7 +157,8 @@ mod tests {
     #[test]
     fn counts_the_attempt_of_the_nth_good_grasp() {
         let study = TenGraspsSection {
-            object: "chips_can".into(),
+            objects: vec!["chips_can".into()],
+            methods: None,
             runs: 2,
             cap: 10,
             grasps: 2,
@@ -172,7 +188,7 @@ mod tests {
         assert_eq!(a.curve, vec![(1, 1), (2, 1), (3, 2), (4, 3)]);
         let b = run_of(&lines, &spec(2), &study);
         assert_eq!(b.needed, None);
-        let rows = rows(&[Method::Bo], &[a, b], study.cap);
+        let rows = rows("chips_can", &[Method::Bo], &[a, b], study.cap);
         assert_eq!((rows[0].runs, rows[0].reached), (2, 1));
         assert_eq!(rows[0].needed.0, 3.0);
         assert_eq!(rows[0].needed_capped.0, 6.5);

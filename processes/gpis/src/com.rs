@@ -65,6 +65,30 @@ impl CentreOfMassGrid {
     }
 }
 
+impl CentreOfMassGrid {
+    /// Where the surface is least known, for active touch: the cell centres the last updated
+    /// model may well have on its surface (|mean| within two sd of 0), the largest sd first
+    /// (ties in the cells' order), at most `k`, each with its sd. Empty before an update.
+    pub fn uncertain_surface(&self, k: usize) -> Vec<([f64; 3], f64)> {
+        let Some((_, cells)) = &self.cells else {
+            return Vec::new();
+        };
+        let mut candidates: Vec<([f64; 3], f64)> = cells
+            .points()
+            .iter()
+            .zip(cells.predictions())
+            .filter_map(|(p, pred)| {
+                let sd = pred.variance.max(0.0).sqrt();
+                (pred.mean.abs() <= 2.0 * sd).then_some((*p, sd))
+            })
+            .collect();
+        // A stable sort keeps equal sds in the cells' order: the same model, the same list.
+        candidates.sort_by(|a, b| b.1.total_cmp(&a.1));
+        candidates.truncate(k);
+        candidates
+    }
+}
+
 fn weighted_centre(cells: &TrackedPoints) -> Option<CentreOfMass> {
     let (mut inside, mut inside_p) = (Vec::new(), Vec::with_capacity(cells.points().len()));
     for (c, pred) in cells.points().iter().zip(cells.predictions()) {
@@ -232,5 +256,31 @@ mod tests {
         ] {
             assert!((phi(x) - want).abs() < 1e-9, "{x}");
         }
+    }
+
+    #[test]
+    fn the_least_known_surface_is_on_the_hidden_side_and_a_touch_there_settles_it() {
+        let mut model = camera_model();
+        let mut grid = CentreOfMassGrid::new(12);
+        assert!(
+            grid.uncertain_surface(8).is_empty(),
+            "nothing before an update"
+        );
+        grid.update(&model, || false).unwrap();
+        let top = grid.uncertain_surface(8);
+        assert_eq!(top.len(), 8);
+        assert!(top.windows(2).all(|w| w[0].1 >= w[1].1), "largest sd first");
+        // The camera saw x > 0: the least known surface is behind it (and at the silhouette).
+        let hidden = top.iter().filter(|(p, _)| p[0] < 0.0).count();
+        assert!(top[0].0[0] < 0.0 && hidden >= 4, "{top:?}");
+        let (p, sd) = top[0];
+        model.add_contact(p).unwrap();
+        grid.update(&model, || false).unwrap();
+        let after = grid.uncertain_surface(64);
+        let at_touch = after.iter().find(|(q, _)| *q == p).map(|(_, sd)| *sd);
+        assert!(
+            at_touch.is_none_or(|s| s < 0.5 * sd),
+            "{at_touch:?} against {sd}"
+        );
     }
 }

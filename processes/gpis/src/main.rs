@@ -102,11 +102,13 @@ fn publish(
     if com.is_none() {
         warn!("no part of the scene is inside the model; publishing the centroid as COM");
     }
+    let uncertain = tracker.uncertain_surface(shared_types::gpis::UNCERTAIN_CAPACITY);
     models.publish(|out| {
         out.header = header;
         out.header
             .push_stamp(Stage::Gpis, StageEvent::Receive, received_ns);
         snapshot::write_payload(model, com.as_ref(), out);
+        snapshot::write_uncertain(&uncertain, out);
         out.header
             .push_stamp(Stage::Gpis, StageEvent::Done, monotonic_ns());
     })?;

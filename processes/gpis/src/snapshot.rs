@@ -33,6 +33,16 @@ pub fn write_payload(model: &Gpis, com: Option<&CentreOfMass>, out: &mut GpisMod
     }
 }
 
+/// Writes where the surface is least known ([`crate::CentreOfMassGrid::uncertain_surface`])
+/// into the payload, at most its capacity.
+pub fn write_uncertain(uncertain: &[([f64; 3], f64)], out: &mut GpisModel) {
+    let n = uncertain.len().min(out.uncertain.len());
+    out.uncertain_count = n as u32;
+    for (dst, (p, sd)) in out.uncertain.iter_mut().zip(uncertain) {
+        *dst = [p[0], p[1], p[2], *sd];
+    }
+}
+
 /// The mean of a payload's model at `p` (what a consumer evaluates).
 pub fn payload_mean(model: &GpisModel, p: &[f64; 3]) -> f64 {
     let kernel = crate::kernel::ThinPlate::new(model.kernel_radius);

@@ -68,6 +68,12 @@ impl Tracker {
         Some(self.com.update(model, stop))
     }
 
+    /// Where the last centre-of-mass update found the surface least known
+    /// ([`CentreOfMassGrid::uncertain_surface`]).
+    pub fn uncertain_surface(&self, k: usize) -> Vec<([f64; 3], f64)> {
+        self.com.uncertain_surface(k)
+    }
+
     /// The current model, once a camera cloud came.
     pub fn model(&self) -> Option<&Gpis> {
         self.model.as_ref()

@@ -24,6 +24,7 @@ pub mod surface;
 pub mod surrogate;
 pub mod target;
 pub mod timeouts;
+pub mod touch;
 pub mod trial;
 pub mod wrench;
 

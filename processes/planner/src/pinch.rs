@@ -32,6 +32,9 @@ pub const SIDE_GRASP_MIN_HEIGHT_M: f64 = 0.07;
 /// the pinch's width each (a narrow pinch then closes on its middle).
 pub const INSET_M: f64 = 0.02;
 
+/// An aim this near a camera point counts as seen, metres: the thumb goes there.
+const SEEN_M: f64 = 0.01;
+
 /// Swings about the grasp line the pad facing tries around the sampled one, radians.
 const FACING_SWINGS: [f64; 7] = [-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3];
 
@@ -116,13 +119,13 @@ impl PinchSampler {
         })
     }
 
-    /// The nominal pinch from `thumb` (a seen surface point): finger 1 across the centre,
-    /// from the side (a quarter turn either way, by `side`) when it sits deeper below the
-    /// top than a top-down grasp reaches, then with both targets kept off the support.
-    fn nominal(&self, thumb: [f64; 3], side: f64) -> Vec<f64> {
+    /// The nominal pinch from `thumb` (a seen surface point) to `finger1`, from the side (a
+    /// quarter turn either way, by `side`) when it sits deeper below the top than a top-down
+    /// grasp reaches, then with both targets kept off the support.
+    fn nominal(&self, thumb: [f64; 3], finger1: [f64; 3], side: f64) -> Vec<f64> {
         let mut x = vec![0.0; DIM];
         x[THUMB].copy_from_slice(&thumb);
-        x[FINGER1].copy_from_slice(&self.surface.across(&thumb));
+        x[FINGER1].copy_from_slice(&finger1);
         if self.surface.top - thumb[2] > TOP_DOWN_REACH_M {
             x[WRIST_EULER.start + 1] = side * std::f64::consts::FRAC_PI_2;
             // From the side the palm stands upright: keep its lower edge off the support.
@@ -175,8 +178,16 @@ fn inset(x: &mut [f64]) {
     x[FINGER1].copy_from_slice((finger1 - shift).as_slice());
 }
 
-impl Optimizer for PinchSampler {
-    fn ask(&mut self) -> Vec<f64> {
+impl PinchSampler {
+    /// A pinch that touches `aim` (a point the shape model may have on its surface): the
+    /// thumb there when the camera saw it, else finger 1 there with the thumb on the seen
+    /// point across the centre from it; spread, inset and faced as every pinch is.
+    pub fn ask_towards(&mut self, aim: [f64; 3]) -> Vec<f64> {
+        self.draw(Some(aim))
+    }
+
+    /// The pinch through `aim` ([`PinchSampler::ask_towards`]), or from a random camera point.
+    fn draw(&mut self, aim: Option<[f64; 3]>) -> Vec<f64> {
         self.search.begin_ask();
         let rng = self.search.rng();
         let points = self.surface.points();
@@ -185,8 +196,21 @@ impl Optimizer for PinchSampler {
             anchor[k] + self.spread.thumb_m * rng.sample::<f64, _>(StandardNormal)
         });
         let side = if rng.random::<bool>() { 1.0 } else { -1.0 };
-        let thumb = self.surface.nearest(&moved);
-        let nominal = self.nominal(thumb, side);
+        let (thumb, finger1) = match aim {
+            Some(aim) => {
+                let seen = self.surface.nearest(&aim);
+                if (Vector3::from(seen) - Vector3::from(aim)).norm() < SEEN_M {
+                    (seen, self.surface.across(&seen))
+                } else {
+                    (self.surface.nearest(&self.surface.across(&aim)), aim)
+                }
+            }
+            None => {
+                let thumb = self.surface.nearest(&moved);
+                (thumb, self.surface.across(&thumb))
+            }
+        };
+        let nominal = self.nominal(thumb, finger1, side);
         let x = self.search.sample_around(&nominal);
         let normal = self.surface.normal_near(&thumb);
         let far = mirrored_normal(&normal);
@@ -194,6 +218,12 @@ impl Optimizer for PinchSampler {
         inset(&mut query);
         self.face(&mut query, &[normal, far, far]);
         self.domain.clamp(&query)
+    }
+}
+
+impl Optimizer for PinchSampler {
+    fn ask(&mut self) -> Vec<f64> {
+        self.draw(None)
     }
 
     fn tell(&mut self, x: &[f64], y: f64) {

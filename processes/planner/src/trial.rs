@@ -3,10 +3,11 @@
 //! until enough are good) and then Expected-Improvement asks seeded with every prior grasp;
 //! the paper's baseline on widely spread random pinches with the thumb near the camera
 //! cloud; `antipodal` on BO's pre-exploration sampler for the whole budget (the same draws
-//! for the same seed, so BO's gain over its own prior is what the two differ by).
+//! for the same seed, so BO's gain over its own prior is what the two differ by);
+//! `active_touch` on pinches towards the shape model's least known surface.
 
 use glance_gpis::SceneBox;
-use shared_types::Method;
+use shared_types::{GpisModel, Method};
 
 use glance_kinematics::HandModel;
 
@@ -17,6 +18,7 @@ use crate::pinch::{PinchSampler, Spread};
 use crate::prior::Evaluation;
 use crate::query::{APPROACH, DIM, FINGER1, FINGER3_PLANE, THUMB, WRIST_EULER};
 use crate::search::{BayesOpt, Optimizer};
+use crate::touch::ActiveTouch;
 
 use shared_types::STABLE_PFC;
 
@@ -98,6 +100,8 @@ enum Search {
     Bo(Box<BayesOpt>),
     /// Random pinches.
     Pinch(Box<PinchSampler>),
+    /// Pinches towards the least known surface.
+    Touch(Box<ActiveTouch>),
 }
 
 impl Search {
@@ -105,6 +109,7 @@ impl Search {
         match self {
             Search::Bo(bo) => bo.as_mut(),
             Search::Pinch(sampler) => sampler.as_mut(),
+            Search::Touch(touch) => touch.as_mut(),
         }
     }
 }
@@ -158,6 +163,7 @@ impl TrialPlanner {
             ))),
             Method::Baseline => Search::Pinch(Box::new(pinches(Spread::PAPER, seed)?)),
             Method::Antipodal => Search::Pinch(Box::new(prior.clone())),
+            Method::ActiveTouch => Search::Touch(Box::new(ActiveTouch::new(prior.clone()))),
         };
         Ok(Self {
             method,
@@ -187,7 +193,7 @@ impl TrialPlanner {
     pub fn with_stop(mut self, stop: fn() -> bool) -> Self {
         self.search = match self.search {
             Search::Bo(bo) => Search::Bo(Box::new(bo.with_stop(stop))),
-            pinch => pinch,
+            other => other,
         };
         self
     }
@@ -213,6 +219,14 @@ impl TrialPlanner {
     /// Its progress.
     pub fn progress(&self) -> Progress {
         self.progress
+    }
+
+    /// Shows the search the latest shape model (active touch aims at its least known surface;
+    /// the other methods do not look).
+    pub fn observe(&mut self, model: &GpisModel) {
+        if let Search::Touch(touch) = &mut self.search {
+            touch.observe(model);
+        }
     }
 
     /// The next query, or `None` when the trial is finished.

@@ -17,6 +17,10 @@ pub struct TrialsSection {
     /// Trials per object and method.
     #[serde(default = "default_trials")]
     pub trials: u32,
+    /// Trials per object for the methods named here instead of `trials` (by label, e.g.
+    /// `{ antipodal = 10 }`: further baselines on fewer trials).
+    #[serde(default)]
+    pub trials_of: std::collections::BTreeMap<String, u32>,
     /// N_STOP: hand attempts per trial, BO's pre-exploration included.
     #[serde(default = "default_attempts")]
     pub attempts: u32,
@@ -36,6 +40,14 @@ fn default_attempts() -> u32 {
 }
 
 impl TrialsSection {
+    /// Trials per object of `method`.
+    pub fn trials_for(&self, method: Method) -> u32 {
+        self.trials_of
+            .get(method.label())
+            .copied()
+            .unwrap_or(self.trials)
+    }
+
     /// The key and the problem of the first bad value.
     pub fn check(&self) -> Result<(), Invalid> {
         if self.objects.is_empty() {
@@ -49,6 +61,13 @@ impl TrialsSection {
         }
         if self.trials == 0 {
             return Err(Invalid::new("trials.trials", "must be at least 1"));
+        }
+        for (name, &n) in &self.trials_of {
+            let key = format!("trials.trials_of.{name}");
+            parse_method(name).map_err(|problem| Invalid::new(key.clone(), problem))?;
+            if n == 0 {
+                return Err(Invalid::new(key, "must be at least 1"));
+            }
         }
         if self.attempts == 0 {
             return Err(Invalid::new("trials.attempts", "must be at least 1"));
@@ -64,7 +83,8 @@ pub struct TrialFlags {
     /// Objects to run instead of the config's (comma-separated).
     #[arg(long, value_delimiter = ',', value_name = "NAMES")]
     pub objects: Option<Vec<String>>,
-    /// Methods to run instead of the config's (comma-separated: bo, baseline, antipodal).
+    /// Methods to run instead of the config's (comma-separated: bo, baseline, antipodal,
+    /// active_touch).
     #[arg(long, value_delimiter = ',', value_name = "NAMES", value_parser = parse_method)]
     pub methods: Option<Vec<Method>>,
     /// Trials per object and method.
@@ -96,7 +116,11 @@ impl TrialFlags {
         if let Some(methods) = &self.methods {
             out.methods = methods.clone();
         }
-        out.trials = self.trials.unwrap_or(out.trials);
+        if let Some(trials) = self.trials {
+            // The flag sets every method's trials: a shrunken run is even.
+            out.trials = trials;
+            out.trials_of.clear();
+        }
         out.attempts = self.attempts.unwrap_or(out.attempts);
         out.seed = self.seed.unwrap_or(out.seed);
         out.check().map_err(|e| {
@@ -143,9 +167,34 @@ mod tests {
             objects: vec!["softball".into()],
             methods: vec![Method::Bo],
             trials: 3,
+            trials_of: Default::default(),
             attempts: 60,
             seed: 1,
         }
+    }
+
+    #[test]
+    fn a_method_can_have_its_own_trial_count_and_a_bad_one_is_named() {
+        let mut t = table();
+        t.methods = vec![Method::Bo, Method::Antipodal];
+        t.trials_of.insert("antipodal".into(), 1);
+        t.check().unwrap();
+        assert_eq!(
+            (t.trials_for(Method::Bo), t.trials_for(Method::Antipodal)),
+            (3, 1)
+        );
+        let flagged = TrialFlags {
+            trials: Some(2),
+            ..TrialFlags::default()
+        };
+        assert_eq!(flagged.apply(&t).unwrap().trials_for(Method::Antipodal), 2);
+        t.trials_of.insert("bayes".into(), 2);
+        let e = t.check().unwrap_err();
+        assert_eq!(e.key, "trials.trials_of.bayes");
+        assert!(e.problem.contains("not a method"), "{}", e.problem);
+        t.trials_of.remove("bayes");
+        t.trials_of.insert("baseline".into(), 0);
+        assert_eq!(t.check().unwrap_err().key, "trials.trials_of.baseline");
     }
 
     #[test]

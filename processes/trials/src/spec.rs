@@ -44,7 +44,7 @@ pub fn plan(section: &TrialsSection) -> Vec<TrialSpec> {
     let mut out = Vec::new();
     for object in &section.objects {
         for method in &section.methods {
-            for _ in 0..section.trials {
+            for _ in 0..section.trials_for(*method) {
                 let trial = out.len() as u32 + 1;
                 out.push(TrialSpec {
                     trial,

@@ -48,6 +48,9 @@ pub(crate) fn advance(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
     if let Some(last) = t.last_asked.replace(asked) {
         out.timed("stage/planner/attempt-wall", last);
     }
+    if let Some(model) = &t.model {
+        planner.observe(model);
+    }
     let x = planner.ask();
     out.timed("stage/planner/ask", asked);
     let Some(x) = x else {
