@@ -17,6 +17,8 @@ pub fn curves<'a>(
     let figure = |title: &str, y_desc: &str, count_above: Option<f64>| ProgressCurves {
         title: title.into(),
         y_desc: y_desc.into(),
+        // A best PFC is at most 1; a count has no ceiling.
+        y_max: count_above.is_none().then_some(1.0),
         panels: objects
             .iter()
             .map(|object| {

@@ -72,6 +72,9 @@ pub struct ProgressCurves {
     pub title: String,
     /// What the y axis shows.
     pub y_desc: String,
+    /// The largest value the running value can take (1 for a PFC), the band clipped to it;
+    /// none for a count.
+    pub y_max: Option<f64>,
     /// Per object, its methods' bands.
     pub panels: Vec<Panel>,
 }
@@ -87,15 +90,16 @@ fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     object: &str,
     methods: &[(Method, Vec<Band>)],
-    y_desc: &str,
+    figure: &ProgressCurves,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let attempts = methods.iter().map(|(_, b)| b.len()).max().unwrap_or(1) as u32;
-    let top = methods
+    let ceiling = figure.y_max.unwrap_or(f64::INFINITY);
+    let highest = methods
         .iter()
-        .flat_map(|(_, b)| b.iter().map(|b| b.hi))
+        .flat_map(|(_, b)| b.iter().map(|b| b.hi.min(ceiling)))
         .fold(0.0f64, f64::max)
-        .max(1.0)
-        * 1.05;
+        .max(1.0);
+    let top = highest * 1.05;
     let mut chart = ChartBuilder::on(area)
         .caption(object, ("sans-serif", 16))
         .margin(8)
@@ -106,7 +110,7 @@ fn draw_panel<DB: DrawingBackend>(
         .configure_mesh()
         .light_line_style(WHITE)
         .x_desc("attempt")
-        .y_desc(y_desc)
+        .y_desc(&figure.y_desc)
         .draw()?;
     for (method, bands) in methods {
         let c = colour(*method);
@@ -114,7 +118,7 @@ fn draw_panel<DB: DrawingBackend>(
         let outline: Vec<(u32, f64)> = bands
             .iter()
             .enumerate()
-            .map(|(k, b)| (at(k), b.hi.min(top)))
+            .map(|(k, b)| (at(k), b.hi.min(ceiling)))
             .chain(
                 bands
                     .iter()
@@ -149,7 +153,7 @@ impl Figure for ProgressCurves {
         let rows = n.div_ceil(cols);
         let areas = body.split_evenly((rows, cols));
         for ((object, methods), area) in self.panels.iter().zip(&areas) {
-            draw_panel(area, object, methods, &self.y_desc)?;
+            draw_panel(area, object, methods, self)?;
         }
         root.present()
     }
@@ -180,6 +184,7 @@ mod tests {
         let curves = ProgressCurves {
             title: "best PFC so far".into(),
             y_desc: "best PFC".into(),
+            y_max: Some(1.0),
             panels: ["softball", "book"]
                 .iter()
                 .map(|o| {
