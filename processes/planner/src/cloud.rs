@@ -50,11 +50,6 @@ impl CloudSurface {
         &self.points
     }
 
-    /// The estimated centre.
-    pub fn centre(&self) -> [f64; 3] {
-        self.centre
-    }
-
     /// The camera points nearest `p`, nearest first.
     fn nearest_k(&self, p: &[f64; 3], k: usize) -> Vec<[f64; 3]> {
         let mut by_distance: Vec<(f64, [f64; 3])> = self
