@@ -6,21 +6,15 @@
 
 use glance_kinematics::HandModel;
 use glance_planner::{Optimizer, PinchSampler, Spread};
-use glance_sim::{ObjectModel, ReflexAnswer, SimConfig, SimWorld};
+use glance_sim::{Mesh, ObjectModel, ReflexAnswer, SimConfig, SimWorld};
 use glance_tactile::{Extractor, TactileConfig};
 use shared_types::TactileFrame;
 
 /// Per attempt: how many fingers the close ended touching with, or `None` when the hand
 /// refused the pose (a link would start inside the object or the table).
-fn close_queries(object: &str, spread: Spread, attempts: usize) -> Vec<Option<usize>> {
+fn close_queries(object: ObjectModel, spread: Spread, attempts: usize) -> Vec<Option<usize>> {
     let hand = HandModel::sdh2().unwrap();
-    let mut world = SimWorld::new(
-        SimConfig::default(),
-        hand.clone(),
-        ObjectModel::builtin(object).unwrap(),
-        1,
-    )
-    .unwrap();
+    let mut world = SimWorld::new(SimConfig::default(), hand.clone(), object, 1).unwrap();
     let (cloud, _) = world.capture();
     let camera: Vec<[f64; 3]> = cloud.iter().map(|p| p.map(f64::from)).collect();
     // The centre the shape model estimates lies near the middle of the object's box.
@@ -66,28 +60,127 @@ fn close_queries(object: &str, spread: Spread, attempts: usize) -> Vec<Option<us
         .collect()
 }
 
-fn check(object: &str, spread: Spread, name: &str, min_three: usize, min_touching: usize) {
-    let fingers = close_queries(object, spread, 40);
+/// Runs `attempts` pinches of `spread` on `object` and checks that at least `min_three` close
+/// with three fingers and `min_touching` touch at all.
+fn check(object: ObjectModel, spread: Spread, name: &str, attempts: usize, min: (usize, usize)) {
+    let object_name = object.name.clone();
+    let fingers = close_queries(object, spread, attempts);
     let three = fingers.iter().filter(|f| **f == Some(3)).count();
     let touching = fingers.iter().filter(|f| f.is_some_and(|n| n > 0)).count();
-    println!("{object} {name}: fingers per attempt {fingers:?}");
+    println!("{object_name} {name}: fingers per attempt {fingers:?}");
     assert!(
-        three >= min_three && touching >= min_touching,
-        "{object}, {name}: {three} of 40 attempts touched with three fingers (want {min_three}), \
-         {touching} with any (want {min_touching}); fingers per attempt {fingers:?}"
+        three >= min.0 && touching >= min.1,
+        "{object_name}, {name}: {three} of {attempts} attempts touched with three fingers (want \
+         {}), {touching} with any (want {}); fingers per attempt {fingers:?}",
+        min.0,
+        min.1
     );
 }
 
+fn builtin(name: &str) -> ObjectModel {
+    ObjectModel::builtin(name).unwrap()
+}
+
+fn v(x: f32, y: f32, z: f32) -> glance_sim::mesh::Vector {
+    glance_sim::mesh::Vector::new(x, y, z)
+}
+
 #[test]
-fn the_papers_baseline_touches_the_softball_in_half_its_attempts_or_more() {
+fn most_of_ten_baseline_pinches_close_three_fingers_on_the_softball() {
     // Before the pinch parameterisation (a Gaussian over the query box): 0 of 20 with three
-    // fingers, 3 touching at all, 11 refused by the hand.
-    check("softball", Spread::PAPER, "baseline", 4, 20);
+    // fingers, 3 touching at all, 11 refused by the hand. With finger 1 alone across the
+    // centre (finger 3 a finger spacing beside it): 7 of 40. Now 8 of 10 (23 of 40).
+    check(builtin("softball"), Spread::PAPER, "baseline", 10, (6, 9));
 }
 
 #[test]
 fn the_antipodal_sampler_closes_three_fingers_on_round_and_square_objects() {
-    // Before: 1 of 40 with three fingers on the softball, 2 on the block.
-    check("softball", Spread::ANTIPODAL, "antipodal", 8, 28);
-    check("wood_block", Spread::ANTIPODAL, "antipodal", 4, 20);
+    // Before: 1 of 40 with three fingers on the softball, 2 on the block; with finger 1 alone
+    // across the centre: 12 and 5. Now 33 and 11.
+    check(
+        builtin("softball"),
+        Spread::ANTIPODAL,
+        "antipodal",
+        40,
+        (28, 36),
+    );
+    check(
+        builtin("wood_block"),
+        Spread::ANTIPODAL,
+        "antipodal",
+        40,
+        (8, 28),
+    );
+}
+
+/// Shapes none of the samplers' constants were chosen for: a low box, a thin bottle, a box
+/// wider than the hand's span is deep, and a box well off the table's centre.
+fn shapes() -> Vec<ObjectModel> {
+    vec![
+        ObjectModel::convex(
+            "low_box",
+            Mesh::cuboid(v(-0.06, -0.045, 0.0), v(0.06, 0.045, 0.04)),
+            0.2,
+        ),
+        ObjectModel::convex(
+            "thin_bottle",
+            Mesh::cylinder(0.0, 0.0, 0.03, 0.03, 0.0, 0.26, 24),
+            0.3,
+        ),
+        ObjectModel::convex(
+            "wide_box",
+            Mesh::cuboid(v(-0.06, -0.11, 0.0), v(0.06, 0.11, 0.12)),
+            0.4,
+        ),
+        ObjectModel::convex(
+            "off_centre_box",
+            Mesh::cuboid(v(0.06, -0.14, 0.0), v(0.14, -0.06, 0.15)),
+            0.3,
+        ),
+    ]
+}
+
+#[test]
+fn pinches_close_three_fingers_on_low_tall_wide_and_off_centre_objects() {
+    // What the cloud shows decides the approach. Measured: three fingers in 4, 13, 2 and 7 of
+    // 20; touching in 20, 18, 14 and 15.
+    for object in shapes() {
+        check(object, Spread::ANTIPODAL, "antipodal", 20, (2, 12));
+    }
+}
+
+/// The figures behind the samplers: per object (the built-in ones and [`shapes`]) and
+/// sampler, how many of 40 pinches closed with three fingers, with two, and were refused.
+/// `cargo test --release -p glance-tests --test pinches -- --ignored --nocapture`.
+#[test]
+#[ignore = "a survey that prints figures (about a minute in release)"]
+fn survey() {
+    let objects = glance_sim::objects::BUILTIN
+        .iter()
+        .map(|name| builtin(name))
+        .chain(shapes());
+    let mut total = [0; 2];
+    println!(
+        "{:>16}  antipodal 3/2/refused  baseline 3/2/refused",
+        "object"
+    );
+    for object in objects {
+        let mut line = format!("{:>16}", object.name);
+        for (k, spread) in [Spread::ANTIPODAL, Spread::PAPER].into_iter().enumerate() {
+            let fingers = close_queries(object.clone(), spread, 40);
+            let count = |n: Option<usize>| fingers.iter().filter(|f| **f == n).count();
+            total[k] += count(Some(3));
+            line += &format!(
+                "  {:>9} {:>3} {:>3}",
+                count(Some(3)),
+                count(Some(2)),
+                count(None)
+            );
+        }
+        println!("{line}");
+    }
+    println!(
+        "three-finger closes in all: antipodal {}, baseline {}",
+        total[0], total[1]
+    );
 }

@@ -6,6 +6,14 @@ use nalgebra::{Matrix3, Vector3};
 /// Camera points a surface normal is fitted to.
 const NORMAL_NEIGHBOURS: usize = 16;
 
+/// A seen point whose normal leans further from horizontal than this (|z| of the unit normal)
+/// is no pinch anchor: a pinch at its height closes across the object's top or underside.
+const STEEPEST_ANCHOR_NORMAL_Z: f64 = 0.5;
+
+/// Radius of the tube around a line that [`CloudSurface::reach_along`] counts camera points
+/// in, metres: about a finger's half width.
+const REACH_TUBE_M: f64 = 0.015;
+
 /// The camera cloud was empty: a sampler has nothing to be near.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("the grasp samplers need at least one camera point")]
@@ -15,6 +23,7 @@ pub struct NoCameraPoints;
 #[derive(Debug, Clone)]
 pub struct CloudSurface {
     points: Vec<[f64; 3]>,
+    anchors: Vec<[f64; 3]>,
     centre: [f64; 3],
     /// The highest camera point: the object's top as seen.
     pub top: f64,
@@ -37,17 +46,65 @@ impl CloudSurface {
             .map(|p| p[2])
             .fold(f64::NEG_INFINITY, f64::max);
         let floor = camera.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
-        Ok(Self {
+        let mut surface = Self {
             points: camera,
+            anchors: Vec::new(),
             centre,
             top,
             floor,
-        })
+        };
+        surface.anchors = surface
+            .points
+            .iter()
+            .filter(|p| surface.normal_near(p).z.abs() <= STEEPEST_ANCHOR_NORMAL_Z)
+            .copied()
+            .collect();
+        if surface.anchors.is_empty() {
+            surface.anchors = surface.points.clone();
+        }
+        Ok(surface)
     }
 
     /// The camera points.
     pub fn points(&self) -> &[[f64; 3]] {
         &self.points
+    }
+
+    /// The camera points a pinch may start from: those on surface that faces sideways (all
+    /// points when none does).
+    pub fn anchors(&self) -> &[[f64; 3]] {
+        &self.anchors
+    }
+
+    /// The camera point of [`CloudSurface::anchors`] nearest `p`.
+    pub fn nearest_anchor(&self, p: &[f64; 3]) -> [f64; 3] {
+        *self
+            .anchors
+            .iter()
+            .min_by(|a, b| {
+                (v(a) - v(p))
+                    .norm_squared()
+                    .total_cmp(&(v(b) - v(p)).norm_squared())
+            })
+            .expect("at least one anchor")
+    }
+
+    /// How far the seen surface reaches from `p` along `dir` and against it, the shorter of
+    /// the two, metres: over the camera points in a finger-wide tube around the line through
+    /// `p` along `dir` (unit). It tells whether two fingers side by side along `dir` both
+    /// land on the object.
+    pub fn reach_along(&self, p: &[f64; 3], dir: &Vector3<f64>) -> f64 {
+        let (mut ahead, mut behind) = (0.0f64, 0.0f64);
+        for q in &self.points {
+            let d = v(q) - v(p);
+            let along = d.dot(dir);
+            let off = d - dir * along;
+            if off.norm() <= REACH_TUBE_M {
+                ahead = ahead.max(along);
+                behind = behind.max(-along);
+            }
+        }
+        ahead.min(behind)
     }
 
     /// The camera points nearest `p`, nearest first.
@@ -96,6 +153,20 @@ impl CloudSurface {
         }
     }
 
+    /// Where a pinch from the seen point `p` into the surface there meets the far side: `p`
+    /// mirrored in the vertical plane through the centre square to the surface's horizontal
+    /// normal at `p`, at its own height. On a round object that is the point across the
+    /// centre; on a box face it is straight through, not diagonally to an edge.
+    pub fn opposite(&self, p: &[f64; 3]) -> [f64; 3] {
+        let n = self.normal_near(p);
+        let Some(h) = Vector3::new(n.x, n.y, 0.0).try_normalize(1e-3) else {
+            return self.across(p);
+        };
+        let depth = 2.0 * (v(p) - v(&self.centre)).dot(&h);
+        let q = v(p) - h * depth;
+        [q.x, q.y, p[2]]
+    }
+
     /// `p` mirrored through the vertical line through the centre, at its own height: where
     /// a pinch from `p` through the centre meets the far side of a symmetric object.
     pub fn across(&self, p: &[f64; 3]) -> [f64; 3] {
@@ -107,7 +178,8 @@ impl CloudSurface {
     }
 }
 
-/// `n` mirrored as [`CloudSurface::across`] mirrors points: the far side's normal.
+/// `n` mirrored as [`CloudSurface::across`] and [`CloudSurface::opposite`] mirror points:
+/// the far side's normal.
 pub fn mirrored_normal(n: &Vector3<f64>) -> Vector3<f64> {
     Vector3::new(-n.x, -n.y, n.z)
 }
@@ -145,6 +217,41 @@ mod tests {
             (v(&surface.nearest(&[0.08, 0.0, 0.1])) - Vector3::new(0.05, 0.0, 0.1)).norm() < 0.004
         );
         assert!((surface.top - 0.15).abs() < 1e-9 && (surface.floor - 0.05).abs() < 1e-9);
+        let opposite = surface.opposite(&p);
+        assert!(
+            (v(&opposite) - v(&far)).norm() < 0.003,
+            "{opposite:?} vs {far:?}"
+        );
         assert!(CloudSurface::new(vec![], centre).is_err());
+    }
+
+    #[test]
+    fn a_box_face_is_pinched_straight_through_and_its_top_is_no_anchor() {
+        // The +x face and the top of a box 8 cm deep (x), 16 cm wide (y), 10 cm tall.
+        let mut cloud: Vec<[f64; 3]> = (0..17)
+            .flat_map(|i| (0..11).map(move |j| [0.04, -0.08 + 0.01 * i as f64, 0.01 * j as f64]))
+            .collect();
+        cloud.extend((0..9).flat_map(|i| {
+            (0..17).map(move |j| [-0.04 + 0.01 * i as f64, -0.08 + 0.01 * j as f64, 0.1])
+        }));
+        let surface = CloudSurface::new(cloud, [0.0, 0.0, 0.05]).unwrap();
+        let p = [0.04, 0.05, 0.05];
+        let opposite = surface.opposite(&p);
+        assert!(
+            (v(&opposite) - Vector3::new(-0.04, 0.05, 0.05)).norm() < 0.002,
+            "{opposite:?}: not straight through"
+        );
+        // The point across the centre would be the diagonal one.
+        assert!((v(&surface.across(&p)) - Vector3::new(-0.04, -0.05, 0.05)).norm() < 1e-12);
+        assert!(
+            surface
+                .anchors()
+                .iter()
+                .all(|a| a[2] < 0.1 - 1e-9 || a[0] > 0.035)
+        );
+        assert!(surface.anchors().iter().any(|a| a[2] > 0.05));
+        // 3 cm to the face's edge one way, 13 cm the other.
+        let a = surface.reach_along(&p, &Vector3::y());
+        assert!((a - 0.03).abs() < 1e-9, "reach {a}");
     }
 }

@@ -4,7 +4,8 @@ use std::f32::consts::TAU;
 use std::path::Path;
 
 use nalgebra::Isometry3;
-use rapier3d::math::Vector;
+/// The point type of the meshes (rapier's, single precision).
+pub use rapier3d::math::Vector;
 
 use crate::error::SimError;
 

@@ -71,8 +71,7 @@ impl HandModel {
     /// towards the thumb, instead of turned a quarter round to reach into the thumb's plane
     /// (where its flexion would sweep along the object).
     pub fn pinch_twist(&self, thumb: &Point3<f64>, finger1: &Point3<f64>) -> UnitQuaternion<f64> {
-        let offset = self.chain(Finger::Finger1).mount.origin.translation.x
-            - self.chain(Finger::Thumb).mount.origin.translation.x;
+        let offset = self.finger1_offset();
         let width = (finger1 - thumb).norm();
         let turn = if width > offset.abs() {
             (offset / width).asin()
@@ -80,6 +79,14 @@ impl HandModel {
             offset.signum() * std::f64::consts::FRAC_PI_2
         };
         UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn)
+    }
+
+    /// How far finger 1's base sits from the thumb's flexion plane along the palm's x axis,
+    /// metres (finger 3's sits as far the other way): a pinch with the knuckle at zero puts
+    /// finger 1's target this far across the palm from the thumb's.
+    pub fn finger1_offset(&self) -> f64 {
+        self.chain(Finger::Finger1).mount.origin.translation.x
+            - self.chain(Finger::Thumb).mount.origin.translation.x
     }
 
     /// Finger 1's target in its own flexion-plane frame (palm-frame input).
