@@ -78,15 +78,7 @@ impl CloudSurface {
 
     /// The camera point of [`CloudSurface::anchors`] nearest `p`.
     pub fn nearest_anchor(&self, p: &[f64; 3]) -> [f64; 3] {
-        *self
-            .anchors
-            .iter()
-            .min_by(|a, b| {
-                (v(a) - v(p))
-                    .norm_squared()
-                    .total_cmp(&(v(b) - v(p)).norm_squared())
-            })
-            .expect("at least one anchor")
+        nearest_in(&self.anchors, p)
     }
 
     /// How far the seen surface reaches from `p` along `dir` and against it, the shorter of
@@ -123,7 +115,7 @@ impl CloudSurface {
 
     /// The camera point nearest `p`: where a point near the cloud lands on the seen surface.
     pub fn nearest(&self, p: &[f64; 3]) -> [f64; 3] {
-        self.nearest_k(p, 1)[0]
+        nearest_in(&self.points, p)
     }
 
     /// The outward normal of the seen surface near `p`: the least-spread direction of its
@@ -176,6 +168,18 @@ impl CloudSurface {
             p[2],
         ]
     }
+}
+
+/// The point of `points` (not empty) nearest `p`, the first of equally near ones.
+fn nearest_in(points: &[[f64; 3]], p: &[f64; 3]) -> [f64; 3] {
+    *points
+        .iter()
+        .min_by(|a, b| {
+            (v(a) - v(p))
+                .norm_squared()
+                .total_cmp(&(v(b) - v(p)).norm_squared())
+        })
+        .expect("a cloud surface has at least one point")
 }
 
 /// `n` mirrored as [`CloudSurface::across`] and [`CloudSurface::opposite`] mirror points:
