@@ -4,6 +4,7 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use shared_types::Method;
 
 use crate::plots::Figure;
@@ -128,15 +129,41 @@ fn draw_panel<DB: DrawingBackend>(
             )
             .collect();
         chart.draw_series(std::iter::once(Polygon::new(outline, c.mix(0.15).filled())))?;
-        chart
-            .draw_series(LineSeries::new(
-                bands.iter().enumerate().map(|(k, b)| (at(k), b.mean)),
-                c.stroke_width(2),
-            ))?
-            .label(method.label())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
+        chart.draw_series(LineSeries::new(
+            bands.iter().enumerate().map(|(k, b)| (at(k), b.mean)),
+            c.stroke_width(2),
+        ))?;
     }
-    crate::plots::legend(&mut chart)
+    Ok(())
+}
+
+/// One key for the whole figure, in a row under its title: a key inside each panel covers the
+/// early attempts, where the curves differ most.
+fn draw_key<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    methods: &[Method],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    const LINE: i32 = 24;
+    const GAP: i32 = 28;
+    let style =
+        TextStyle::from(("sans-serif", 15).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    let widths = methods
+        .iter()
+        .map(|m| Ok(area.estimate_text_size(m.label(), &style)?.0 as i32))
+        .collect::<Result<Vec<i32>, DrawingAreaErrorKind<DB::ErrorType>>>()?;
+    let total: i32 =
+        widths.iter().map(|w| LINE + 6 + w).sum::<i32>() + GAP * (methods.len() as i32 - 1).max(0);
+    let (width, height) = area.dim_in_pixel();
+    let (mut x, y) = ((width as i32 - total) / 2, height as i32 / 2);
+    for (method, w) in methods.iter().zip(widths) {
+        area.draw(&PathElement::new(
+            vec![(x, y), (x + LINE, y)],
+            colour(*method).stroke_width(3),
+        ))?;
+        area.draw_text(method.label(), &style, (x + LINE + 6, y))?;
+        x += LINE + 6 + w + GAP;
+    }
+    Ok(())
 }
 
 impl Figure for ProgressCurves {
@@ -146,8 +173,18 @@ impl Figure for ProgressCurves {
         root: &DrawingArea<DB, Shift>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         root.fill(&WHITE)?;
-        let (head, body) = root.split_vertically(36);
-        head.titled(&self.title, ("sans-serif", 20))?;
+        let (head, body) = root.split_vertically(60);
+        let key = head.titled(&self.title, ("sans-serif", 20))?;
+        let methods: Vec<Method> = Method::ALL
+            .iter()
+            .copied()
+            .filter(|m| {
+                self.panels
+                    .iter()
+                    .any(|(_, p)| p.iter().any(|(pm, _)| pm == m))
+            })
+            .collect();
+        draw_key(&key, &methods)?;
         let n = self.panels.len().max(1);
         let cols = n.min(4);
         let rows = n.div_ceil(cols);
