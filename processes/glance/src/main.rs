@@ -45,6 +45,7 @@ const EXPLORE_CONFIG: &str = include_str!("../../../configs/explore.toml");
         a shrunken run of the paper's protocol\n  \
         glance report runs/<run>          write a run folder's report again\n  \
         glance check configs/latency.toml validate a config and show the start order\n  \
+        glance driver-check target/release/glance-sim   check a driver against the contract\n  \
         glance clean                      remove shared memory left by killed processes"
 )]
 struct Cli {
@@ -136,6 +137,33 @@ enum Command {
         #[arg(long, default_value_t = 600)]
         timeout_s: u64,
     },
+    /// Run one driver executable alone against a scripted pipeline and check that it keeps
+    /// the driver contract (docs/driver.md): readiness, the camera cloud, a reply to each
+    /// command kind, tactile frames in lock-step, the recorded reply to a repeated command,
+    /// `lost` for a grasp it did not make, a trial not started ignored, valid payloads, a
+    /// clean stop on SIGTERM. Prints each check; exits 1 when one fails.
+    DriverCheck {
+        /// The driver executable (e.g. target/release/glance-sim).
+        exec: PathBuf,
+        /// Its arguments, after `--` (e.g. `-- --config configs/sim.toml`).
+        #[arg(last = true)]
+        args: Vec<String>,
+        /// The object of the checked trial.
+        #[arg(long, default_value = "softball")]
+        object: String,
+        /// The trial's seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Longest wait for a camera cloud or a reply, milliseconds.
+        #[arg(long, default_value_t = 30_000)]
+        timeout_ms: u64,
+        /// Folder of the driver's run (logs, readiness); default a fresh temporary one.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// iceoryx2 instance of the check; default `driver-check-<pid>`.
+        #[arg(long, value_name = "NAME")]
+        instance: Option<String>,
+    },
     /// Remove the shared memory and node records that dead processes left under an instance.
     Clean {
         /// Instance to clean; default GLANCE_INSTANCE, then `glance`.
@@ -222,6 +250,37 @@ fn dispatch(command: Command) -> Result<ExitCode> {
                 config.trials = Some(changed);
             }
             supervise(&config, options.into(), false)
+        }
+        Command::DriverCheck {
+            exec,
+            args,
+            object,
+            seed,
+            timeout_ms,
+            out,
+            instance,
+        } => {
+            let settings = glance_conformance::CheckSettings {
+                object,
+                seed,
+                reply_timeout: Duration::from_millis(timeout_ms),
+                ..Default::default()
+            };
+            let instance =
+                instance.unwrap_or_else(|| format!("driver-check-{}", std::process::id()));
+            let out = out.unwrap_or_else(|| std::env::temp_dir().join(&instance));
+            let driver = glance_conformance::DriverUnderTest { exec, args };
+            let report = glance_conformance::check_driver(&driver, &settings, &out, &instance)?;
+            println!("{report}");
+            println!(
+                "driver log: {}",
+                RunFolder::new(out).log("driver").display()
+            );
+            Ok(if report.passed() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
         }
         Command::Bench { config, options } => {
             let config = load_or_builtin(config, LATENCY_CONFIG, "configs/latency.toml")?;

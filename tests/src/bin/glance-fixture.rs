@@ -4,12 +4,12 @@
 use std::time::Duration;
 
 use anyhow::Result;
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext};
 use glance_tests::CLOUD_ECHO;
 use nix::sys::signal::{SigHandler, Signal, signal};
 use shared_types::tactile::PADS;
-use shared_types::{FINGERS, Stage, StageEvent, topics};
+use shared_types::{FINGERS, HandStatus, Phase, Pose, Stage, StageEvent, topics};
 
 #[derive(Parser)]
 #[command(about = "Test fixture process for Glance's cross-process tests")]
@@ -32,13 +32,32 @@ enum Mode {
     },
     /// Get ready, then ignore SIGTERM and SIGINT (the supervisor must escalate to SIGKILL).
     Stubborn,
+    /// A driver that breaks the driver contract one way (for `glance driver-check`).
+    BrokenDriver {
+        #[arg(long, value_enum)]
+        fault: DriverFault,
+    },
+}
+
+/// How a broken driver breaks the contract.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum DriverFault {
+    /// It shows the camera cloud but never answers a command.
+    Mute,
+    /// It puts NaN in its camera cloud and in the joints of its replies.
+    Nan,
 }
 
 fn main() -> Result<()> {
     glance_runtime::logging::init();
     let cli = Cli::parse();
-    let ctx = ProcessContext::from_env("fixture", Stage::Probe)?;
+    let stage = match cli.mode {
+        Mode::BrokenDriver { .. } => Stage::Driver,
+        _ => Stage::Probe,
+    };
+    let ctx = ProcessContext::from_env("fixture", stage)?;
     match cli.mode {
+        Mode::BrokenDriver { fault } => broken_driver(&ctx, fault),
         Mode::Echo => echo(&ctx),
         Mode::Exit { code, after_ms } => {
             ctx.notify_ready()?;
@@ -93,6 +112,57 @@ fn echo(ctx: &ProcessContext) -> Result<()> {
             Ok(Flow::Continue)
         })
         .on_tick(|_| ctx.dump_metrics().map(|_| Flow::Continue));
+    EventLoop::new()
+        .tick(Duration::from_millis(100))
+        .serve(&mut (), handlers)?;
+    Ok(())
+}
+
+fn broken_driver(ctx: &ProcessContext, fault: DriverFault) -> Result<()> {
+    let control = ctx.subscriber(&topics::TRIAL_CONTROL)?;
+    let commands = ctx.subscriber(&topics::HAND_COMMAND)?;
+    let clouds = ctx.publisher(&topics::CAMERA_CLOUD)?;
+    let states = ctx.publisher(&topics::HAND_STATE)?;
+    ctx.notify_ready()?;
+    let handlers = Handlers::new()
+        .on(&control, |_: &mut (), m| {
+            match Phase::try_from(m.payload.phase) {
+                Ok(Phase::Start) => {
+                    clouds.publish(|cloud| {
+                        cloud.header.trial = m.payload.header.trial;
+                        cloud.camera_pose = Pose::IDENTITY;
+                        // A ring of points around a 5 cm cylinder's near side.
+                        for (i, p) in cloud.points[..100].iter_mut().enumerate() {
+                            let a = i as f32 * 0.03 - 1.5;
+                            *p = [0.05 * a.cos(), 0.05 * a.sin(), 0.002 * i as f32];
+                        }
+                        cloud.count = 100;
+                        if fault == DriverFault::Nan {
+                            cloud.points[7][1] = f32::NAN;
+                        }
+                    })?;
+                    Ok(Flow::Continue)
+                }
+                Ok(Phase::Shutdown) => Ok(Flow::Stop),
+                _ => Ok(Flow::Continue),
+            }
+        })
+        .on(&commands, |_, m| {
+            if fault == DriverFault::Mute {
+                return Ok(Flow::Continue);
+            }
+            let command = m.payload;
+            states.publish(|state| {
+                state.header.trial = command.header.trial;
+                state.header.attempt = command.header.attempt;
+                state.step = command.step;
+                state.wrist = command.wrist;
+                state.fingertips = [Pose::IDENTITY; FINGERS];
+                state.joints = [f64::NAN; shared_types::HAND_JOINTS];
+                state.status = HandStatus::Done.as_u32();
+            })?;
+            Ok(Flow::Continue)
+        });
     EventLoop::new()
         .tick(Duration::from_millis(100))
         .serve(&mut (), handlers)?;

@@ -1,12 +1,13 @@
 //! The smallest driver that keeps the driver contract (README, "Writing a driver"): each trial
 //! it shows the camera the near side of a ball standing on the table, and it answers every
-//! hand command, the same way each time it is asked, as a pose the hand cannot reach.
+//! hand command of that trial, the same way each time it is asked, as a pose the hand cannot
+//! reach (a squeeze, lift or shake as a grasp it did not make).
 
 use std::time::Duration;
 
 use anyhow::Result;
 use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext};
-use shared_types::{HandStatus, Phase, Pose, Stage, topics};
+use shared_types::{HandMode, HandStatus, Phase, Pose, Stage, topics};
 
 /// The ball: radius and centre (world frame, metres; the table is z = 0).
 const RADIUS: f32 = 0.048;
@@ -21,9 +22,10 @@ fn main() -> Result<()> {
     let states = ctx.publisher(&topics::HAND_STATE)?;
     ctx.notify_ready()?;
     let handlers = Handlers::new()
-        .on(&control, |_: &mut (), m| {
+        .on(&control, |started: &mut Option<u32>, m| {
             match Phase::try_from(m.payload.phase) {
                 Ok(Phase::Start) => {
+                    *started = Some(m.payload.header.trial);
                     clouds.publish(|cloud| {
                         cloud.header.trial = m.payload.header.trial;
                         cloud.camera_pose = Pose::IDENTITY;
@@ -48,15 +50,23 @@ fn main() -> Result<()> {
                 _ => Ok(Flow::Continue),
             }
         })
-        .on(&commands, |_, m| {
+        .on(&commands, |started, m| {
             let command = m.payload;
+            // A trial not started here: the planner repeats the command after the start.
+            if *started != Some(command.header.trial) {
+                return Ok(Flow::Continue);
+            }
+            let status = match HandMode::try_from(command.mode) {
+                Ok(HandMode::Squeeze | HandMode::Lift | HandMode::Shake) => HandStatus::Lost,
+                _ => HandStatus::Infeasible,
+            };
             states.publish(|state| {
                 state.header.trial = command.header.trial;
                 state.header.attempt = command.header.attempt;
                 state.step = command.step;
                 state.wrist = command.wrist;
                 state.fingertips = [Pose::IDENTITY; 3];
-                state.status = HandStatus::Infeasible.as_u32();
+                state.status = status.as_u32();
             })?;
             Ok(Flow::Continue)
         })
@@ -68,6 +78,6 @@ fn main() -> Result<()> {
         });
     EventLoop::new()
         .tick(Duration::from_secs(1))
-        .serve(&mut (), handlers)?;
+        .serve(&mut None, handlers)?;
     Ok(())
 }

@@ -1,0 +1,114 @@
+//! `glance driver-check` against real driver executables: the simulator passes every check of
+//! the driver contract; drivers broken one way each fail the check that names their fault.
+
+use std::process::Command;
+
+use glance_tests::{binary, unique_instance};
+
+/// What `glance driver-check` printed for `driver` with `args`, and whether it passed.
+fn driver_check(driver: &str, args: &[&str], timeout_ms: u64) -> (bool, String) {
+    let instance = unique_instance("driver-check");
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(binary("glance"))
+        .arg("driver-check")
+        .arg(binary(driver))
+        .args(["--timeout-ms", &timeout_ms.to_string(), "--instance"])
+        .arg(&instance)
+        .arg("--out")
+        .arg(dir.path())
+        .arg("--")
+        .args(args)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    (
+        out.status.success(),
+        format!("{stdout}\n--- stderr:\n{stderr}"),
+    )
+}
+
+fn line<'a>(output: &'a str, check: &str) -> Option<&'a str> {
+    output
+        .lines()
+        .find(|l| l.get(6..).is_some_and(|rest| rest.starts_with(check)))
+}
+
+fn passed(output: &str, check: &str) -> bool {
+    line(output, check).is_some_and(|l| l.starts_with("pass"))
+}
+
+fn failed(output: &str, check: &str) -> bool {
+    line(output, check).is_some_and(|l| l.starts_with("FAIL"))
+}
+
+#[test]
+fn the_simulator_passes_every_check_of_the_driver_contract() {
+    let (ok, output) = driver_check("glance-sim", &[], 60_000);
+    assert!(ok, "{output}");
+    for check in [
+        "ready",
+        "camera cloud",
+        "reply to close-guarded",
+        "tactile frames in lock-step",
+        "reply to squeeze",
+        "reply to lift",
+        "reply to shake",
+        "repeated command answered from the record",
+        "reply to move and open",
+        "squeeze of a grasp not made answers lost",
+        "command of a trial not started is ignored",
+        "valid payloads",
+        "clean stop on SIGTERM",
+    ] {
+        assert!(passed(&output, check), "{check}:\n{output}");
+    }
+}
+
+#[test]
+fn a_driver_that_never_answers_fails_the_reply_check() {
+    let (ok, output) = driver_check(
+        "glance-fixture",
+        &["broken-driver", "--fault", "mute"],
+        2_000,
+    );
+    assert!(!ok, "{output}");
+    assert!(
+        passed(&output, "ready") && passed(&output, "camera cloud"),
+        "{output}"
+    );
+    assert!(failed(&output, "reply to close-guarded"), "{output}");
+    assert!(passed(&output, "clean stop on SIGTERM"), "{output}");
+}
+
+#[test]
+fn a_driver_that_publishes_nan_fails_the_cloud_and_validation_checks() {
+    let (ok, output) = driver_check(
+        "glance-fixture",
+        &["broken-driver", "--fault", "nan"],
+        2_000,
+    );
+    assert!(!ok, "{output}");
+    assert!(failed(&output, "camera cloud"), "{output}");
+    assert!(failed(&output, "valid payloads"), "{output}");
+    assert!(output.contains("is not a finite number"), "{output}");
+}
+
+#[test]
+fn the_readmes_minimal_driver_keeps_the_rules_a_driver_without_a_hand_can() {
+    let (ok, output) = driver_check("glance-minimal-driver", &[], 5_000);
+    // It refuses every pose, so no close completes; every rule it can keep, it keeps.
+    assert!(!ok, "{output}");
+    assert!(failed(&output, "reply to close-guarded"), "{output}");
+    for check in [
+        "ready",
+        "camera cloud",
+        "reply to move and open",
+        "squeeze of a grasp not made answers lost",
+        "command of a trial not started is ignored",
+        "valid payloads",
+        "clean stop on SIGTERM",
+    ] {
+        assert!(passed(&output, check), "{check}:\n{output}");
+    }
+}
