@@ -65,14 +65,20 @@ fn the_simulator_passes_every_check_of_the_driver_contract() {
     }
 }
 
-#[test]
-fn a_driver_that_never_answers_fails_the_reply_check() {
+/// The output of the check of the fixture's driver broken by `fault`, which must fail.
+fn broken_driver(fault: &str) -> String {
     let (ok, output) = driver_check(
         "glance-fixture",
-        &["broken-driver", "--fault", "mute"],
+        &["broken-driver", "--fault", fault],
         2_000,
     );
     assert!(!ok, "{output}");
+    output
+}
+
+#[test]
+fn a_driver_that_never_answers_fails_the_reply_check() {
+    let output = broken_driver("mute");
     assert!(
         passed(&output, "ready") && passed(&output, "camera cloud"),
         "{output}"
@@ -83,12 +89,7 @@ fn a_driver_that_never_answers_fails_the_reply_check() {
 
 #[test]
 fn a_driver_that_publishes_nan_fails_the_cloud_and_validation_checks() {
-    let (ok, output) = driver_check(
-        "glance-fixture",
-        &["broken-driver", "--fault", "nan"],
-        2_000,
-    );
-    assert!(!ok, "{output}");
+    let output = broken_driver("nan");
     assert!(failed(&output, "camera cloud"), "{output}");
     assert!(failed(&output, "valid payloads"), "{output}");
     assert!(output.contains("is not a finite number"), "{output}");
