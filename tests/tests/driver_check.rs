@@ -42,27 +42,38 @@ fn failed(output: &str, check: &str) -> bool {
     line(output, check).is_some_and(|l| l.starts_with("FAIL"))
 }
 
+/// The checks every driver can pass, a hand or not.
+const RULES: [&str; 7] = [
+    "ready",
+    "camera cloud",
+    "reply to move and open",
+    "squeeze of a grasp not made answers lost",
+    "command of a trial not started is ignored",
+    "valid payloads",
+    "clean stop on SIGTERM",
+];
+
+/// The checks only a driver that completes a close can pass.
+const GRASP: [&str; 6] = [
+    "reply to close-guarded",
+    "tactile frames in lock-step",
+    "reply to squeeze",
+    "reply to lift",
+    "reply to shake",
+    "repeated command answered from the record",
+];
+
 #[test]
 fn the_simulator_passes_every_check_of_the_driver_contract() {
     let (ok, output) = driver_check("glance-sim", &[], 60_000);
     assert!(ok, "{output}");
-    for check in [
-        "ready",
-        "camera cloud",
-        "reply to close-guarded",
-        "tactile frames in lock-step",
-        "reply to squeeze",
-        "reply to lift",
-        "reply to shake",
-        "repeated command answered from the record",
-        "reply to move and open",
-        "squeeze of a grasp not made answers lost",
-        "command of a trial not started is ignored",
-        "valid payloads",
-        "clean stop on SIGTERM",
-    ] {
+    for check in RULES.iter().chain(&GRASP) {
         assert!(passed(&output, check), "{check}:\n{output}");
     }
+    assert!(
+        output.contains("13 of 13 checks passed"),
+        "a check ran that the test does not know:\n{output}"
+    );
 }
 
 /// The output of the check of the fixture's driver broken by `fault`, which must fail.
@@ -101,15 +112,7 @@ fn the_readmes_minimal_driver_keeps_the_rules_a_driver_without_a_hand_can() {
     // It refuses every pose, so no close completes; every rule it can keep, it keeps.
     assert!(!ok, "{output}");
     assert!(failed(&output, "reply to close-guarded"), "{output}");
-    for check in [
-        "ready",
-        "camera cloud",
-        "reply to move and open",
-        "squeeze of a grasp not made answers lost",
-        "command of a trial not started is ignored",
-        "valid payloads",
-        "clean stop on SIGTERM",
-    ] {
+    for check in RULES {
         assert!(passed(&output, check), "{check}:\n{output}");
     }
 }
