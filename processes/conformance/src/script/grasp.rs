@@ -1,8 +1,8 @@
 //! A grasp made and tested: the guarded close (with its tactile frames in lock-step), the
 //! squeeze, lift and shake of a hold test, and the close sent again.
 
-use glance_kinematics::pose::from_isometry;
 use glance_planner::query::DIM;
+use glance_planner::session::{close_command, hand_command};
 use glance_planner::trial::grasp_domain;
 use glance_planner::{Optimizer, PinchSampler, Spread};
 use shared_types::{HandMode, HandState, HandStatus};
@@ -42,9 +42,7 @@ impl Script<'_> {
         for attempt in 1..=CLOSE_TRIES {
             let query: [f64; DIM] = sampler.ask().try_into().expect("a 12-D query");
             let target = self.hand.target_for(&query);
-            let mut close = self.command(TRIAL, attempt, 1, HandMode::CloseGuarded);
-            close.wrist = from_isometry(&target.wrist);
-            close.joint_targets = target.solution.joints;
+            let close = close_command(TRIAL, attempt, 1, &target);
             let before = self.counterpart.frames().frames.len();
             let Some(reply) = self.counterpart.ask(&close, self.settings.reply_timeout)? else {
                 report.push(Verdict::fail(
@@ -116,7 +114,7 @@ impl Script<'_> {
             ),
         ];
         for (k, (mode, check, allowed)) in steps.into_iter().enumerate() {
-            let command = self.command(TRIAL, grasp.attempt, 2 + k as u32, mode);
+            let command = hand_command(TRIAL, grasp.attempt, 2 + k as u32, mode);
             let reply = self
                 .counterpart
                 .ask(&command, self.settings.reply_timeout)?;

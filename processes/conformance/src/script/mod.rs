@@ -13,7 +13,7 @@ use glance_runtime::{Instance, RuntimeError};
 use glance_supervisor::child::{RunPaths, RunningChild};
 use glance_supervisor::config::{ProcessSpec, Readiness, Restart, Role};
 use nix::sys::signal::Signal;
-use shared_types::{HandCommand, HandMode, HandState};
+use shared_types::{HandCommand, HandState};
 
 use crate::counterpart::Counterpart;
 use crate::verdict::{Report, Verdict};
@@ -190,15 +190,5 @@ impl Script<'_> {
             self.settings.stop_timeout,
         ));
         Ok(())
-    }
-
-    fn command(&self, trial: u32, attempt: u32, step: u32, mode: HandMode) -> HandCommand {
-        let mut c: HandCommand = bytemuck::Zeroable::zeroed();
-        c.header.trial = trial;
-        c.header.attempt = attempt;
-        c.step = step;
-        c.mode = mode.as_u32();
-        c.wrist = shared_types::Pose::IDENTITY;
-        c
     }
 }

@@ -1,6 +1,7 @@
 //! The rules that keep faults harmless, and the commands every driver answers: a move and an
 //! open, `lost` for a grasp not made, silence for a trial not started.
 
+use glance_planner::session::hand_command;
 use shared_types::{HandMode, HandStatus};
 
 use super::{CLOSE_TRIES, CheckError, IGNORED_FOR, Script, TRIAL};
@@ -13,7 +14,7 @@ impl Script<'_> {
         const CHECK: &str = "reply to move and open";
         let mut statuses = Vec::new();
         for (step, mode) in [(1, HandMode::Move), (2, HandMode::Open)] {
-            let mut command = self.command(TRIAL, CLOSE_TRIES + 2, step, mode);
+            let mut command = hand_command(TRIAL, CLOSE_TRIES + 2, step, mode);
             command.wrist.position = [0.0, 0.0, 0.5];
             let reply = self
                 .counterpart
@@ -49,7 +50,7 @@ impl Script<'_> {
     /// A squeeze of an attempt that made no grasp.
     pub(super) fn lost(&self, report: &mut Report) -> Result<(), CheckError> {
         const CHECK: &str = "squeeze of a grasp not made answers lost";
-        let command = self.command(TRIAL, CLOSE_TRIES + 1, 2, HandMode::Squeeze);
+        let command = hand_command(TRIAL, CLOSE_TRIES + 1, 2, HandMode::Squeeze);
         let reply = self
             .counterpart
             .ask(&command, self.settings.reply_timeout)?;
@@ -64,7 +65,7 @@ impl Script<'_> {
     /// A command of a trial the driver was never told of.
     pub(super) fn not_started(&self, report: &mut Report) -> Result<(), CheckError> {
         const CHECK: &str = "command of a trial not started is ignored";
-        let command = self.command(TRIAL + 1, 1, 1, HandMode::Open);
+        let command = hand_command(TRIAL + 1, 1, 1, HandMode::Open);
         let reply = self.counterpart.ask(&command, IGNORED_FOR)?;
         report.push(match reply {
             None => Verdict::pass(CHECK, format!("no reply in {IGNORED_FOR:?}")),

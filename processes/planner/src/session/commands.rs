@@ -9,12 +9,7 @@ use shared_types::{HandCommand, HandMode};
 pub const EXPLORING_STEP: u32 = 1;
 
 /// The guarded close of a grasp target, as command `step` of its attempt.
-pub(crate) fn close_command(
-    trial: u32,
-    attempt: u32,
-    step: u32,
-    target: &HandTarget,
-) -> HandCommand {
+pub fn close_command(trial: u32, attempt: u32, step: u32, target: &HandTarget) -> HandCommand {
     let mut command = hand_command(trial, attempt, step, HandMode::CloseGuarded);
     command.wrist = from_isometry(&target.wrist);
     command.joint_targets = target.solution.joints;
@@ -23,7 +18,7 @@ pub(crate) fn close_command(
 
 /// A command of `mode` for an attempt; the wrist and joints are the caller's to set (the
 /// squeeze, lift and shake act on the grasp in place).
-pub(crate) fn hand_command(trial: u32, attempt: u32, step: u32, mode: HandMode) -> HandCommand {
+pub fn hand_command(trial: u32, attempt: u32, step: u32, mode: HandMode) -> HandCommand {
     let mut command: HandCommand = bytemuck::Zeroable::zeroed();
     command.header.trial = trial;
     command.header.attempt = attempt;

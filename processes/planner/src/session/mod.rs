@@ -15,7 +15,7 @@ use glance_kinematics::HandModel;
 use shared_types::{GpisModel, HandState, HandStatus, Method, Phase, TrialControl};
 use tracing::{info, warn};
 
-pub use commands::EXPLORING_STEP;
+pub use commands::{EXPLORING_STEP, close_command, hand_command};
 
 use crate::config::PlannerConfig;
 use crate::records::Outbox;
