@@ -239,4 +239,10 @@ impl Counterpart {
     pub fn frames(&self) -> FrameLog {
         self.tactile.log()
     }
+
+    /// Why the tactile side stopped answering frames, if it did: a close that then waits in
+    /// vain is the checker's failure, not the driver's.
+    pub fn tactile_error(&self) -> Option<String> {
+        self.tactile.log().error
+    }
 }

@@ -95,6 +95,9 @@ pub enum CheckError {
     /// The scripted pipeline's shared memory failed.
     #[error(transparent)]
     Ipc(#[from] RuntimeError),
+    /// The scripted tactile side stopped answering frames.
+    #[error("the checker's tactile side failed: {0}")]
+    Tactile(String),
 }
 
 /// Runs `driver` under `instance` with its run folder in `run_dir` and checks it against the
@@ -175,6 +178,9 @@ impl Script<'_> {
         {
             self.hold(&grasp, report)?;
             self.repeat(&grasp, report)?;
+        }
+        if let Some(e) = self.counterpart.tactile_error() {
+            return Err(CheckError::Tactile(e));
         }
         self.move_and_open(report)?;
         self.lost(report)?;
