@@ -9,7 +9,7 @@ DEBUG_BIN := target/debug
 help:
 	@echo "make run    set up, build (release) and explore the softball by touch (glance run)"
 	@echo "make test   set up, check formatting and clippy, build and run every test"
-	@echo "make bench  criterion micro-benchmarks, the cross-process latency and reflex benchmarks, the pipeline's throughput"
+	@echo "make bench  criterion micro-benchmarks, the cross-process latency and reflex benchmarks, the pipeline's throughput, the recorder's cost"
 	@echo "make setup  install what the build needs when it is missing (libclang, fontconfig, freetype)"
 
 # iceoryx2 (bindgen) and qhull need libclang; the plots (plotters) need fontconfig and
@@ -67,3 +67,6 @@ bench: build
 	$(RELEASE_BIN)/glance run configs/reflex.toml
 	rm -rf target/bench-exploration
 	$(RELEASE_BIN)/glance run --out target/bench-exploration
+	rm -rf target/bench-recording
+	$(RELEASE_BIN)/glance run --record --attempts 15 --out target/bench-recording
+	$(RELEASE_BIN)/glance-record-bench target/bench-recording/recording.mcap

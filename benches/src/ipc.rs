@@ -26,6 +26,7 @@ const QOS: QoS = QoS {
     max_publishers: 1,
     max_subscribers: 1,
     buffer: 4,
+    max_buffer: 4,
     history: 0,
 };
 

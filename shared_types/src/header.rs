@@ -24,6 +24,8 @@ checked_enum! {
         Planner = 5 => "planner",
         /// A latency benchmark peer.
         Probe = 6 => "probe",
+        /// The recorder: subscribes every topic, publishes none.
+        Recorder = 7 => "recorder",
     }
 }
 

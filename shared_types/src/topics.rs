@@ -17,6 +17,9 @@ pub struct QoS {
     pub max_subscribers: usize,
     /// Samples a subscriber can hold before the oldest is overwritten (safe overflow).
     pub buffer: usize,
+    /// Samples the deepest subscriber may hold: the recorder's, which must see every sample
+    /// while it writes (at least `buffer`).
+    pub max_buffer: usize,
     /// Samples a late subscriber receives on connect.
     pub history: usize,
 }
@@ -49,11 +52,13 @@ impl<T> Topic<T> {
     }
 }
 
-/// Small, frequent payloads: a few readers, room for bursts.
+/// Small, frequent payloads: a few readers, room for bursts; the recorder holds a quarter of a
+/// second of 1 kHz frames.
 const FREQUENT: QoS = QoS {
     max_publishers: 2,
     max_subscribers: 6,
     buffer: 16,
+    max_buffer: 256,
     history: 0,
 };
 
@@ -63,6 +68,7 @@ const LARGE: QoS = QoS {
     max_publishers: 2,
     max_subscribers: 4,
     buffer: 2,
+    max_buffer: 8,
     history: 1,
 };
 
@@ -73,6 +79,7 @@ pub const TRIAL_CONTROL: Topic<TrialControl> = Topic::new(
         max_publishers: 2,
         max_subscribers: 8,
         buffer: 8,
+        max_buffer: 8,
         history: 1,
     },
 );
@@ -101,6 +108,7 @@ pub const TRIAL_RESULT: Topic<TrialResult> = Topic::new(
         max_publishers: 2,
         max_subscribers: 4,
         buffer: 64,
+        max_buffer: 256,
         history: 0,
     },
 );
@@ -109,8 +117,9 @@ pub const TRIAL_FAULT: Topic<TrialFault> = Topic::new(
     "trial/fault",
     QoS {
         max_publishers: 8,
-        max_subscribers: 2,
+        max_subscribers: 3,
         buffer: 16,
+        max_buffer: 16,
         history: 0,
     },
 );
@@ -131,70 +140,70 @@ pub struct Route {
 }
 
 /// The topic graph of a Glance pipeline: the one place that says which role publishes and
-/// which subscribes each topic. A process of one of these roles can open only the ports its
+/// which subscribes each topic; the recorder, when a run records, subscribes every one. A process of one of these roles can open only the ports its
 /// role has here ([`may_open`]).
 pub const ROUTES: &[Route] = &[
     Route {
         topic: TRIAL_CONTROL.name,
         payload: "TrialControl",
         publishers: &[Stage::Supervisor],
-        subscribers: &[Stage::Driver, Stage::Gpis, Stage::Planner],
+        subscribers: &[Stage::Driver, Stage::Gpis, Stage::Planner, Stage::Recorder],
         when: "each trial's start and end, and the shutdown",
     },
     Route {
         topic: CAMERA_CLOUD.name,
         payload: "PointCloud",
         publishers: &[Stage::Driver],
-        subscribers: &[Stage::Gpis, Stage::Planner],
+        subscribers: &[Stage::Gpis, Stage::Planner, Stage::Recorder],
         when: "each trial's start",
     },
     Route {
         topic: HAND_COMMAND.name,
         payload: "HandCommand",
         publishers: &[Stage::Planner],
-        subscribers: &[Stage::Driver],
+        subscribers: &[Stage::Driver, Stage::Recorder],
         when: "each step of an attempt (sent again while unanswered)",
     },
     Route {
         topic: HAND_STATE.name,
         payload: "HandState",
         publishers: &[Stage::Driver],
-        subscribers: &[Stage::Gpis, Stage::Planner],
+        subscribers: &[Stage::Gpis, Stage::Planner, Stage::Recorder],
         when: "each command's end, with the contact set it ended on",
     },
     Route {
         topic: TACTILE_FRAME.name,
         payload: "TactileFrame",
         publishers: &[Stage::Driver],
-        subscribers: &[Stage::Tactile],
+        subscribers: &[Stage::Tactile, Stage::Recorder],
         when: "each control step of a close",
     },
     Route {
         topic: TACTILE_CONTACTS.name,
         payload: "ContactSet",
         publishers: &[Stage::Tactile],
-        subscribers: &[Stage::Driver],
+        subscribers: &[Stage::Driver, Stage::Recorder],
         when: "each tactile frame",
     },
     Route {
         topic: GPIS_MODEL.name,
         payload: "GpisModel",
         publishers: &[Stage::Gpis],
-        subscribers: &[Stage::Planner],
+        subscribers: &[Stage::Planner, Stage::Recorder],
         when: "each update of the shape model",
     },
     Route {
         topic: TRIAL_RESULT.name,
         payload: "TrialResult",
         publishers: &[Stage::Planner],
-        subscribers: &[Stage::Supervisor],
+        subscribers: &[Stage::Supervisor, Stage::Recorder],
         when: "each attempt, hold test and trial summary",
     },
     Route {
         topic: TRIAL_FAULT.name,
         payload: "TrialFault",
         publishers: &[Stage::Driver, Stage::Gpis, Stage::Planner],
-        subscribers: &[Stage::Supervisor],
+        subscribers: &[Stage::Supervisor, Stage::Recorder],
         when: "a trial that cannot go on",
     },
 ];

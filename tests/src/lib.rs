@@ -16,6 +16,7 @@ pub const CLOUD_ECHO: Topic<PointCloud> = Topic::new(
         max_publishers: 2,
         max_subscribers: 4,
         buffer: 2,
+        max_buffer: 2,
         history: 0,
     },
 );

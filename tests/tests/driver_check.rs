@@ -1,21 +1,35 @@
 //! `glance driver-check` against real driver executables: the simulator passes every check of
-//! the driver contract; drivers broken one way each fail the check that names their fault.
+//! the driver contract, and so does `glance-replay` playing back the recording of that check;
+//! drivers broken one way each fail the check that names their fault.
 
+use std::path::Path;
 use std::process::Command;
 
 use glance_tests::{binary, unique_instance};
 
 /// What `glance driver-check` printed for `driver` with `args`, and whether it passed.
 fn driver_check(driver: &str, args: &[&str], timeout_ms: u64) -> (bool, String) {
-    let instance = unique_instance("driver-check");
     let dir = tempfile::tempdir().unwrap();
+    driver_check_in(dir.path(), &[], driver, args, timeout_ms)
+}
+
+/// `glance driver-check` with the checker's `flags`, its run folder `dir`.
+fn driver_check_in(
+    dir: &Path,
+    flags: &[&str],
+    driver: &str,
+    args: &[&str],
+    timeout_ms: u64,
+) -> (bool, String) {
+    let instance = unique_instance("driver-check");
     let out = Command::new(binary("glance"))
         .arg("driver-check")
         .arg(binary(driver))
         .args(["--timeout-ms", &timeout_ms.to_string(), "--instance"])
         .arg(&instance)
         .arg("--out")
-        .arg(dir.path())
+        .arg(dir)
+        .args(flags)
         .arg("--")
         .args(args)
         .output()
@@ -63,16 +77,73 @@ const GRASP: [&str; 6] = [
     "repeated command answered from the record",
 ];
 
-#[test]
-fn the_simulator_passes_every_check_of_the_driver_contract() {
-    let (ok, output) = driver_check("glance-sim", &[], 60_000);
-    assert!(ok, "{output}");
-    for check in RULES.iter().chain(&GRASP) {
-        assert!(passed(&output, check), "{check}:\n{output}");
+fn passes_every_check(output: &str) {
+    passes(output, &GRASP);
+}
+
+/// Every rule and the grasp checks `grasp` passed, and no other check ran.
+fn passes(output: &str, grasp: &[&str]) {
+    for check in RULES.iter().chain(grasp) {
+        assert!(passed(output, check), "{check}:\n{output}");
     }
     assert!(
         output.contains("13 of 13 checks passed"),
         "a check ran that the test does not know:\n{output}"
+    );
+}
+
+#[test]
+fn the_simulator_and_the_replay_of_its_check_pass_every_check_of_the_driver_contract() {
+    let sim = tempfile::tempdir().unwrap();
+    let (ok, output) = driver_check_in(sim.path(), &["--record"], "glance-sim", &[], 60_000);
+    assert!(ok, "{output}");
+    passes_every_check(&output);
+
+    let recording = sim.path().join("recording.mcap");
+    assert!(
+        output.contains(&format!("recording: {}", recording.display())),
+        "{output}"
+    );
+    let replay = tempfile::tempdir().unwrap();
+    let (ok, output) = driver_check_in(
+        replay.path(),
+        &[],
+        "glance-replay",
+        &["--recording", recording.to_str().unwrap()],
+        60_000,
+    );
+    assert!(ok, "{output}");
+    passes_every_check(&output);
+}
+
+#[test]
+fn the_simulator_on_its_own_clock_keeps_the_contract_at_its_declared_rate() {
+    let settings = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/sim-realtime.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let (ok, output) = driver_check_in(
+        dir.path(),
+        &["--rate-hz", "1000"],
+        "glance-sim",
+        &["--config", settings],
+        60_000,
+    );
+    assert!(ok, "{output}");
+    let mut grasp = GRASP;
+    grasp[1] = "tactile frames at the declared rate";
+    passes(&output, &grasp);
+
+    // The same driver is not lock-step at another declared rate.
+    let (ok, output) = driver_check_in(
+        dir.path().join("slow").as_path(),
+        &["--rate-hz", "250"],
+        "glance-sim",
+        &["--config", settings],
+        60_000,
+    );
+    assert!(!ok, "{output}");
+    assert!(
+        failed(&output, "tactile frames at the declared rate"),
+        "{output}"
     );
 }
 

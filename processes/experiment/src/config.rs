@@ -2,8 +2,9 @@
 //! (`glance-trials`) and how `glance experiment` runs them, parsed strictly in one pass so an
 //! error names the file, the line and the key.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use glance_recorder::RecorderSettings;
 use glance_supervisor::config::{
     ConfigError, Invalid, Pipeline, PipelineSection, ProcessEntry, config_folder, parse_toml,
     read_config,
@@ -20,6 +21,28 @@ struct ConfigFile {
     process: Vec<ProcessEntry>,
     trials: Option<TrialsSection>,
     experiment: Option<ExperimentSection>,
+    record: Option<RecorderSettings>,
+}
+
+/// The process the `[record]` table (or `--record`) adds to a pipeline.
+pub const RECORDER: &str = "recorder";
+
+/// Changes to a config's pipeline from the command line.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    /// Record the run (as a `[record]` table with these settings would).
+    pub record: Option<RecorderSettings>,
+    /// Play this recording back in the driver's place.
+    pub replay: Option<Replay>,
+}
+
+/// `glance-replay` in place of a pipeline's driver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Replay {
+    /// The recording (an MCAP file written by `glance-recorder`).
+    pub recording: PathBuf,
+    /// The process it replaces (the pipeline's driver).
+    pub driver: String,
 }
 
 /// A checked config.
@@ -36,14 +59,54 @@ pub struct Config {
 impl Config {
     /// Reads and checks a config file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        Self::parse(&read_config(path)?, path, config_folder(path))
+        Self::load_with(path, &Overrides::default())
+    }
+
+    /// Reads and checks a config file, changed by `overrides`.
+    pub fn load_with(path: &Path, overrides: &Overrides) -> Result<Self, ConfigError> {
+        Self::parse_with(&read_config(path)?, path, config_folder(path), overrides)
     }
 
     /// Parses and checks config text; `source` names it in errors, relative paths resolve
     /// against `base`.
     pub fn parse(text: &str, source: &Path, base: &Path) -> Result<Self, ConfigError> {
+        Self::parse_with(text, source, base, &Overrides::default())
+    }
+
+    /// As [`Config::parse`], changed by `overrides`.
+    pub fn parse_with(
+        text: &str,
+        source: &Path,
+        base: &Path,
+        overrides: &Overrides,
+    ) -> Result<Self, ConfigError> {
         let file: ConfigFile = parse_toml(text, source)?;
-        let pipeline = Pipeline::from_sections(file.pipeline, &file.process, source, base)?;
+        let mut entries = file.process.clone();
+        if let Some(replay) = &overrides.replay {
+            replay_in(&mut entries, replay).map_err(|e| e.in_file(source))?;
+        }
+        if let Some(record) = overrides.record.as_ref().or(file.record.as_ref()) {
+            record
+                .check()
+                .map_err(|p| Invalid::new("record.mesh_grid", p).in_file(source))?;
+            let mut args = record.args();
+            if source.is_file() {
+                let path = std::path::absolute(source).map_err(|e| {
+                    Invalid::new("record", format!("cannot resolve the config's path: {e}"))
+                        .in_file(source)
+                })?;
+                args.extend(["--pipeline-config".to_owned(), path.display().to_string()]);
+            }
+            if entries.iter().any(|p| p.name() == RECORDER) {
+                return Err(Invalid::new(
+                    "record",
+                    format!("the pipeline has a process named '{RECORDER}' already"),
+                )
+                .in_file(source));
+            }
+            entries.push(ProcessEntry::new(RECORDER, "glance-recorder", args));
+        }
+        let pipeline = Pipeline::from_sections(file.pipeline, &entries, source, base)?;
         if let Some(t) = &file.trials {
             t.check().map_err(|e| e.in_file(source))?;
         }
@@ -62,6 +125,27 @@ impl Config {
             experiment: file.experiment,
         })
     }
+}
+
+/// Puts `glance-replay` with `replay`'s recording in the place of `replay.driver`.
+fn replay_in(entries: &mut [ProcessEntry], replay: &Replay) -> Result<(), Invalid> {
+    let names: Vec<&str> = entries.iter().map(ProcessEntry::name).collect();
+    let problem = format!(
+        "the pipeline has no process '{}' to replace (its processes: {}); name the driver with --driver",
+        replay.driver,
+        names.join(", ")
+    );
+    let driver = entries
+        .iter_mut()
+        .find(|p| p.name() == replay.driver)
+        .ok_or_else(|| Invalid::new("--driver", problem))?;
+    let recording = std::path::absolute(&replay.recording)
+        .map_err(|e| Invalid::new("--replay", e.to_string()))?;
+    driver.run_instead(
+        "glance-replay",
+        vec!["--recording".to_owned(), recording.display().to_string()],
+    );
+    Ok(())
 }
 
 /// The `[experiment]` table: how `glance experiment` runs the trials (docs/design.md, section 5).

@@ -16,7 +16,7 @@ pub mod stats;
 pub mod table;
 pub mod ten_grasps;
 
-pub use config::Config;
+pub use config::{Config, Overrides, RECORDER, Replay};
 pub use lanes::{ExperimentOutcome, run_experiment};
 pub use merge::merge_experiments;
 pub use plan::{ExperimentPlan, PlanError, Shrink};

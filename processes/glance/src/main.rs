@@ -8,9 +8,10 @@ use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use glance_experiment::soak::{SoakOptions, soak};
 use glance_experiment::{
-    Config, ExperimentOutcome, ExperimentPlan, RunOptions, Shard, Shrink, merge_experiments,
-    rewrite_report, run_experiment,
+    Config, ExperimentOutcome, ExperimentPlan, Overrides, Replay, RunOptions, Shard, Shrink,
+    merge_experiments, rewrite_report, run_experiment,
 };
+use glance_recorder::RecorderSettings;
 use glance_report::markdown::trials_table;
 use glance_runtime::RunFolder;
 use glance_supervisor::bench;
@@ -39,6 +40,9 @@ const EXPLORE_CONFIG: &str = include_str!("../../../configs/explore.toml");
         latency.csv, latency.json, processes.json and run.json; an exploring run adds its \
         results, plots, GPIS meshes and pictures and report.md.",
     after_help = "Examples:\n  glance run                        explore the softball by touch (BO, 60 attempts)\n  \
+        glance run --record               ... and record every topic to recording.mcap (Foxglove)\n  \
+        glance run --replay runs/<run>/recording.mcap\n                                    \
+        play a recording back in the driver's place\n  \
         glance bench                      compare iceoryx2 and a Unix socket\n  \
         glance run configs/latency.toml   supervise the pipeline in a config\n  \
         glance experiment configs/paper.toml --objects softball,book --trials 3 --attempts 20\n                                    \
@@ -66,6 +70,8 @@ enum Command {
         /// Objects, methods, trials, attempts and seed in place of the `[trials]` table's.
         #[command(flatten)]
         trials: TrialFlags,
+        #[command(flatten)]
+        recording: RecordingFlags,
     },
     /// Run the paper's protocol (docs/design.md, section 5): every object with every method, many
     /// trials, on several pipelines side by side; then Table I (Markdown and CSV), the
@@ -163,6 +169,15 @@ enum Command {
         /// iceoryx2 instance of the check; default `driver-check-<pid>`.
         #[arg(long, value_name = "NAME")]
         instance: Option<String>,
+        /// The driver streams tactile frames on its own clock at this rate (e.g. glance-sim with
+        /// `[closing] clock = "realtime"`: 1000): the frames check measures the rate instead of
+        /// lock-step.
+        #[arg(long, value_name = "HZ")]
+        rate_hz: Option<f64>,
+        /// Record the check with glance-recorder into <out>/recording.mcap: glance-replay
+        /// plays it back (`glance driver-check glance-replay -- --recording FILE`).
+        #[arg(long)]
+        record: bool,
     },
     /// Remove the shared memory and node records that dead processes left under an instance.
     Clean {
@@ -184,6 +199,35 @@ enum ExperimentCommand {
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
     },
+}
+
+/// Recording a run, and playing one back.
+#[derive(Args)]
+struct RecordingFlags {
+    /// Record every topic of the run to <run folder>/recording.mcap (as a [record] table
+    /// does; open it in Foxglove, play it back with --replay).
+    #[arg(long)]
+    record: bool,
+    /// Play this recording back in the driver's place (glance-replay): the recorded camera
+    /// clouds, tactile frames and replies for the live tactile, shape model and planner. A
+    /// command that differs from the recorded one fails its trial, naming the attempt.
+    #[arg(long, value_name = "RECORDING")]
+    replay: Option<PathBuf>,
+    /// The process --replay replaces.
+    #[arg(long, value_name = "NAME", default_value = "sim", requires = "replay")]
+    driver: String,
+}
+
+impl RecordingFlags {
+    fn overrides(self) -> Overrides {
+        Overrides {
+            record: self.record.then(RecorderSettings::default),
+            replay: self.replay.map(|recording| Replay {
+                recording,
+                driver: self.driver,
+            }),
+        }
+    }
 }
 
 #[derive(Args)]
@@ -219,14 +263,21 @@ fn main() -> ExitCode {
     }
 }
 
-/// The config at `path`, or the built-in `text` (a copy of `name`) without one.
-fn load_or_builtin(path: Option<PathBuf>, text: &str, name: &str) -> Result<Config> {
+/// The config at `path`, or the built-in `text` (a copy of `name`) without one, changed by
+/// `overrides`.
+fn load_or_builtin(
+    path: Option<PathBuf>,
+    text: &str,
+    name: &str,
+    overrides: &Overrides,
+) -> Result<Config> {
     Ok(match path {
-        Some(path) => Config::load(&path)?,
-        None => Config::parse(
+        Some(path) => Config::load_with(&path, overrides)?,
+        None => Config::parse_with(
             text,
             Path::new(&format!("<built-in {name}>")),
             Path::new("."),
+            overrides,
         )?,
     })
 }
@@ -237,8 +288,14 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             config,
             options,
             trials,
+            recording,
         } => {
-            let mut config = load_or_builtin(config, EXPLORE_CONFIG, "configs/explore.toml")?;
+            let mut config = load_or_builtin(
+                config,
+                EXPLORE_CONFIG,
+                "configs/explore.toml",
+                &recording.overrides(),
+            )?;
             if trials != TrialFlags::default() {
                 let section = config
                     .trials
@@ -259,11 +316,20 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             timeout_ms,
             out,
             instance,
+            rate_hz,
+            record,
         } => {
+            if let Some(rate) = rate_hz
+                && !(rate.is_finite() && rate > 0.0)
+            {
+                anyhow::bail!("--rate-hz {rate}: give the driver's frame rate in hertz, above 0");
+            }
             let settings = glance_conformance::CheckSettings {
                 object,
                 seed,
                 reply_timeout: Duration::from_millis(timeout_ms),
+                rate_hz,
+                record,
                 ..Default::default()
             };
             let instance =
@@ -272,10 +338,11 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             let driver = glance_conformance::DriverUnderTest { exec, args };
             let report = glance_conformance::check_driver(&driver, &settings, &out, &instance)?;
             println!("{report}");
-            println!(
-                "driver log: {}",
-                RunFolder::new(out).log("driver").display()
-            );
+            let folder = RunFolder::new(out);
+            println!("driver log: {}", folder.log("driver").display());
+            if record {
+                println!("recording: {}", folder.recording(0).display());
+            }
             Ok(if report.passed() {
                 ExitCode::SUCCESS
             } else {
@@ -283,7 +350,12 @@ fn dispatch(command: Command) -> Result<ExitCode> {
             })
         }
         Command::Bench { config, options } => {
-            let config = load_or_builtin(config, LATENCY_CONFIG, "configs/latency.toml")?;
+            let config = load_or_builtin(
+                config,
+                LATENCY_CONFIG,
+                "configs/latency.toml",
+                &Overrides::default(),
+            )?;
             supervise(&config, options.into(), true)
         }
         Command::Experiment {

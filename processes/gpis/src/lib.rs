@@ -24,7 +24,7 @@ pub mod trial_log;
 pub use com::{CentreOfMass, CentreOfMassGrid, Stopped, centre_of_mass, centre_of_mass_or_stop};
 pub use config::{GpisConfig, Noise};
 pub use error::GpisError;
-pub use mesh::{SurfaceMesh, extract};
+pub use mesh::{SurfaceMesh, extract, level_set};
 pub use metrics::{SurfaceDistance, surface_distance, trimesh};
 pub use model::{Gpis, Prediction, checked_cloud};
 pub use observation::{Kind, Observation, voxel_downsample};

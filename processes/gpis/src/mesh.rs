@@ -8,6 +8,7 @@
 use std::collections::HashMap;
 
 use crate::model::Gpis;
+use crate::scene::SceneBox;
 
 /// A triangle mesh with the model's variance at each vertex.
 #[derive(Debug, Clone, Default)]
@@ -44,9 +45,21 @@ impl SurfaceMesh {
 /// Value given to the padding layer: clearly outside.
 const OUTSIDE: f64 = 1.0;
 
-/// Extracts the zero level set of the mean on an `n`^3 grid over the scene box.
+/// Extracts the zero level set of the mean on an `n`^3 grid over the scene box, with the
+/// model's variance at each vertex.
 pub fn extract(model: &Gpis, n: usize) -> SurfaceMesh {
-    let scene = model.scene();
+    let mut mesh = level_set(model.scene(), n, |p| model.mean(p));
+    mesh.variance = model
+        .predict_batch(&mesh.vertices)
+        .into_iter()
+        .map(|p| p.variance)
+        .collect();
+    mesh
+}
+
+/// The zero level set of `value` sampled on an `n`^3 grid over `scene`, without variance: what
+/// a consumer that has only the mean (the `gpis/model` payload) can draw.
+pub fn level_set(scene: &SceneBox, n: usize, value: impl Fn(&[f64; 3]) -> f64) -> SurfaceMesh {
     let step = scene.extent().map(|e| e / (n - 1) as f64);
     // Padded grid of (n + 2)^3 samples; index 0 and n + 1 are the outside layer.
     let m = n + 2;
@@ -62,7 +75,7 @@ pub fn extract(model: &Gpis, n: usize) -> SurfaceMesh {
     for i in 1..=n {
         for j in 1..=n {
             for k in 1..=n {
-                values[idx(i, j, k)] = model.mean(&position(i, j, k));
+                values[idx(i, j, k)] = value(&position(i, j, k));
             }
         }
     }
@@ -169,14 +182,9 @@ pub fn extract(model: &Gpis, n: usize) -> SurfaceMesh {
             }
         }
     }
-    let variance = model
-        .predict_batch(&vertices)
-        .into_iter()
-        .map(|p| p.variance)
-        .collect();
     SurfaceMesh {
         vertices,
         triangles,
-        variance,
+        variance: Vec::new(),
     }
 }

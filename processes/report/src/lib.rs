@@ -12,6 +12,7 @@ pub mod markdown;
 pub mod picture;
 pub mod plots;
 pub mod progress_curves;
+pub mod reflex;
 pub mod summary;
 
 use std::collections::BTreeMap;
@@ -238,7 +239,16 @@ pub fn write_run_report(
         calibration::write(folder.dir(), &bins)?;
     }
     let path = folder.report();
-    let text = markdown::render(pipeline, summaries, &files, &holds, &bins, latency);
+    let reflex = reflex::read(folder)?;
+    let text = markdown::render(
+        pipeline,
+        summaries,
+        &files,
+        &holds,
+        &bins,
+        reflex.as_ref(),
+        latency,
+    );
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(path)
 }

@@ -150,6 +150,7 @@ pub fn render(
     files: &[TrialFiles],
     holds: &[&ResultLine],
     calibration: &[crate::calibration::Bin],
+    reflex: Option<&crate::reflex::ReflexSummary>,
     latency: &[StageRow],
 ) -> String {
     let mut out = format!(
@@ -171,6 +172,9 @@ pub fn render(
     }
     for (summary, f) in summaries.iter().zip(files) {
         trial_section(&mut out, summary, f);
+    }
+    if let Some(reflex) = reflex {
+        out.push_str(&crate::reflex::markdown(reflex));
     }
     out.push_str("\n## Latency per stage (microseconds)\n\n");
     out.push_str(&table(latency).markdown());

@@ -81,7 +81,7 @@ impl<T: Payload> Services<T> {
             .publish_subscribe::<T>()
             .max_publishers(q.max_publishers)
             .max_subscribers(q.max_subscribers)
-            .subscriber_max_buffer_size(q.buffer)
+            .subscriber_max_buffer_size(q.max_buffer.max(q.buffer))
             .history_size(q.history)
             .enable_safe_overflow(true)
             .open_or_create_with_attributes(&verifier)
@@ -214,16 +214,18 @@ impl<T: Payload> std::fmt::Debug for Subscriber<T> {
 }
 
 impl<T: Payload> Subscriber<T> {
+    /// A subscriber holding up to `buffer` samples (at most the topic's `max_buffer`).
     pub(crate) fn open(
         node: &Node<ipc::Service>,
         topic: &Topic<T>,
+        buffer: usize,
         metrics: Rc<RefCell<Metrics>>,
     ) -> Result<Self, RuntimeError> {
         let services = Services::open(node, topic)?;
         let subscriber = services
             .pubsub
             .subscriber_builder()
-            .buffer_size(topic.qos.buffer)
+            .buffer_size(buffer)
             .create()
             .map_err(|e| RuntimeError::ipc("create a subscriber on", topic.name, e))?;
         let listener = services

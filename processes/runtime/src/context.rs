@@ -134,7 +134,23 @@ impl ProcessContext {
     /// A validating subscriber on `topic` that records hop latency into this process's metrics.
     pub fn subscriber<T: Payload>(&self, topic: &Topic<T>) -> Result<Subscriber<T>, RuntimeError> {
         self.routed(topic.name, false)?;
-        Subscriber::open(&self.node, topic, Rc::clone(&self.metrics))
+        Subscriber::open(
+            &self.node,
+            topic,
+            topic.qos.buffer,
+            Rc::clone(&self.metrics),
+        )
+    }
+
+    /// A subscriber with the topic's deepest buffer (`QoS::max_buffer`), for a process that
+    /// must see every sample although it does slower work between drains (the recorder).
+    pub fn deep_subscriber<T: Payload>(
+        &self,
+        topic: &Topic<T>,
+    ) -> Result<Subscriber<T>, RuntimeError> {
+        self.routed(topic.name, false)?;
+        let depth = topic.qos.max_buffer.max(topic.qos.buffer);
+        Subscriber::open(&self.node, topic, depth, Rc::clone(&self.metrics))
     }
 
     /// Refuses a port the topic graph (`shared_types::topics::ROUTES`) does not give this

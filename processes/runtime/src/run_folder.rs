@@ -40,6 +40,16 @@ impl RunFolder {
         self.dir.join("run.json")
     }
 
+    /// The recording of the run (MCAP), when it records; `k` > 0 names the file a restarted
+    /// recorder goes on in.
+    pub fn recording(&self, k: usize) -> PathBuf {
+        if k == 0 {
+            self.dir.join("recording.mcap")
+        } else {
+            self.dir.join(format!("recording.{k}.mcap"))
+        }
+    }
+
     /// The live state of every process, rewritten when it changes.
     pub fn processes(&self) -> PathBuf {
         self.dir.join("processes.json")
@@ -113,7 +123,17 @@ impl RunFolder {
     /// The true surface of `object` in the world frame (OBJ, metres), when the driver knows
     /// it (a simulator does; a hardware driver may not).
     pub fn truth_mesh(&self, object: &str) -> PathBuf {
-        self.dir.join("truth").join(format!("{object}.obj"))
+        self.truths().join(format!("{object}.obj"))
+    }
+
+    /// How each finger's reflex met its contact in each close (`reflex_log::ReflexLine`).
+    pub fn reflex(&self) -> PathBuf {
+        self.dir.join("reflex.jsonl")
+    }
+
+    /// The folder of the true surfaces (`<object>.obj`).
+    pub fn truths(&self) -> PathBuf {
+        self.dir.join("truth")
     }
 
     /// The report's plots, GPIS meshes (PLY) and pictures, relative to the run folder (the

@@ -102,6 +102,11 @@ pub struct TaxelConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ClosingConfig {
+    /// The clock of a close's tactile frames: `lock-step` (each physics step waits for its
+    /// frame's contacts: reproducible to the byte) or `realtime` (the physics advances with
+    /// wall time, one step and one frame per `physics.dt`, and the reflex acts on the newest
+    /// contacts that have arrived, as with a hand streaming 1 kHz frames: not reproducible).
+    pub clock: ClockSetting,
     /// Each flexion joint starts this much more open than its target, radians.
     pub open_angle: f64,
     /// Closing continues past the target by this fraction of the opening before giving up.
@@ -117,6 +122,17 @@ pub struct ClosingConfig {
     pub stiffness: f32,
     /// See `stiffness`.
     pub damping: f32,
+}
+
+/// The clock of a close (`[closing] clock`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ClockSetting {
+    /// Each step waits for its frame's contacts.
+    #[default]
+    LockStep,
+    /// One step per `physics.dt` of wall time; contacts are taken as they arrive.
+    Realtime,
 }
 
 /// Squeeze, lift and shake.
@@ -246,6 +262,7 @@ impl Default for TaxelConfig {
 impl Default for ClosingConfig {
     fn default() -> Self {
         Self {
+            clock: ClockSetting::LockStep,
             open_angle: 0.35,
             overshoot: 1.0,
             speed: 1.745,

@@ -6,6 +6,8 @@ use glance_kinematics::{HandModel, JointAngles};
 use nalgebra::Isometry3;
 use std::collections::HashMap;
 
+use glance_runtime::reflex_log::ReflexLine;
+
 use shared_types::{
     FINGERS, FingerContact, HandCommand, HandMode, HandState, HandStatus, HoldLoads,
 };
@@ -15,7 +17,7 @@ use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::objects::ObjectModel;
 use crate::world::SimWorld;
-use crate::world::grasp::Reflex;
+use crate::world::grasp::{Reaction, Reflex};
 
 /// What a command did, for `hand/state`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,6 +40,8 @@ pub struct Report {
     pub contacts_seq: u64,
     /// After a squeeze, lift or shake: what the fingers did to the object.
     pub loads: HoldLoads,
+    /// After a close: how each finger's reflex met its contact.
+    pub reactions: [Option<Reaction>; FINGERS],
 }
 
 impl Report {
@@ -55,6 +59,29 @@ impl Report {
         out.contacts = self.contacts;
         out.contacts_seq = self.contacts_seq;
         out.loads = self.loads;
+    }
+}
+
+impl Report {
+    /// The lines of `reflex.jsonl` for this report of `cmd`: one per finger that touched in a
+    /// close, its delay in steps of `dt` seconds.
+    pub fn reflex_lines(&self, cmd: &HandCommand, dt: f64) -> Vec<ReflexLine> {
+        self.reactions
+            .iter()
+            .enumerate()
+            .filter_map(|(finger, r)| {
+                r.map(|r| ReflexLine {
+                    trial: cmd.header.trial,
+                    attempt: cmd.header.attempt,
+                    step: cmd.step,
+                    finger: finger as u32,
+                    touched: r.touched,
+                    stopped: r.stopped,
+                    delay_ms: f64::from(r.stopped - r.touched) * dt * 1e3,
+                    overshoot_mm: r.overshoot * 1e3,
+                })
+            })
+            .collect()
     }
 }
 
@@ -184,6 +211,7 @@ impl Driver {
             contacts: [FingerContact::default(); FINGERS],
             contacts_seq: 0,
             loads: HoldLoads::default(),
+            reactions: [None; FINGERS],
         };
         let Some(world) = self.world.as_mut() else {
             return no_grasp(HandStatus::Fault);
@@ -208,6 +236,7 @@ impl Driver {
             world.reset(stream);
         }
         let mut contacts = ([FingerContact::default(); FINGERS], 0);
+        let mut reactions = [None; FINGERS];
         let wrist = to_isometry(&cmd.wrist);
         let force = if cmd.holding_force > 0.0 {
             cmd.holding_force
@@ -226,6 +255,7 @@ impl Driver {
                 match world.close_guarded(&wrist, &cmd.joint_targets, &mut frame, reflex) {
                     Ok(out) => {
                         contacts = (out.contacts, out.contacts_seq);
+                        reactions = out.reactions;
                         info!(
                             trial = cmd.header.trial,
                             attempt = cmd.header.attempt,
@@ -279,6 +309,7 @@ impl Driver {
             contacts: contacts.0,
             contacts_seq: contacts.1,
             loads,
+            reactions,
         }
     }
 }

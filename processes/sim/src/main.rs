@@ -10,11 +10,15 @@ use clap::Parser;
 use glance_kinematics::HandModel;
 use glance_kinematics::pose::from_isometry;
 use glance_runtime::clock::monotonic_ns;
-use glance_runtime::{EventLoop, Flow, Handlers, ProcessContext, RunFolder, SettingsArgs};
+use glance_runtime::frame_link::FrameLink;
+use glance_runtime::reflex_log::ReflexLog;
+use glance_runtime::{
+    DriverPorts, EventLoop, Flow, Handlers, ProcessContext, RunFolder, SettingsArgs,
+};
 use glance_sim::SimConfig;
 use glance_sim::driver::{Answer, Driver};
-use glance_sim::reflex::{FrameWait, TactileLink};
-use shared_types::{Phase, Stage, topics};
+use glance_sim::reflex::frame_wait;
+use shared_types::{Phase, Stage};
 use tracing::{info, warn};
 
 #[derive(Parser)]
@@ -38,7 +42,7 @@ fn main() -> Result<()> {
     glance_runtime::logging::init();
     let cli = Cli::parse();
     let config: SimConfig = cli.settings.load()?;
-    let frame_wait = FrameWait::of(&config.closing);
+    let frame_wait = frame_wait(&config);
     let hand = HandModel::load(glance_runtime::env::hand_urdf().as_deref())?;
     if cli.settings.check_config {
         let driver = Driver::new(config, hand);
@@ -53,25 +57,23 @@ fn main() -> Result<()> {
         return Ok(());
     }
     let ctx = ProcessContext::from_env("sim", Stage::Driver)?;
-    let control = ctx.subscriber(&topics::TRIAL_CONTROL)?;
-    let commands = ctx.subscriber(&topics::HAND_COMMAND)?;
-    let contacts = ctx.subscriber(&topics::TACTILE_CONTACTS)?;
-    let clouds = ctx.publisher(&topics::CAMERA_CLOUD)?;
-    let states = ctx.publisher(&topics::HAND_STATE)?;
-    let frames = ctx.publisher(&topics::TACTILE_FRAME)?;
-    let faults = ctx.publisher(&topics::TRIAL_FAULT)?;
+    let ports = DriverPorts::open(&ctx)?;
     ctx.notify_ready()?;
 
+    let dt = f64::from(config.physics.dt);
+    let mut reflex_log = RunFolder::from_env()
+        .map(|folder| ReflexLog::open(&folder.reflex()))
+        .transpose()?;
     let mut driver = Driver::new(config, hand).with_stop(glance_runtime::termination_requested);
     let handlers = Handlers::new()
-        .on(&control, |driver: &mut Driver, m| {
+        .on(&ports.control, |driver: &mut Driver, m| {
             let c = m.payload;
             match Phase::try_from(c.phase) {
                 Ok(Phase::Start) => {
                     let started = monotonic_ns();
                     match driver.start_trial(c.object_name(), c.header.trial, c.seed) {
                         Ok((points, pose)) => {
-                            clouds.publish(|out| {
+                            ports.clouds.publish(|out| {
                                 out.header.trial = c.header.trial;
                                 out.camera_pose = from_isometry(&pose);
                                 out.count = points.len() as u32;
@@ -92,7 +94,7 @@ fn main() -> Result<()> {
                                 "trial started"
                             );
                         }
-                        Err(e) => faults.report(
+                        Err(e) => ports.faults.report(
                             c.header.trial,
                             &format!("the simulator cannot start the trial: {e}"),
                         )?,
@@ -103,14 +105,25 @@ fn main() -> Result<()> {
                 _ => Ok(Flow::Continue),
             }
         })
-        .on(&commands, |driver, m| {
+        .on(&ports.commands, |driver, m| {
             let cmd = m.payload;
             let ids = (cmd.header.trial, cmd.header.attempt);
-            let mut reflex = TactileLink::new(&ctx, &frames, &contacts, frame_wait, ids);
+            let mut reflex = FrameLink::new(&ctx, &ports.frames, &ports.contacts, frame_wait, ids);
             let answer = driver.answer(cmd, &mut reflex);
             reflex.finish()?;
             let report = match answer {
-                Answer::Executed(report) => report,
+                Answer::Executed(report) => {
+                    for line in report.reflex_lines(cmd, dt) {
+                        ctx.metrics().record(
+                            "reflex/reaction-delay",
+                            (line.delay_ms * 1e6).round() as u64,
+                        );
+                        if let Some(log) = reflex_log.as_mut() {
+                            log.append(&line)?;
+                        }
+                    }
+                    report
+                }
                 Answer::Repeated(report) => {
                     info!(
                         trial = cmd.header.trial,
@@ -122,19 +135,14 @@ fn main() -> Result<()> {
                 }
                 Answer::Stopped | Answer::NotStarted => return Ok(Flow::Continue),
             };
-            states.publish(|out| report.fill(cmd, out))?;
+            ports.states.publish(|out| report.fill(cmd, out))?;
             ctx.metrics().record(
                 &format!("stage/sim/{}", report.mode),
                 monotonic_ns().saturating_sub(m.received_ns),
             );
             Ok(Flow::Continue)
         })
-        // A restarted consumer gets the trial's cloud and the last reply from the histories.
-        .on_tick(|_| {
-            clouds.offer_history()?;
-            states.offer_history()?;
-            ctx.dump_metrics().map(|_| Flow::Continue)
-        });
+        .on_tick(|_| ports.tick(&ctx));
     EventLoop::new()
         .tick(Duration::from_secs(1))
         .serve(&mut driver, handlers)?;

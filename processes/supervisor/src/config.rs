@@ -212,6 +212,39 @@ pub struct ProcessEntry {
     slice_us: Option<u64>,
 }
 
+impl ProcessEntry {
+    /// A service named `name` running `exec args`, with every other key at its default (the
+    /// processes a command line adds: the recorder, a replay in the driver's place).
+    pub fn new(name: &str, exec: &str, args: Vec<String>) -> Self {
+        Self {
+            name: name.to_owned(),
+            exec: exec.to_owned(),
+            args,
+            env: BTreeMap::new(),
+            after: Vec::new(),
+            ready: default_readiness(),
+            ready_timeout_ms: default_ready_timeout_ms(),
+            role: default_role(),
+            required: default_required(),
+            restart: Restart::default(),
+            slice_us: None,
+        }
+    }
+
+    /// Runs `exec args` in this entry's place, its name, dependencies, readiness and restarts
+    /// kept (a replay in the driver's place); its own environment is dropped with its program.
+    pub fn run_instead(&mut self, exec: &str, args: Vec<String>) {
+        self.exec = exec.to_owned();
+        self.args = args;
+        self.env.clear();
+    }
+
+    /// The process's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
 fn default_readiness() -> Readiness {
     Readiness::Notify
 }

@@ -4,7 +4,7 @@
 use glance_runtime::RunFolder;
 use glance_runtime::json_lines::{JsonLines, JsonLinesError};
 use serde::{Deserialize, Serialize};
-use shared_types::{HoldSteps, Method, QUERY_DIM, ResultKind};
+use shared_types::{HoldSteps, Method, QUERY_DIM, ResultKind, TrialResult};
 
 /// One line of `results.jsonl`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -85,6 +85,28 @@ impl ResultLine {
             sampled: false,
             hold: None,
             reason: None,
+        }
+    }
+
+    /// The line of the planner's record `r` of the trial `spec`.
+    pub fn of(spec: &crate::spec::TrialSpec, r: &TrialResult) -> Self {
+        let kind = ResultKind::try_from(r.kind).unwrap_or(ResultKind::Attempt);
+        Self {
+            pfc: r.pfc,
+            y: r.y,
+            stable_grasps: r.stable_grasps,
+            attempts: r.attempts,
+            query: r.query,
+            hold_tests: r.hold_tests,
+            lift_passed: r.lift_passed,
+            shake_passed: r.shake_passed,
+            lift_displacement: r.lift_displacement,
+            shake_displacement: r.shake_displacement,
+            touched: r.contacts.map(|c| c.valid == 1),
+            contacts: r.contacts.map(|c| c.point),
+            hold: (kind == ResultKind::Hold).then_some(r.hold),
+            sampled: r.hold_sampled == 1,
+            ..Self::empty(spec, kind, r.header.attempt)
         }
     }
 

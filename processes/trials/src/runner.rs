@@ -161,23 +161,7 @@ impl TrialRunner {
             return Ok(());
         }
         let summary = kind == ResultKind::Summary;
-        let line = ResultLine {
-            pfc: r.pfc,
-            y: r.y,
-            stable_grasps: r.stable_grasps,
-            attempts: r.attempts,
-            query: r.query,
-            hold_tests: r.hold_tests,
-            lift_passed: r.lift_passed,
-            shake_passed: r.shake_passed,
-            lift_displacement: r.lift_displacement,
-            shake_displacement: r.shake_displacement,
-            touched: r.contacts.map(|c| c.valid == 1),
-            contacts: r.contacts.map(|c| c.point),
-            hold: (kind == ResultKind::Hold).then_some(r.hold),
-            sampled: r.hold_sampled == 1,
-            ..ResultLine::empty(&spec, kind, r.header.attempt)
-        };
+        let line = ResultLine::of(&spec, r);
         self.results.append(&line)?;
         if kind == ResultKind::Hold {
             self.progress.set_message(format!(

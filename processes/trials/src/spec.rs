@@ -5,7 +5,7 @@ use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
 
 use serde::{Deserialize, Serialize};
-use shared_types::Method;
+use shared_types::{Method, TrialControl};
 
 use crate::section::TrialsSection;
 
@@ -26,6 +26,23 @@ pub struct TrialSpec {
     /// Stop earlier, once this goal is reached.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub goal: Option<Goal>,
+}
+
+impl TrialSpec {
+    /// The trial a validated `trial/control` start announces.
+    pub fn of_control(c: &TrialControl) -> Self {
+        Self {
+            trial: c.header.trial,
+            object: c.object_name().to_owned(),
+            method: Method::try_from(c.method).unwrap_or(Method::Bo),
+            seed: c.seed,
+            attempts: c.n_stop,
+            goal: (c.goal_grasps > 0).then_some(Goal {
+                grasps: c.goal_grasps,
+                pfc: c.goal_pfc,
+            }),
+        }
+    }
 }
 
 /// A trial that ends once it has found `grasps` grasps with PFC above `pfc` (every attempt

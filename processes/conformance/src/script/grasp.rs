@@ -67,6 +67,7 @@ impl Script<'_> {
                         before,
                         attempt,
                         &reply,
+                        self.settings.rate_hz,
                     ));
                     return Ok(Some(Grasp {
                         attempt,
@@ -162,18 +163,30 @@ impl Script<'_> {
 }
 
 /// The frames of attempt `attempt`'s close (those after the first `before`): tagged
-/// `attempt << 32 | 1, 2, ...` in order, stamped in order, and the reply names one of them.
-fn frames_of_close(log: &FrameLog, before: usize, attempt: u32, reply: &HandState) -> Verdict {
-    const CHECK: &str = "tactile frames in lock-step";
+/// `attempt << 32 | 1, 2, ...` in order, stamped in order, the reply names one of them, and a
+/// driver on its own clock (`rate_hz`) publishes them at that rate (median interval within
+/// 10 %).
+fn frames_of_close(
+    log: &FrameLog,
+    before: usize,
+    attempt: u32,
+    reply: &HandState,
+    rate_hz: Option<f64>,
+) -> Verdict {
+    let check = if rate_hz.is_some() {
+        "tactile frames at the declared rate"
+    } else {
+        "tactile frames in lock-step"
+    };
     let frames = &log.frames[before.min(log.frames.len())..];
     if frames.is_empty() {
-        return Verdict::fail(CHECK, "a completed close published no tactile frame");
+        return Verdict::fail(check, "a completed close published no tactile frame");
     }
     for (k, f) in frames.iter().enumerate() {
         let want = (u64::from(attempt) << 32) | (k as u64 + 1);
         if f.seq != want || f.attempt != attempt || f.trial != TRIAL {
             return Verdict::fail(
-                CHECK,
+                check,
                 format!(
                     "frame {} is tagged trial {}, attempt {}, seq {:#x}; want trial {TRIAL}, attempt {attempt}, seq {want:#x}",
                     k + 1,
@@ -188,20 +201,40 @@ fn frames_of_close(log: &FrameLog, before: usize, attempt: u32, reply: &HandStat
         .windows(2)
         .any(|w| w[1].published_ns < w[0].published_ns)
     {
-        return Verdict::fail(CHECK, "publish stamps go backwards");
+        return Verdict::fail(check, "publish stamps go backwards");
     }
     if reply.contacts_seq != 0 && !frames.iter().any(|f| f.seq == reply.contacts_seq) {
         return Verdict::fail(
-            CHECK,
+            check,
             format!(
                 "the reply names contact set {:#x}, which answers no frame of the close",
                 reply.contacts_seq
             ),
         );
     }
-    Verdict::pass(
-        CHECK,
-        format!("{} frames, tags and stamps in order", frames.len()),
+    let Some(rate) = rate_hz else {
+        return Verdict::pass(
+            check,
+            format!("{} frames, tags and stamps in order", frames.len()),
+        );
+    };
+    let mut gaps: Vec<u64> = frames
+        .windows(2)
+        .map(|w| w[1].published_ns - w[0].published_ns)
+        .collect();
+    if gaps.is_empty() {
+        return Verdict::fail(check, "one frame: no rate to measure");
+    }
+    gaps.sort_unstable();
+    let at = |p: f64| gaps[((gaps.len() - 1) as f64 * p).round() as usize] as f64 / 1e3;
+    let (median_us, p99_us, period_us) = (at(0.5), at(0.99), 1e6 / rate);
+    Verdict::of(
+        check,
+        (median_us - period_us).abs() <= 0.1 * period_us,
+        format!(
+            "{} frames, median interval {median_us:.0} us (p99 {p99_us:.0} us) against the declared {period_us:.0} us",
+            frames.len()
+        ),
     )
 }
 

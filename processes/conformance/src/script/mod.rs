@@ -53,6 +53,12 @@ pub struct CheckSettings {
     pub reply_timeout: Duration,
     /// The longest wait for the exit after SIGTERM.
     pub stop_timeout: Duration,
+    /// The frame rate of a driver on its own clock (free-running): the frames check measures
+    /// it instead of lock-step. None: lock-step.
+    pub rate_hz: Option<f64>,
+    /// Record the check's session with `glance-recorder` (the run folder's `recording.mcap`):
+    /// `glance-replay` plays it back to a second check.
+    pub record: bool,
 }
 
 impl Default for CheckSettings {
@@ -63,6 +69,8 @@ impl Default for CheckSettings {
             ready_timeout: Duration::from_secs(10),
             reply_timeout: Duration::from_secs(30),
             stop_timeout: Duration::from_secs(3),
+            rate_hz: None,
+            record: false,
         }
     }
 }
@@ -98,6 +106,60 @@ pub enum CheckError {
     /// The scripted tactile side stopped answering frames.
     #[error("the checker's tactile side failed: {0}")]
     Tactile(String),
+    /// The recorder of `--record` failed.
+    #[error("the recorder failed: {0}")]
+    Recorder(String),
+}
+
+/// A service of the check's run folder: `exec` resolved as a pipeline config would (beside
+/// `glance`, then on `PATH`).
+fn service(name: &str, exec: PathBuf, args: Vec<String>, ready_timeout: Duration) -> ProcessSpec {
+    ProcessSpec {
+        name: name.into(),
+        exec,
+        args,
+        env: BTreeMap::new(),
+        after: Vec::new(),
+        ready: Readiness::Notify,
+        ready_timeout,
+        role: Role::Service,
+        required: true,
+        restart: Restart::default(),
+    }
+}
+
+/// Starts `glance-recorder` in the check's run folder and waits until it is ready.
+fn start_recorder(
+    paths: &RunPaths,
+    cwd: &Path,
+    settings: &CheckSettings,
+) -> Result<RunningChild, CheckError> {
+    let failed = |why: String| CheckError::Recorder(why);
+    let exec = glance_supervisor::exec::resolve_executable("glance-recorder", cwd)
+        .map_err(|e| failed(e.to_string()))?;
+    let spec = service("recorder", exec, Vec::new(), settings.ready_timeout);
+    let mut recorder =
+        RunningChild::spawn(&spec, paths, 1, cwd).map_err(|e| failed(e.to_string()))?;
+    let ready = lifecycle::ready(&mut recorder, settings.ready_timeout);
+    if !ready.passed {
+        return Err(failed(format!(
+            "{}; its log: {}",
+            ready.detail,
+            paths.log_file("recorder").display()
+        )));
+    }
+    Ok(recorder)
+}
+
+/// Stops the recorder with SIGTERM and waits for it to finish its file.
+fn stop_recorder(mut recorder: RunningChild, timeout: Duration) -> Result<(), CheckError> {
+    let stopped = lifecycle::stops_on_sigterm(&mut recorder, timeout);
+    if stopped.passed {
+        return Ok(());
+    }
+    recorder.signal(Signal::SIGKILL);
+    let _ = recorder.child.wait();
+    Err(CheckError::Recorder(stopped.detail))
 }
 
 /// Runs `driver` under `instance` with its run folder in `run_dir` and checks it against the
@@ -117,22 +179,21 @@ pub fn check_driver(
         dir: run_dir.into(),
         source,
     })?;
-    let spec = ProcessSpec {
-        name: "driver".into(),
-        exec: driver.exec.clone(),
-        args: driver.args.clone(),
-        env: BTreeMap::new(),
-        after: Vec::new(),
-        ready: Readiness::Notify,
-        ready_timeout: settings.ready_timeout,
-        role: Role::Service,
-        required: true,
-        restart: Restart::default(),
-    };
+    let spec = service(
+        "driver",
+        driver.exec.clone(),
+        driver.args.clone(),
+        settings.ready_timeout,
+    );
     let cwd = std::env::current_dir().map_err(|source| CheckError::Folder {
         dir: run_dir.into(),
         source,
     })?;
+    let recorder = if settings.record {
+        Some(start_recorder(&paths, &cwd, settings)?)
+    } else {
+        None
+    };
     let mut child =
         RunningChild::spawn(&spec, &paths, 1, &cwd).map_err(|source| CheckError::Spawn {
             exec: driver.exec.clone(),
@@ -148,9 +209,10 @@ pub fn check_driver(
     let outcome = run.checks(&mut child, &mut report);
     child.signal(Signal::SIGKILL);
     let _ = child.child.wait();
+    let recorded = recorder.map_or(Ok(()), |r| stop_recorder(r, settings.stop_timeout));
     drop(counterpart);
     let _ = glance_runtime::remove_instance_files(&iox);
-    outcome.map(|()| report)
+    outcome.and(recorded).map(|()| report)
 }
 
 struct Script<'a> {

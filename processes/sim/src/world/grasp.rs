@@ -25,6 +25,21 @@ pub struct CloseOutcome {
     pub contacts_seq: u64,
     /// The reflex gave up because the process is stopping: the close did not finish.
     pub stopped: bool,
+    /// Per finger, how its reflex met its contact.
+    pub reactions: [Option<Reaction>; FINGERS],
+}
+
+/// How one finger's reflex met its contact: the frame whose contacts first showed the touch,
+/// the step the finger stopped at, and how far its tip travelled in between. In lock-step the
+/// two are the same step; in real time the contacts a step acts on are older.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reaction {
+    /// The frame (= step) whose contacts showed the touch.
+    pub touched: u32,
+    /// The step at which the reflex stopped the finger.
+    pub stopped: u32,
+    /// The fingertip's travel from `touched` to `stopped`, metres.
+    pub overshoot: f64,
 }
 
 /// Result of a lift or shake test.
@@ -180,7 +195,10 @@ impl SimWorld {
             contacts: [FingerContact::default(); FINGERS],
             contacts_seq: 0,
             stopped: false,
+            reactions: [None; FINGERS],
         };
+        // Fingertip positions after each step: where a finger was when its touch was seen.
+        let mut tips: Vec<[nalgebra::Vector3<f64>; FINGERS]> = Vec::new();
         let limit = (s_max / rate.iter().cloned().fold(f64::INFINITY, f64::min)).ceil() as u32
             + SETTLE_STEPS
             + 1;
@@ -200,6 +218,11 @@ impl SimWorld {
             self.hand.set_targets(&mut self.physics, &command, 1.0);
             self.step();
             outcome.steps += 1;
+            tips.push(
+                self.hand
+                    .fingertips(&self.physics)
+                    .map(|t| t.translation.vector),
+            );
             self.fill_tactile_frame(frame);
             let Some(answer) = reflex.contacts(frame) else {
                 outcome.stopped = true;
@@ -219,6 +242,14 @@ impl SimWorld {
                     // finger keeps a light touch instead of springing back off the surface.
                     active[i] = false;
                     outcome.first_contact[i] = Some(outcome.steps);
+                    let touched =
+                        ((answer.seq & u64::from(u32::MAX)) as u32).clamp(1, outcome.steps);
+                    let at = |step: u32| tips[step as usize - 1][i];
+                    outcome.reactions[i] = Some(Reaction {
+                        touched,
+                        stopped: outcome.steps,
+                        overshoot: (at(outcome.steps) - at(touched)).norm(),
+                    });
                 } else if s[i] >= s_max {
                     at_end[i] += 1;
                     active[i] = at_end[i] < SETTLE_STEPS;
