@@ -144,6 +144,22 @@ fn a_recorded_run_replays_to_the_same_results_and_foxglove_can_read_it() {
             .unwrap();
     let triangles = &surface.entities[0].triangles[0];
     assert!(!triangles.points.is_empty() && triangles.points.len() % 3 == 0);
+    // Every surface but at most a few (the topics come in their own order) is coloured by
+    // the variance of the model rebuilt beside the recording.
+    let coloured = recording
+        .messages("/gpis/surface")
+        .iter()
+        .filter(|m| {
+            let update = foxglove::messages::SceneUpdate::decode(&m[..]).unwrap();
+            let t = &update.entities[0].triangles[0];
+            !t.colors.is_empty() && t.colors.len() == t.points.len()
+        })
+        .count();
+    assert!(
+        coloured + 2 >= models.len(),
+        "{coloured} of {} surfaces coloured",
+        models.len()
+    );
     let tf =
         foxglove::messages::FrameTransforms::decode(&recording.messages("/tf")[0][..]).unwrap();
     assert_eq!(tf.transforms.len(), 7, "the palm and two links per finger");

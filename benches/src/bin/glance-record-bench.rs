@@ -41,22 +41,24 @@ impl Costs {
     }
 }
 
-/// Records every payload of `topic` from `source` into `writer`, timing each.
-fn record_all<T: Visualize>(
+/// Recording one payload again.
+type Job<'a> = Box<dyn Fn(&mut RecordWriter) -> Result<(), glance_recorder::RecordError> + 'a>;
+
+/// The payloads of `topic` in `source` as jobs, each with its log time.
+fn jobs_of<'a, T: Visualize>(
     source: &Recording,
     topic: &'static Topic<T>,
-    writer: &mut RecordWriter,
-) -> Result<Costs> {
-    let mut ns = Vec::new();
-    for (i, payload) in source.payloads(topic)?.iter().enumerate() {
-        let started = Instant::now();
-        writer.record(topic, payload, i as u64)?;
-        ns.push(started.elapsed().as_nanos() as u64);
+    into: &mut Vec<(u64, &'static str, Job<'a>)>,
+) -> Result<()> {
+    let times = source.log_times(topic.name);
+    for (payload, &at) in source.payloads(topic)?.into_iter().zip(times) {
+        into.push((
+            at,
+            topic.name,
+            Box::new(move |w| w.record(topic, &payload, at)),
+        ));
     }
-    Ok(Costs {
-        topic: topic.name,
-        ns,
-    })
+    Ok(())
 }
 
 fn main() -> Result<()> {
@@ -64,6 +66,12 @@ fn main() -> Result<()> {
     let source = Recording::open(&cli.recording)?;
     let frames = source.messages(topics::TACTILE_FRAME.name).len().max(1);
     let dir = tempfile::tempdir()?;
+    // The shape model's settings beside the recording (its run folder's), for the variance.
+    let gpis_settings = cli
+        .recording
+        .parent()
+        .map(|run| glance_runtime::RunFolder::new(run).gpis_settings())
+        .filter(|p| p.exists());
     println!("{}: {} tactile frames\n", cli.recording.display(), frames);
     println!(
         "| compression | topic | payloads | p50 us | p99 us | p99.9 us |\n|---|---|---:|---:|---:|---:|"
@@ -75,21 +83,39 @@ fn main() -> Result<()> {
             ..RecorderSettings::default()
         };
         let path = dir.path().join(format!("{compression:?}.mcap"));
-        let mut writer =
-            RecordWriter::create(&path, &settings, HandModel::sdh2()?, Default::default())?;
-        // The trial starts first: a result's JSON names its trial's object and seed.
-        let costs = [
-            record_all(&source, &topics::TRIAL_CONTROL, &mut writer)?,
-            record_all(&source, &topics::CAMERA_CLOUD, &mut writer)?,
-            record_all(&source, &topics::HAND_COMMAND, &mut writer)?,
-            record_all(&source, &topics::TACTILE_FRAME, &mut writer)?,
-            record_all(&source, &topics::TACTILE_CONTACTS, &mut writer)?,
-            record_all(&source, &topics::HAND_STATE, &mut writer)?,
-            record_all(&source, &topics::GPIS_MODEL, &mut writer)?,
-            record_all(&source, &topics::TRIAL_RESULT, &mut writer)?,
-        ];
+        let mut writer = RecordWriter::create(
+            &path,
+            &settings,
+            HandModel::sdh2()?,
+            gpis_settings.clone(),
+            Default::default(),
+        )?;
+        // In the order recorded, so the rebuilt shape model follows the run as it did.
+        let mut jobs = Vec::new();
+        jobs_of(&source, &topics::TRIAL_CONTROL, &mut jobs)?;
+        jobs_of(&source, &topics::CAMERA_CLOUD, &mut jobs)?;
+        jobs_of(&source, &topics::HAND_COMMAND, &mut jobs)?;
+        jobs_of(&source, &topics::TACTILE_FRAME, &mut jobs)?;
+        jobs_of(&source, &topics::TACTILE_CONTACTS, &mut jobs)?;
+        jobs_of(&source, &topics::HAND_STATE, &mut jobs)?;
+        jobs_of(&source, &topics::GPIS_MODEL, &mut jobs)?;
+        jobs_of(&source, &topics::TRIAL_RESULT, &mut jobs)?;
+        jobs.sort_by_key(|(at, _, _)| *at);
+        let mut costs: Vec<Costs> = Vec::new();
+        for (_, topic, job) in &jobs {
+            let started = Instant::now();
+            job(&mut writer)?;
+            let ns = started.elapsed().as_nanos() as u64;
+            match costs.iter_mut().find(|c| c.topic == *topic) {
+                Some(c) => c.ns.push(ns),
+                None => costs.push(Costs {
+                    topic,
+                    ns: vec![ns],
+                }),
+            }
+        }
         writer.finish()?;
-        for c in costs.iter().filter(|c| !c.ns.is_empty()) {
+        for c in &costs {
             println!(
                 "| {compression:?} | {} | {} | {:.1} | {:.1} | {:.1} |",
                 c.topic,

@@ -33,6 +33,19 @@ impl SurfaceMesh {
         !edges.is_empty() && edges.values().all(|&n| n % 2 == 0)
     }
 
+    /// Each vertex's variance within the mesh's own range, 0 (lowest) to 1 (highest): what the
+    /// variance colours span.
+    pub fn variance_shades(&self) -> Vec<f64> {
+        let (lo, hi) = self
+            .variance
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        self.variance.iter().map(|v| (v - lo) / span).collect()
+    }
+
     /// Mean of the per-vertex variance.
     pub fn mean_variance(&self) -> f64 {
         if self.variance.is_empty() {

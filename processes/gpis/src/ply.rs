@@ -19,13 +19,7 @@ pub fn colour(t: f64) -> [u8; 3] {
 
 /// Writes `mesh` as ASCII PLY; colours span the mesh's own variance range.
 pub fn write_ply(path: &Path, mesh: &SurfaceMesh) -> std::io::Result<()> {
-    let (lo, hi) = mesh
-        .variance
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
-    let span = if hi > lo { hi - lo } else { 1.0 };
+    let shades = mesh.variance_shades();
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
     writeln!(
         out,
@@ -42,8 +36,8 @@ pub fn write_ply(path: &Path, mesh: &SurfaceMesh) -> std::io::Result<()> {
         "element face {}\nproperty list uchar int vertex_indices\nend_header",
         mesh.triangles.len()
     )?;
-    for (p, &v) in mesh.vertices.iter().zip(&mesh.variance) {
-        let [r, g, b] = colour((v - lo) / span);
+    for ((p, &v), &shade) in mesh.vertices.iter().zip(&mesh.variance).zip(&shades) {
+        let [r, g, b] = colour(shade);
         writeln!(
             out,
             "{} {} {} {r} {g} {b} {v:e}",

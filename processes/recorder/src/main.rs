@@ -123,7 +123,13 @@ fn main() -> Result<()> {
         .map(|k| folder.recording(k))
         .find(|p| !p.exists())
         .expect("some file name is free");
-    let writer = RecordWriter::create(&path, &cli.settings, hand, about)?;
+    let writer = RecordWriter::create(
+        &path,
+        &cli.settings,
+        hand,
+        Some(folder.gpis_settings()),
+        about,
+    )?;
     info!(file = %path.display(), "recording");
     ctx.notify_ready()?;
 

@@ -29,6 +29,7 @@ pub struct Recording {
     path: PathBuf,
     channels: BTreeMap<String, ChannelInfo>,
     messages: BTreeMap<String, Vec<Vec<u8>>>,
+    log_times: BTreeMap<String, Vec<u64>>,
     metadata: BTreeMap<String, BTreeMap<String, String>>,
     attachments: BTreeMap<String, Vec<u8>>,
 }
@@ -59,6 +60,7 @@ impl Recording {
         }
         let mut channels = BTreeMap::new();
         let mut messages: BTreeMap<String, Vec<Vec<u8>>> = BTreeMap::new();
+        let mut log_times: BTreeMap<String, Vec<u64>> = BTreeMap::new();
         for message in mcap::MessageStream::new(&bytes).map_err(mcap)? {
             let message = message.map_err(mcap)?;
             let c = &message.channel;
@@ -70,6 +72,10 @@ impl Recording {
                     encoding: c.message_encoding.clone(),
                     metadata: c.metadata.clone(),
                 });
+            log_times
+                .entry(c.topic.clone())
+                .or_default()
+                .push(message.log_time);
             messages
                 .entry(c.topic.clone())
                 .or_default()
@@ -85,6 +91,7 @@ impl Recording {
             path: path.to_owned(),
             channels,
             messages,
+            log_times,
             metadata,
             attachments,
         })
@@ -103,6 +110,11 @@ impl Recording {
     /// The messages of `channel`, in the order written.
     pub fn messages(&self, channel: &str) -> &[Vec<u8>] {
         self.messages.get(channel).map_or(&[], Vec::as_slice)
+    }
+
+    /// When each message of `channel` was taken (CLOCK_MONOTONIC ns), in the order written.
+    pub fn log_times(&self, channel: &str) -> &[u64] {
+        self.log_times.get(channel).map_or(&[], Vec::as_slice)
     }
 
     /// The metadata record `name` (`glance`: the run; `glance.totals`: what was recorded).

@@ -30,16 +30,85 @@ pub struct Scene {
     hand: HandModel,
     trials: HashMap<u32, TrialSpec>,
     mesh_grid: usize,
+    shape: ShapeModel,
+}
+
+/// The shape model rebuilt beside the recording, for the variance on its surface (the
+/// `gpis/model` payload carries the mean only): fed what `glance-gpis` is fed, with the
+/// settings it ran with.
+enum ShapeModel {
+    /// Not yet: the settings file `glance-gpis` writes at its start, once it is there.
+    Pending(Option<std::path::PathBuf>),
+    /// Following the run.
+    Tracking(Box<glance_gpis::Tracker>),
+    /// No settings, or the model refused an input: surfaces are drawn without variance.
+    Off,
 }
 
 impl Scene {
-    /// The scene of a run with `hand`, drawing the model's surface on a `mesh_grid`^3 grid.
-    pub fn new(hand: HandModel, mesh_grid: usize) -> Self {
+    /// The scene of a run with `hand`, drawing the model's surface on a `mesh_grid`^3 grid;
+    /// with `gpis_settings` (the run folder's), coloured by the model's variance.
+    pub fn new(
+        hand: HandModel,
+        mesh_grid: usize,
+        gpis_settings: Option<std::path::PathBuf>,
+    ) -> Self {
         Self {
             hand,
             trials: HashMap::new(),
             mesh_grid,
+            shape: ShapeModel::Pending(gpis_settings),
         }
+    }
+
+    /// The rebuilt model, loading the settings on first use.
+    fn tracker(&mut self) -> Option<&mut glance_gpis::Tracker> {
+        if let ShapeModel::Pending(path) = &self.shape {
+            self.shape = match path {
+                Some(path) if path.exists() => {
+                    match glance_runtime::load_settings::<glance_gpis::GpisConfig>(Some(path)) {
+                        Ok(config) => {
+                            ShapeModel::Tracking(Box::new(glance_gpis::Tracker::new(config, None)))
+                        }
+                        Err(e) => {
+                            tracing::warn!("the surfaces are drawn without variance: {e}");
+                            ShapeModel::Off
+                        }
+                    }
+                }
+                Some(_) => return None,
+                None => ShapeModel::Off,
+            };
+        }
+        match &mut self.shape {
+            ShapeModel::Tracking(t) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// Feeds the rebuilt model; an input it refuses turns the variance off.
+    fn feed(
+        &mut self,
+        input: impl FnOnce(&mut glance_gpis::Tracker) -> Result<bool, glance_gpis::TrackError>,
+    ) {
+        if let Some(tracker) = self.tracker()
+            && let Err(e) = input(tracker)
+        {
+            tracing::warn!("the surfaces are drawn without variance from here: {e}");
+            self.shape = ShapeModel::Off;
+        }
+    }
+
+    /// The rebuilt model's surface with its variance, when the model is the one `payload`
+    /// carries (the same attempts applied; the recorder takes the topics in their own order).
+    fn surface(&mut self, payload: &GpisModel) -> Option<glance_gpis::SurfaceMesh> {
+        let grid = self.mesh_grid;
+        let tracker = self.tracker()?;
+        let last = tracker.applied().last().copied().unwrap_or(0);
+        if tracker.trial() != Some(payload.header.trial) || last != payload.header.attempt {
+            return None;
+        }
+        tracker.model().map(|m| glance_gpis::extract(m, grid))
     }
 }
 
@@ -195,6 +264,7 @@ fn entity(id: &str, frame: &str, log_time: u64) -> SceneEntity {
 
 impl Visualize for TrialControl {
     fn views(&self, scene: &mut Scene, _: u64, _: &mut Views) -> Result<(), String> {
+        scene.feed(|t| t.on_control(self));
         if Phase::try_from(self.phase) == Ok(Phase::Start) {
             scene
                 .trials
@@ -205,7 +275,8 @@ impl Visualize for TrialControl {
 }
 
 impl Visualize for shared_types::PointCloud {
-    fn views(&self, _: &mut Scene, log_time: u64, out: &mut Views) -> Result<(), String> {
+    fn views(&self, scene: &mut Scene, log_time: u64, out: &mut Views) -> Result<(), String> {
+        scene.feed(|t| t.on_cloud(self.header.trial, self.points()));
         let points = self.points().iter().map(|p| p.map(f64::from));
         out.push("/camera/cloud", &cloud(points, log_time))
     }
@@ -218,20 +289,41 @@ impl Visualize for GpisModel {
             "/gpis/support",
             &cloud(self.points[..n].iter().copied(), log_time),
         )?;
-        let bounds = glance_gpis::SceneBox {
-            min: self.bounds_min,
-            max: self.bounds_max,
+        // Coloured by the variance when the rebuilt model is this one; else the mean's surface.
+        let (mesh, colors) = match scene.surface(self) {
+            Some(mesh) => {
+                let colors = mesh
+                    .variance_shades()
+                    .into_iter()
+                    .map(|shade| {
+                        let [r, g, b] = glance_gpis::ply::colour(shade);
+                        Color {
+                            r: f64::from(r) / 255.0,
+                            g: f64::from(g) / 255.0,
+                            b: f64::from(b) / 255.0,
+                            a: 1.0,
+                        }
+                    })
+                    .collect();
+                (mesh, Some(colors))
+            }
+            None => {
+                let bounds = glance_gpis::SceneBox {
+                    min: self.bounds_min,
+                    max: self.bounds_max,
+                };
+                let mesh = glance_gpis::level_set(&bounds, scene.mesh_grid, |p| {
+                    glance_gpis::snapshot::payload_mean(self, p)
+                });
+                (mesh, None)
+            }
         };
-        let mesh = glance_gpis::level_set(&bounds, scene.mesh_grid, |p| {
-            glance_gpis::snapshot::payload_mean(self, p)
-        });
+        let corners: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
         let mut surface = entity("surface", WORLD, log_time);
         surface.triangles.push(TriangleListPrimitive {
             pose: Some(pose_of(&Isometry3::identity())),
-            points: mesh
-                .triangles
+            points: corners
                 .iter()
-                .flatten()
                 .map(|&v| {
                     let [x, y, z] = mesh.vertices[v as usize];
                     Point3 { x, y, z }
@@ -242,6 +334,9 @@ impl Visualize for GpisModel {
                 g: 0.7,
                 b: 0.9,
                 a: 0.8,
+            }),
+            colors: colors.map_or_else(Vec::new, |c: Vec<Color>| {
+                corners.iter().map(|&v| c[v as usize]).collect()
             }),
             ..Default::default()
         });
@@ -294,6 +389,7 @@ fn contact_arrow(c: &FingerContact) -> ArrowPrimitive {
 
 impl Visualize for HandState {
     fn views(&self, scene: &mut Scene, log_time: u64, out: &mut Views) -> Result<(), String> {
+        scene.feed(|t| t.on_hand_state(self));
         let wrist = glance_kinematics::pose::to_isometry(&self.wrist);
         let frame = |parent: &str, child: String, iso: &Isometry3<f64>| {
             let p = pose_of(iso);

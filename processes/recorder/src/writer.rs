@@ -114,11 +114,13 @@ pub struct RecordWriter {
 
 impl RecordWriter {
     /// Creates the recording at `path` (refusing to overwrite one), described by `about`
-    /// (run, configs, versions) beside the writer's own version and clock.
+    /// (run, configs, versions) beside the writer's own version and clock; the shape model's
+    /// surfaces carry its variance when `gpis_settings` (the run folder's) appears.
     pub fn create(
         path: &Path,
         settings: &RecorderSettings,
         hand: HandModel,
+        gpis_settings: Option<PathBuf>,
         about: BTreeMap<String, String>,
     ) -> Result<Self, RecordError> {
         let io = |source| RecordError::Io {
@@ -145,7 +147,7 @@ impl RecordWriter {
             mcap,
             channels: HashMap::new(),
             sequence: 0,
-            scene: Scene::new(hand, settings.mesh_grid),
+            scene: Scene::new(hand, settings.mesh_grid, gpis_settings),
             totals: Totals::default(),
             last_frame: None,
         };
