@@ -10,6 +10,7 @@
 pub mod error;
 pub mod raw;
 pub mod reader;
+pub mod scene;
 pub mod visual;
 pub mod writer;
 
