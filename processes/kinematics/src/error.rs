@@ -1,6 +1,6 @@
 //! URDF problems, each naming the joint or element at fault.
 
-/// Why a hand model could not be built.
+/// Why a hand or arm model could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum KinematicsError {
     /// The URDF text does not parse.
@@ -58,6 +58,25 @@ pub enum KinematicsError {
         joint: String,
         /// The joint it must mimic.
         expected: &'static str,
+    },
+    /// An arm whose chain from its root to the hand's palm is not a 7-joint serial arm.
+    #[error("URDF: {0}")]
+    ArmChain(String),
+    /// An effort (torque) limit that is not positive.
+    #[error("URDF: joint '{joint}' has effort limit {effort} (need > 0)")]
+    BadEffort {
+        /// The joint.
+        joint: String,
+        /// Its effort limit, N m.
+        effort: f64,
+    },
+    /// A link whose inertial or collision element Glance cannot use.
+    #[error("URDF: link '{link}': {detail}")]
+    BadLink {
+        /// The link.
+        link: String,
+        /// What is wrong.
+        detail: String,
     },
     /// A joint in the wrong place of its finger's chain.
     #[error("URDF: joint '{joint}' connects '{parent}', expected '{expected}'")]

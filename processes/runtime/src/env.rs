@@ -19,3 +19,11 @@ pub const HAND_URDF: &str = "GLANCE_HAND_URDF";
 pub fn hand_urdf() -> Option<std::path::PathBuf> {
     std::env::var_os(HAND_URDF).map(std::path::PathBuf::from)
 }
+/// The arm's URDF file, for every process that models the arm the hand is mounted on
+/// (unset: the shipped iiwa 7 of `configs/iiwa7.urdf`).
+pub const ARM_URDF: &str = "GLANCE_ARM_URDF";
+
+/// The arm model file the pipeline names, if any.
+pub fn arm_urdf() -> Option<std::path::PathBuf> {
+    std::env::var_os(ARM_URDF).map(std::path::PathBuf::from)
+}

@@ -24,6 +24,7 @@ pub mod logging;
 pub mod metrics;
 pub mod poll;
 pub mod reflex_log;
+pub mod refusal_log;
 pub mod run_folder;
 pub mod sched;
 pub mod settings;

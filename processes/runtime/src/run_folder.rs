@@ -131,6 +131,11 @@ impl RunFolder {
         self.dir.join("reflex.jsonl")
     }
 
+    /// Every command the driver refused, with its cause (`refusal_log::RefusalLine`).
+    pub fn refusals(&self) -> PathBuf {
+        self.dir.join("refusals.jsonl")
+    }
+
     /// The folder of the true surfaces (`<object>.obj`).
     pub fn truths(&self) -> PathBuf {
         self.dir.join("truth")

@@ -85,7 +85,7 @@ const PAD_DEPTH: f64 = 0.02;
 const SQUEEZE: f64 = 0.003;
 
 /// What a case did.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CaseOutcome {
     /// The guarded close.
     pub close: CloseOutcome,

@@ -24,6 +24,11 @@ pub struct SimConfig {
     pub closing: ClosingConfig,
     /// Squeeze, lift and shake.
     pub hold: HoldConfig,
+    /// What carries the hand: `floating` (a wrist that goes anywhere) or `iiwa` (the arm of
+    /// `GLANCE_ARM_URDF`, default `configs/iiwa7.urdf`).
+    pub mount: Mount,
+    /// The arm, when the hand is on one.
+    pub arm: ArmConfig,
     /// Extra objects from OBJ meshes, by name.
     pub objects: BTreeMap<String, MeshObject>,
 }
@@ -135,6 +140,36 @@ pub enum ClockSetting {
     Realtime,
 }
 
+/// What carries the hand (`mount`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mount {
+    /// A kinematic wrist: every wrist pose is reachable, motions are exact.
+    #[default]
+    Floating,
+    /// The KUKA iiwa (or the arm `GLANCE_ARM_URDF` names): wrist poses it cannot reach or
+    /// that put its links into the table or the object are refused, and every motion is a
+    /// joint trajectory its servos track.
+    Iiwa,
+}
+
+/// The arm's servos and motions (`[arm]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ArmConfig {
+    /// Where the arm waits between attempts, and where every motion starts, degrees.
+    pub ready_deg: [f64; 7],
+    /// Servo position gain per N m of the joint's torque limit, 1/rad.
+    pub stiffness_per_nm: f32,
+    /// Servo damping per N m of the joint's torque limit, s/rad.
+    pub damping_per_nm: f32,
+    /// The last stretch of an approach, along the palm's normal, that the arm drives with
+    /// the physics running, metres (the free-space motion before it is not simulated).
+    pub approach_distance: f64,
+    /// Speed of that stretch, m/s.
+    pub approach_speed: f64,
+}
+
 /// Squeeze, lift and shake.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -207,6 +242,8 @@ impl Default for SimConfig {
             taxels: TaxelConfig::default(),
             closing: ClosingConfig::default(),
             hold: HoldConfig::default(),
+            mount: Mount::Floating,
+            arm: ArmConfig::default(),
             objects: BTreeMap::new(),
         }
     }
@@ -270,6 +307,18 @@ impl Default for ClosingConfig {
             poll_us: 1000,
             stiffness: 20.0,
             damping: 1.0,
+        }
+    }
+}
+
+impl Default for ArmConfig {
+    fn default() -> Self {
+        Self {
+            ready_deg: [0.0, -15.0, 0.0, -100.0, 0.0, 95.0, 0.0],
+            stiffness_per_nm: 100.0,
+            damping_per_nm: 2.0,
+            approach_distance: 0.05,
+            approach_speed: 0.2,
         }
     }
 }
@@ -376,6 +425,20 @@ impl SimConfig {
         non_negative("hold.shake_cycles", f64::from(h.shake_cycles))?;
         positive("hold.max_displacement", f64::from(h.max_displacement))?;
         positive("hold.stiffness", f64::from(h.stiffness))?;
+        let a = &self.arm;
+        for v in a.ready_deg {
+            if !v.is_finite() {
+                return Err(SimError::Config {
+                    field: "arm.ready_deg",
+                    value: format!("{:?}", a.ready_deg),
+                    reason: "must be finite angles",
+                });
+            }
+        }
+        positive("arm.stiffness_per_nm", f64::from(a.stiffness_per_nm))?;
+        non_negative("arm.damping_per_nm", f64::from(a.damping_per_nm))?;
+        non_negative("arm.approach_distance", a.approach_distance)?;
+        positive("arm.approach_speed", a.approach_speed)?;
         Ok(())
     }
 }

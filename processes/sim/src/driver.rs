@@ -2,11 +2,12 @@
 //! states out. A hardware driver would implement the same behaviour over a real hand.
 
 use glance_kinematics::pose::{from_isometry, to_isometry};
-use glance_kinematics::{HandModel, JointAngles};
+use glance_kinematics::{ArmModel, HandModel, JointAngles};
 use nalgebra::Isometry3;
 use std::collections::HashMap;
 
 use glance_runtime::reflex_log::ReflexLine;
+use glance_runtime::refusal_log::{Cause, RefusalLine};
 
 use shared_types::{
     FINGERS, FingerContact, HandCommand, HandMode, HandState, HandStatus, HoldLoads,
@@ -20,7 +21,7 @@ use crate::world::SimWorld;
 use crate::world::grasp::{Reaction, Reflex};
 
 /// What a command did, for `hand/state`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Report {
     /// The command's mode name (for the stage histogram).
     pub mode: &'static str,
@@ -42,6 +43,11 @@ pub struct Report {
     pub loads: HoldLoads,
     /// After a close: how each finger's reflex met its contact.
     pub reactions: [Option<Reaction>; FINGERS],
+    /// After a lift or shake on the arm: the farthest the palm strayed from the test's
+    /// path, metres (0 for the floating hand).
+    pub tracking: f64,
+    /// Why the command was refused, if it was (`refusals.jsonl`).
+    pub refusal: Option<(Cause, String)>,
 }
 
 impl Report {
@@ -63,6 +69,18 @@ impl Report {
 }
 
 impl Report {
+    /// The line of `refusals.jsonl` for this report of `cmd`, if it was refused.
+    pub fn refusal_line(&self, cmd: &HandCommand) -> Option<RefusalLine> {
+        self.refusal.as_ref().map(|(cause, reason)| RefusalLine {
+            trial: cmd.header.trial,
+            attempt: cmd.header.attempt,
+            step: cmd.step,
+            mode: self.mode.to_owned(),
+            cause: *cause,
+            reason: reason.clone(),
+        })
+    }
+
     /// The lines of `reflex.jsonl` for this report of `cmd`: one per finger that touched in a
     /// close, its delay in steps of `dt` seconds.
     pub fn reflex_lines(&self, cmd: &HandCommand, dt: f64) -> Vec<ReflexLine> {
@@ -93,7 +111,7 @@ fn command_id(cmd: &HandCommand) -> CommandId {
 }
 
 /// What the driver does with a command it is given.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Answer {
     /// Executed now.
     Executed(Report),
@@ -110,6 +128,8 @@ pub enum Answer {
 pub struct Driver {
     config: SimConfig,
     hand: HandModel,
+    /// The arm the hand is on with `mount = "iiwa"` (none: the shipped iiwa).
+    arm: Option<ArmModel>,
     world: Option<SimWorld>,
     /// The trial the world is built for.
     trial: Option<u32>,
@@ -127,12 +147,19 @@ impl Driver {
         Self {
             config,
             hand,
+            arm: None,
             world: None,
             trial: None,
             replies: HashMap::new(),
             last: None,
             stop: || false,
         }
+    }
+
+    /// The hand on `arm` when the config says `mount = "iiwa"`.
+    pub fn with_arm(mut self, arm: ArmModel) -> Self {
+        self.arm = Some(arm);
+        self
     }
 
     /// Long commands end early, unanswered, once `stop` returns true (a stopping process).
@@ -159,8 +186,14 @@ impl Driver {
         self.last = None;
         self.trial = None;
         let world = self.world.insert(
-            SimWorld::new(self.config.clone(), self.hand.clone(), model, seed)?
-                .with_stop(self.stop),
+            SimWorld::with_arm(
+                self.config.clone(),
+                self.hand.clone(),
+                self.arm.clone(),
+                model,
+                seed,
+            )?
+            .with_stop(self.stop),
         );
         self.trial = Some(trial);
         Ok(world.capture())
@@ -188,13 +221,13 @@ impl Driver {
         }
         let id = command_id(cmd);
         if let Some(report) = self.replies.get(&id) {
-            return Answer::Repeated(*report);
+            return Answer::Repeated(report.clone());
         }
         let report = self.execute(cmd, reflex);
         if (self.stop)() {
             return Answer::Stopped;
         }
-        self.replies.insert(id, report);
+        self.replies.insert(id, report.clone());
         self.last = Some(id);
         Answer::Executed(report)
     }
@@ -212,6 +245,8 @@ impl Driver {
             contacts_seq: 0,
             loads: HoldLoads::default(),
             reactions: [None; FINGERS],
+            tracking: 0.0,
+            refusal: None,
         };
         let Some(world) = self.world.as_mut() else {
             return no_grasp(HandStatus::Fault);
@@ -244,11 +279,17 @@ impl Driver {
             world.config.hold.holding_force
         };
         let mut displacement = 0.0;
+        let mut tracking = 0.0;
+        let mut refusal = None;
+        let mut refuse = |cause, reason: &str| {
+            refusal = Some((cause, reason.to_owned()));
+            infeasible(cmd, reason)
+        };
         let mut loads = HoldLoads::default();
         let status = match mode {
             HandMode::Move => match world.place(&wrist, &cmd.joint_targets) {
                 Ok(()) => HandStatus::Done,
-                Err(e) => infeasible(cmd, &e.reason),
+                Err(e) => refuse(e.cause, &e.reason),
             },
             HandMode::CloseGuarded => {
                 let mut frame: Box<shared_types::TactileFrame> = bytemuck::zeroed_box();
@@ -266,7 +307,7 @@ impl Driver {
                         );
                         HandStatus::Done
                     }
-                    Err(e) => infeasible(cmd, &e.reason),
+                    Err(e) => refuse(e.cause, &e.reason),
                 }
             }
             HandMode::Squeeze => {
@@ -281,17 +322,19 @@ impl Driver {
                 };
                 displacement = out.displacement;
                 loads = out.loads;
+                tracking = out.tracking;
                 info!(
                     attempt = cmd.header.attempt,
                     held = out.held,
-                    "{}: object moved {:.1} mm in the hand",
+                    "{}: object moved {:.1} mm in the hand, the palm {:.1} mm off its path",
                     mode.label(),
-                    out.displacement * 1e3
+                    out.displacement * 1e3,
+                    out.tracking * 1e3
                 );
-                if out.held {
-                    HandStatus::Done
-                } else {
-                    HandStatus::Dropped
+                match (&out.cut_short, out.held) {
+                    (Some(reason), _) => refuse(Cause::ArmPath, reason),
+                    (None, true) => HandStatus::Done,
+                    (None, false) => HandStatus::Dropped,
                 }
             }
             HandMode::Open => {
@@ -310,6 +353,8 @@ impl Driver {
             contacts_seq: contacts.1,
             loads,
             reactions,
+            tracking,
+            refusal,
         }
     }
 }

@@ -1,7 +1,7 @@
-//! The SDH2 in rapier: a dynamic palm held by a fixed joint to a kinematic wrist (the
-//! free-floating hand), and the fingers as one multibody rooted at the palm, each joint a
-//! position motor with the URDF's effort as force limit. Finger links are cylinders of the
-//! pad radius along the link.
+//! The SDH2 in rapier: a dynamic palm held by a fixed joint to what carries it (a kinematic
+//! wrist, the free-floating hand, or the arm's flange), and the fingers as one multibody
+//! rooted at the palm, each joint a position motor with the URDF's effort as force limit.
+//! Finger links are cylinders of the pad radius along the link.
 
 use glance_kinematics::pad::LINK_RADIUS;
 use glance_kinematics::{Finger, HandModel, JointAngles};
@@ -35,8 +35,11 @@ struct Actuator {
 pub struct SimHand {
     /// The kinematic model.
     pub model: HandModel,
-    /// The kinematic wrist body.
+    /// The body carrying the palm: the kinematic wrist of the floating hand, or the arm's
+    /// flange.
     pub wrist: RigidBodyHandle,
+    /// Whether the wrist is the floating hand's kinematic body (moved by setting it).
+    floating: bool,
     /// The palm body.
     pub palm: RigidBodyHandle,
     /// Link bodies per finger: (proximal, distal).
@@ -77,7 +80,13 @@ fn joint_frame(origin: &Isometry3<f64>, axis: &Vector3<f64>) -> (Pose, Pose) {
     (to_pose(&(origin * frame2)), to_pose(&frame2))
 }
 
-fn revolute(origin: &Isometry3<f64>, axis: &Vector3<f64>, limits: [f64; 2]) -> GenericJoint {
+/// A revolute multibody joint at `origin` in its parent, turning about `axis` within `limits`,
+/// its motor force-based (the hand's and the arm's joints alike).
+pub fn revolute_joint(
+    origin: &Isometry3<f64>,
+    axis: &Vector3<f64>,
+    limits: [f64; 2],
+) -> GenericJoint {
     let (frame1, frame2) = joint_frame(origin, axis);
     GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
         .local_frame1(frame1)
@@ -88,22 +97,45 @@ fn revolute(origin: &Isometry3<f64>, axis: &Vector3<f64>, limits: [f64; 2]) -> G
         .build()
 }
 
+/// What carries the palm.
+#[derive(Debug, Clone, Copy)]
+pub enum Carrier {
+    /// A kinematic wrist body, created with the hand: the free-floating hand.
+    Floating,
+    /// A body of the arm, the palm at `tool` in its frame.
+    Flange {
+        /// The arm's last link.
+        body: RigidBodyHandle,
+        /// The palm in that link's frame.
+        tool: Isometry3<f64>,
+    },
+}
+
 impl SimHand {
-    /// Builds the hand with its palm at `wrist` and joints at `q`.
+    /// Builds the hand with its palm at `wrist` and joints at `q`, carried by `carrier`.
     pub fn build(
         world: &mut PhysicsWorld,
         model: HandModel,
+        carrier: Carrier,
         wrist: &Isometry3<f64>,
         q: &JointAngles,
         friction: f32,
         gains: (f32, f32),
     ) -> Self {
         let wrist_pose = to_pose(wrist);
-        let wrist_body = world.insert_body(
-            RigidBodyBuilder::kinematic_velocity_based()
-                .pose(wrist_pose)
-                .can_sleep(false),
-        );
+        let (wrist_body, mount) = match carrier {
+            Carrier::Floating => (
+                world.insert_body(
+                    RigidBodyBuilder::kinematic_velocity_based()
+                        .pose(wrist_pose)
+                        .can_sleep(false),
+                ),
+                FixedJointBuilder::new(),
+            ),
+            Carrier::Flange { body, tool } => {
+                (body, FixedJointBuilder::new().local_frame1(to_pose(&tool)))
+            }
+        };
         let groups = InteractionGroups::new(
             HAND_GROUP,
             Group::ALL ^ HAND_GROUP,
@@ -123,7 +155,7 @@ impl SimHand {
                 .friction_combine_rule(CoefficientCombineRule::Average)
                 .collision_groups(groups),
         );
-        world.insert_impulse_joint(wrist_body, palm, FixedJointBuilder::new());
+        world.insert_impulse_joint(wrist_body, palm, mount);
         let mut link_colliders = [palm_collider; 6];
         let mut links = [(palm, palm); 3];
         let mut actuators = Vec::with_capacity(8);
@@ -145,7 +177,7 @@ impl SimHand {
                         .can_sleep(false),
                 );
                 let (lo, hi) = (chain.mount.lower, chain.mount.upper);
-                let joint = revolute(&chain.mount.origin, &chain.mount.axis, [lo, hi]);
+                let joint = revolute_joint(&chain.mount.origin, &chain.mount.axis, [lo, hi]);
                 let handle = world
                     .insert_multibody_joint(palm, base, joint)
                     .expect("a new link joins the palm's multibody");
@@ -181,7 +213,7 @@ impl SimHand {
                     link_collider(length, mass, friction),
                 );
                 let handle = world
-                    .insert_multibody_joint(parent, body, revolute(origin, axis, limits))
+                    .insert_multibody_joint(parent, body, revolute_joint(origin, axis, limits))
                     .expect("a new link joins the palm's multibody");
                 (
                     body,
@@ -225,6 +257,7 @@ impl SimHand {
         let mut hand = Self {
             model,
             wrist: wrist_body,
+            floating: matches!(carrier, Carrier::Floating),
             palm,
             links,
             link_colliders,
@@ -249,10 +282,12 @@ impl SimHand {
         ]
     }
 
-    /// Puts the hand at `wrist` with joints at `q`, at rest, motors holding `q`.
+    /// Puts the hand at `wrist` with joints at `q`, at rest, motors holding `q` (on the arm,
+    /// `wrist` is where the arm, put in place first, holds the palm).
     pub fn teleport(&mut self, world: &mut PhysicsWorld, wrist: &Isometry3<f64>, q: &JointAngles) {
         let pose = to_pose(wrist);
-        for body in [self.wrist, self.palm] {
+        let carried = self.floating.then_some(self.wrist);
+        for body in carried.into_iter().chain([self.palm]) {
             let rb = &mut world.bodies[body];
             rb.set_position(pose, true);
             rb.set_linvel(Vector::ZERO, true);

@@ -7,15 +7,17 @@ use std::time::Duration;
 
 use anyhow::Result;
 use clap::Parser;
-use glance_kinematics::HandModel;
 use glance_kinematics::pose::from_isometry;
+use glance_kinematics::{ArmModel, HandModel};
 use glance_runtime::clock::monotonic_ns;
 use glance_runtime::frame_link::FrameLink;
 use glance_runtime::reflex_log::ReflexLog;
+use glance_runtime::refusal_log::RefusalLog;
 use glance_runtime::{
     DriverPorts, EventLoop, Flow, Handlers, ProcessContext, RunFolder, SettingsArgs,
 };
 use glance_sim::SimConfig;
+use glance_sim::config::Mount;
 use glance_sim::driver::{Answer, Driver};
 use glance_sim::reflex::frame_wait;
 use shared_types::{Phase, Stage};
@@ -26,8 +28,9 @@ use tracing::{info, warn};
     about = "Glance simulator (driver role)",
     long_about = "Glance simulator in the driver role: a rapier3d world with a table, one object \
         (the seven built-in ones or OBJ meshes from the config), the SDH2 hand on a kinematic \
-        wrist, a depth camera and tactile pads. On trial/control start it builds the world for \
-        the trial's object and publishes camera/cloud; it executes hand/command (move, \
+        wrist or (mount = \"iiwa\") on the KUKA iiwa of GLANCE_ARM_URDF, a depth camera and \
+        tactile pads. On trial/control start it builds the world for the trial's object and \
+        publishes camera/cloud; it executes hand/command (move, \
         close-guarded, squeeze, lift, shake, open) and publishes hand/state. A guarded close \
         runs in lock-step with the tactile process: one tactile/frame per physics step, and \
         the step waits for that frame's tactile/contacts (with a deadline that counts misses)."
@@ -44,8 +47,19 @@ fn main() -> Result<()> {
     let config: SimConfig = cli.settings.load()?;
     let frame_wait = frame_wait(&config);
     let hand = HandModel::load(glance_runtime::env::hand_urdf().as_deref())?;
-    if cli.settings.check_config {
+    let arm = match config.mount {
+        Mount::Floating => None,
+        Mount::Iiwa => Some(ArmModel::load(glance_runtime::env::arm_urdf().as_deref())?),
+    };
+    let rig = |config, hand| {
         let driver = Driver::new(config, hand);
+        match &arm {
+            Some(arm) => driver.with_arm(arm.clone()),
+            None => driver,
+        }
+    };
+    if cli.settings.check_config {
+        let driver = rig(config, hand);
         for name in glance_runtime::objects_to_check() {
             let object = driver.object(&name)?;
             println!(
@@ -64,7 +78,10 @@ fn main() -> Result<()> {
     let mut reflex_log = RunFolder::from_env()
         .map(|folder| ReflexLog::open(&folder.reflex()))
         .transpose()?;
-    let mut driver = Driver::new(config, hand).with_stop(glance_runtime::termination_requested);
+    let mut refusal_log = RunFolder::from_env()
+        .map(|folder| RefusalLog::open(&folder.refusals()))
+        .transpose()?;
+    let mut driver = rig(config, hand).with_stop(glance_runtime::termination_requested);
     let handlers = Handlers::new()
         .on(&ports.control, |driver: &mut Driver, m| {
             let c = m.payload;
@@ -121,6 +138,9 @@ fn main() -> Result<()> {
                         if let Some(log) = reflex_log.as_mut() {
                             log.append(&line)?;
                         }
+                    }
+                    if let (Some(line), Some(log)) = (report.refusal_line(cmd), &mut refusal_log) {
+                        log.append(&line)?;
                     }
                     report
                 }

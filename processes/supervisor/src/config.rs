@@ -85,6 +85,11 @@ pub struct PipelineSection {
     /// hand; default the shipped `configs/sdh2.urdf`.
     #[serde(default)]
     pub hand_urdf: Option<PathBuf>,
+    /// The URDF of the arm the hand is mounted on (relative: to the config's folder) for
+    /// every process that models it (a simulator with `mount = "iiwa"`, a planner that keeps
+    /// to the arm's reach); default the shipped `configs/iiwa7.urdf`.
+    #[serde(default)]
+    pub arm_urdf: Option<PathBuf>,
 }
 
 fn default_stop_timeout_ms() -> u64 {
@@ -470,18 +475,30 @@ impl Pipeline {
                 restart: r,
             });
         }
-        if let Some(urdf) = &mut section.hand_urdf {
+        for (urdf, key, var) in [
+            (
+                &mut section.hand_urdf,
+                "pipeline.hand_urdf",
+                glance_runtime::env::HAND_URDF,
+            ),
+            (
+                &mut section.arm_urdf,
+                "pipeline.arm_urdf",
+                glance_runtime::env::ARM_URDF,
+            ),
+        ] {
+            let Some(urdf) = urdf else { continue };
             *urdf = base.join(&*urdf);
             if !urdf.is_file() {
                 return Err(invalid(
-                    "pipeline.hand_urdf".into(),
+                    key.into(),
                     format!("'{}' is not a file", urdf.display()),
                 ));
             }
-            // Every process that models the hand reads it from the environment.
+            // Every process that models the hand (or the arm) reads it from the environment.
             for p in &mut processes {
                 p.env
-                    .entry(glance_runtime::env::HAND_URDF.to_owned())
+                    .entry(var.to_owned())
                     .or_insert_with(|| urdf.display().to_string());
             }
         }

@@ -4,12 +4,13 @@
 pub mod ik;
 pub mod query;
 
-use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
-use urdf_rs::{Joint, JointType, Robot};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use urdf_rs::Robot;
 
 use crate::error::KinematicsError;
 use crate::finger::{Finger, FingerChain, Revolute};
 use crate::pad::LINK_RADIUS;
+use crate::urdf::{find, fixed, revolute};
 
 /// The 7 actuated joints, in the order of `HandCommand::joint_targets`.
 pub const JOINT_NAMES: [&str; 7] = [
@@ -29,72 +30,6 @@ pub type JointAngles = [f64; 7];
 #[derive(Debug, Clone, PartialEq)]
 pub struct HandModel {
     chains: [FingerChain; 3],
-}
-
-fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
-        UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
-    )
-}
-
-fn find<'a>(robot: &'a Robot, name: &str) -> Result<&'a Joint, KinematicsError> {
-    robot
-        .joints
-        .iter()
-        .find(|j| j.name == name)
-        .ok_or_else(|| KinematicsError::MissingJoint(name.to_owned()))
-}
-
-fn type_name(t: &JointType) -> String {
-    format!("{t:?}").to_lowercase()
-}
-
-fn revolute(joint: &Joint) -> Result<Revolute, KinematicsError> {
-    if !matches!(joint.joint_type, JointType::Revolute) {
-        return Err(KinematicsError::WrongType {
-            joint: joint.name.clone(),
-            found: type_name(&joint.joint_type),
-            expected: "revolute",
-        });
-    }
-    let (lower, upper) = (joint.limit.lower, joint.limit.upper);
-    if !(lower.is_finite() && upper.is_finite() && lower < upper) {
-        return Err(KinematicsError::BadLimits {
-            joint: joint.name.clone(),
-            lower,
-            upper,
-        });
-    }
-    if joint.limit.velocity.is_nan() || joint.limit.velocity <= 0.0 {
-        return Err(KinematicsError::BadVelocity {
-            joint: joint.name.clone(),
-            velocity: joint.limit.velocity,
-        });
-    }
-    let axis = Vector3::new(joint.axis.xyz[0], joint.axis.xyz[1], joint.axis.xyz[2]);
-    let axis = Unit::try_new(axis, 1e-9)
-        .filter(|a| a.iter().all(|v| v.is_finite()))
-        .ok_or_else(|| KinematicsError::BadAxis {
-            joint: joint.name.clone(),
-        })?;
-    Ok(Revolute {
-        origin: pose(&joint.origin),
-        axis,
-        lower,
-        upper,
-    })
-}
-
-fn fixed(joint: &Joint) -> Result<Isometry3<f64>, KinematicsError> {
-    if !matches!(joint.joint_type, JointType::Fixed) {
-        return Err(KinematicsError::WrongType {
-            joint: joint.name.clone(),
-            found: type_name(&joint.joint_type),
-            expected: "fixed",
-        });
-    }
-    Ok(pose(&joint.origin))
 }
 
 fn chain(robot: &Robot, finger: Finger) -> Result<FingerChain, KinematicsError> {
@@ -172,15 +107,7 @@ impl HandModel {
     /// The hand of the URDF file at `path` (an SDH2-like hand: its joints as in
     /// `configs/sdh2.urdf`), or the shipped SDH2 without one; errors name the file.
     pub fn load(path: Option<&std::path::Path>) -> Result<Self, KinematicsError> {
-        let Some(path) = path else {
-            return Self::sdh2();
-        };
-        let in_file = |detail: String| KinematicsError::File {
-            path: path.to_owned(),
-            detail,
-        };
-        let text = std::fs::read_to_string(path).map_err(|e| in_file(e.to_string()))?;
-        Self::from_urdf(&text).map_err(|e| in_file(e.to_string()))
+        crate::urdf::load(path, crate::SDH2_URDF, Self::from_urdf)
     }
 
     /// The kinematic chain of `finger`.

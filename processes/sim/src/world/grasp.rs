@@ -7,7 +7,7 @@ use rapier3d::math::Vector;
 use shared_types::{FINGERS, FingerContact, HoldLoads, TactileFrame};
 
 use super::contacts::LoadMeter;
-use super::{Infeasible, SimWorld, park_pose};
+use super::{Infeasible, SimWorld};
 use crate::convert::to_isometry;
 
 /// How a guarded close went.
@@ -43,7 +43,7 @@ pub struct Reaction {
 }
 
 /// Result of a lift or shake test.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct HoldOutcome {
     /// How far the object moved in the hand during the test, metres.
     pub displacement: f64,
@@ -51,6 +51,12 @@ pub struct HoldOutcome {
     pub held: bool,
     /// What the fingers did to the object during the test.
     pub loads: HoldLoads,
+    /// The farthest the palm strayed from the test's path, metres (the arm's tracking
+    /// error; 0 for the floating hand).
+    pub tracking: f64,
+    /// Why the arm stopped short of the test's path (a joint would pass its limit): the test
+    /// was not done, and the object does not count as held.
+    pub cut_short: Option<String>,
 }
 
 /// The reflex's answer to one frame: its contact set, the set's sequence number, and the
@@ -104,21 +110,19 @@ impl SimWorld {
         (seconds / self.config.physics.dt).round() as u32
     }
 
-    /// Moves the hand straight to `wrist` and joints `q` (a teleport: exploration holds the
-    /// object, and the pose is checked first).
+    /// Moves the hand to `wrist` and joints `q`, the pose checked first (exploration holds
+    /// the object): the floating hand is set there, the arm drives there (world::motion).
     pub fn place(&mut self, wrist: &Isometry3<f64>, q: &JointAngles) -> Result<(), Infeasible> {
         let q = self.hand.model.clamp(q);
         self.check_feasible(wrist, &q)?;
         self.set_object_held(true);
-        self.hand.teleport(&mut self.physics, wrist, &q);
-        Ok(())
+        self.bring(wrist, &q)
     }
 
     /// Takes the hand away from the object and puts the object back in place.
     pub fn park(&mut self) {
         self.set_object_held(true);
-        self.hand
-            .teleport(&mut self.physics, &park_pose(), &[0.0; 7]);
+        self.rest();
     }
 
     /// The pre-shapes a close towards `targets` may start from, in order of preference (the
@@ -297,41 +301,25 @@ impl SimWorld {
         self.hand.palm_pose(&self.physics).inverse() * crate::convert::to_point(com)
     }
 
-    fn drive_wrist(
+    fn hold_test(
         &mut self,
-        seconds: f32,
-        meter: &mut LoadMeter,
-        motion: impl Fn(f32) -> (Vector, Vector),
-    ) {
-        let dt = self.config.physics.dt;
-        for k in 0..self.steps_for(seconds) {
-            if self.stopping() {
-                break;
-            }
-            let (linvel, angvel) = motion(k as f32 * dt);
-            let wrist = &mut self.physics.bodies[self.hand.wrist];
-            wrist.set_linvel(linvel, true);
-            wrist.set_angvel(angvel, true);
-            self.step();
-            meter.add(&self.finger_loads());
-        }
-        let wrist = &mut self.physics.bodies[self.hand.wrist];
-        wrist.set_linvel(Vector::ZERO, true);
-        wrist.set_angvel(Vector::ZERO, true);
-    }
-
-    fn hold_test(&mut self, motion: impl FnOnce(&mut Self, &mut LoadMeter)) -> HoldOutcome {
+        motion: impl FnOnce(&mut Self, &mut LoadMeter) -> Option<String>,
+    ) -> HoldOutcome {
         let before = self.object_in_hand();
         let mut meter = self.meter();
-        motion(self, &mut meter);
+        self.take_tracking();
+        let cut_short = motion(self, &mut meter);
         let settle = self.config.hold.settle_s;
         self.drive_wrist(settle, &mut meter, |_| (Vector::ZERO, Vector::ZERO));
         let after = self.object_in_hand();
         let displacement = (after - before).norm();
         HoldOutcome {
             displacement,
-            held: displacement <= f64::from(self.config.hold.max_displacement),
+            held: cut_short.is_none()
+                && displacement <= f64::from(self.config.hold.max_displacement),
             loads: self.finish_loads(&meter),
+            tracking: self.take_tracking(),
+            cut_short,
         }
     }
 
@@ -345,7 +333,7 @@ impl SimWorld {
         self.hold_test(|world, meter| {
             world.drive_wrist(h.lift_height / h.lift_speed, meter, |_| {
                 (Vector::new(0.0, 0.0, h.lift_speed), Vector::ZERO)
-            });
+            })
         })
     }
 
@@ -353,14 +341,17 @@ impl SimWorld {
     pub fn shake(&mut self) -> HoldOutcome {
         self.set_object_held(false);
         let h = self.config.hold;
-        let palm = to_isometry(self.physics.bodies[self.hand.wrist].position());
+        let palm = match &self.arm {
+            None => to_isometry(self.physics.bodies[self.hand.wrist].position()),
+            Some(arm) => arm.model.palm(&arm.targets(&self.physics)),
+        };
         let x = palm.rotation * nalgebra::Vector3::x();
         let axis = Vector::new(x.x as f32, x.y as f32, x.z as f32);
         self.hold_test(|world, meter| {
             world.drive_wrist(h.shake_cycles / h.shake_frequency, meter, |t| {
                 let w = h.shake_peak * (std::f32::consts::TAU * h.shake_frequency * t).sin();
                 (Vector::ZERO, axis * w)
-            });
+            })
         })
     }
 }

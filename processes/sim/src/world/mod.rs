@@ -4,21 +4,25 @@
 pub mod camera;
 pub mod contacts;
 pub mod grasp;
+pub mod motion;
 mod stick;
 pub mod taxels;
 mod torsion;
 
-use glance_kinematics::{Finger, HandModel, JointAngles};
+use glance_kinematics::{ArmAngles, ArmModel, Finger, HandModel, JointAngles};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
-use crate::config::SimConfig;
+use glance_runtime::refusal_log::Cause;
+
+use crate::arm::SimArm;
+use crate::config::{Mount, SimConfig};
 use crate::convert::{to_isometry, to_pose};
 use crate::error::SimError;
-use crate::hand::SimHand;
+use crate::hand::{Carrier, SimHand};
 use crate::objects::ObjectModel;
 
 /// Collision group of the table.
@@ -33,9 +37,16 @@ pub fn park_pose() -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::new(0.0, 0.0, 1.5), UnitQuaternion::identity())
 }
 
+/// The arm's ready configuration, radians.
+pub fn ready(config: &SimConfig) -> ArmAngles {
+    config.arm.ready_deg.map(f64::to_radians)
+}
+
 /// Why a hand pose was refused.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Infeasible {
+    /// Why, in a word.
+    pub cause: Cause,
     /// Why.
     pub reason: String,
 }
@@ -48,6 +59,8 @@ pub struct SimWorld {
     pub physics: PhysicsWorld,
     /// The hand.
     pub hand: SimHand,
+    /// The arm carrying it (`mount = "iiwa"`), or none for the floating hand.
+    pub arm: Option<SimArm>,
     /// The object.
     pub object: ObjectModel,
     /// The object's body.
@@ -72,6 +85,8 @@ pub struct SimWorld {
     torsion_joints: [Option<ImpulseJointHandle>; 6],
     /// Where each sticking pad holds the object: the object's pose in the pad's link frame.
     anchors: [Option<Pose>; 6],
+    /// The farthest the palm strayed from its planned path in the last motion, metres.
+    tracking: f64,
 }
 
 /// Everything of a [`PhysicsWorld`] that a step changes (the pipelines are workspaces).
@@ -116,9 +131,21 @@ impl SceneState {
 
 impl SimWorld {
     /// Builds the scene for `object`; `seed` (the trial's) is mixed with the config's seed.
+    /// With `mount = "iiwa"` the hand is on the shipped iiwa.
     pub fn new(
         config: SimConfig,
         hand_model: HandModel,
+        object: ObjectModel,
+        seed: u64,
+    ) -> Result<Self, SimError> {
+        Self::with_arm(config, hand_model, None, object, seed)
+    }
+
+    /// As [`SimWorld::new`], with `mount = "iiwa"` on `arm` (none: the shipped iiwa).
+    pub fn with_arm(
+        config: SimConfig,
+        hand_model: HandModel,
+        arm: Option<ArmModel>,
         object: ObjectModel,
         seed: u64,
     ) -> Result<Self, SimError> {
@@ -173,7 +200,42 @@ impl SimWorld {
         );
         let q = [0.0; 7];
         let gains = (config.closing.stiffness, config.closing.damping);
-        let hand = SimHand::build(&mut physics, hand_model, &park_pose(), &q, friction, gains);
+        let arm = match config.mount {
+            Mount::Floating => None,
+            Mount::Iiwa => {
+                let model = match arm {
+                    Some(model) => model,
+                    None => ArmModel::iiwa7()?,
+                };
+                let ready = ready(&config);
+                Some(SimArm::build(
+                    &mut physics,
+                    model,
+                    &ready,
+                    friction,
+                    config.arm,
+                ))
+            }
+        };
+        let (carrier, palm) = match &arm {
+            None => (Carrier::Floating, park_pose()),
+            Some(arm) => (
+                Carrier::Flange {
+                    body: arm.flange(),
+                    tool: arm.model.tool,
+                },
+                arm.model.palm(&ready(&config)),
+            ),
+        };
+        let hand = SimHand::build(
+            &mut physics,
+            hand_model,
+            carrier,
+            &palm,
+            &q,
+            friction,
+            gains,
+        );
         let seed = config.seed ^ seed.wrapping_mul(0x9E37_79B9_7F4A_7C15);
         let rng = ChaCha8Rng::seed_from_u64(seed);
         // Fill the broad phase, so rays and shape queries see the scene before the first step.
@@ -183,6 +245,7 @@ impl SimWorld {
             config,
             physics,
             hand,
+            arm,
             object,
             object_body,
             object_collider,
@@ -196,6 +259,7 @@ impl SimWorld {
             steps: 0,
             torsion_joints: [None; 6],
             anchors: [None; 6],
+            tracking: 0.0,
         })
     }
 
@@ -273,13 +337,9 @@ impl SimWorld {
         to_isometry(self.physics.bodies[self.object_body].position())
     }
 
-    /// Refuses a hand pose whose palm or links would start inside the table or the object
-    /// (at its place on the table, where every placement puts it).
-    pub fn check_feasible(
-        &self,
-        wrist: &Isometry3<f64>,
-        q: &JointAngles,
-    ) -> Result<(), Infeasible> {
+    /// What `shape` at `pose` would be inside of: the table or the object (at its place on
+    /// the table).
+    fn obstacle_at(&self, pose: &Pose, shape: &dyn Shape) -> Option<&'static str> {
         let obstacles = [
             (
                 "the table",
@@ -288,19 +348,49 @@ impl SimWorld {
             ),
             ("the object", self.object_collider, self.object_home),
         ];
-        let lying = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
-        let inside = |pose: &Pose, shape: &dyn Shape| {
-            obstacles.iter().find_map(|(name, handle, at)| {
-                let other = self.physics.colliders[*handle].shape();
-                rapier3d::parry::query::intersection_test(pose, shape, at, other)
-                    .is_ok_and(|hit| hit.intersecting)
-                    .then_some(*name)
-            })
+        obstacles.iter().find_map(|(name, handle, at)| {
+            let other = self.physics.colliders[*handle].shape();
+            rapier3d::parry::query::intersection_test(pose, shape, at, other)
+                .is_ok_and(|hit| hit.intersecting)
+                .then_some(*name)
+        })
+    }
+
+    /// Refuses an arm configuration with a link inside the table or the object; `when` says
+    /// where on its way the arm would be.
+    pub fn check_arm(&self, q: &ArmAngles, when: &str) -> Result<(), Infeasible> {
+        let Some(arm) = &self.arm else {
+            return Ok(());
         };
+        let frames = arm.model.frames(q);
+        for &(segment, handle) in &arm.colliders {
+            let collider = &self.physics.colliders[handle];
+            let local = collider.position_wrt_parent().copied().unwrap_or_default();
+            let pose = to_pose(&frames[segment]) * local;
+            if let Some(what) = self.obstacle_at(&pose, collider.shape()) {
+                return Err(Infeasible {
+                    cause: Cause::ArmCollision,
+                    reason: format!("the arm's link {segment} would be inside {what} {when}"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuses a hand pose whose palm or links would start inside the table or the object
+    /// (at its place on the table, where every placement puts it).
+    pub fn check_feasible(
+        &self,
+        wrist: &Isometry3<f64>,
+        q: &JointAngles,
+    ) -> Result<(), Infeasible> {
+        let lying = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
+        let inside = |pose: &Pose, shape: &dyn Shape| self.obstacle_at(pose, shape);
         let palm = Cylinder::new(0.035, 0.048);
         let palm_pose = to_pose(wrist) * Pose::from_parts(Vector::new(0.0, 0.0, -0.035), lying);
         if let Some(what) = inside(&palm_pose, &palm) {
             return Err(Infeasible {
+                cause: Cause::Hand,
                 reason: format!("the palm would be inside {what}"),
             });
         }
@@ -319,6 +409,7 @@ impl SimWorld {
                     * Pose::from_parts(Vector::new(0.0, 0.0, half), lying);
                 if let Some(what) = inside(&pose, &shape) {
                     return Err(Infeasible {
+                        cause: Cause::Hand,
                         reason: format!("the {} {name} link would start inside {what}", f.name()),
                     });
                 }
