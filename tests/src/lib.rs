@@ -256,30 +256,41 @@ impl Drop for Pipeline {
 /// with `trials` as its `[trials]` table. The planner's prior stops after 2 grasps so tests
 /// stay short; its settings file is written into `dir`. Restarts back off 50 ms.
 pub fn exploration_config(dir: &std::path::Path, trials: &str) -> String {
+    processes_and_trials("", &short_prior(dir, false), trials)
+}
+
+/// Like [`exploration_config`], with the hand on the shipped iiwa (`configs/sim-arm.toml`)
+/// and the planner keeping to the arm's reach (`[reach] restrict = "arm"`).
+pub fn arm_exploration_config(dir: &std::path::Path, trials: &str) -> String {
+    let sim = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/sim-arm.toml");
+    let planner = short_prior(dir, true);
+    processes_and_trials(&format!("\"--config\", \"{sim}\""), &planner, trials)
+}
+
+/// The planner's arguments for its shipped settings with a prior of 2 grasps, written into
+/// `dir`; with `arm`, its queries kept to the arm's reach.
+fn short_prior(dir: &std::path::Path, arm: bool) -> String {
     let planner_config = dir.join("planner.toml");
     let shipped = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../configs/planner.toml"
     ))
     .expect("configs/planner.toml");
-    std::fs::write(
-        &planner_config,
-        shipped.replace("max_attempts = 30", "max_attempts = 2"),
-    )
-    .expect("planner settings written");
-    processes_and_trials(
-        &format!("\"--config\", \"{}\"", planner_config.display()),
-        trials,
-    )
+    let mut text = shipped.replace("max_attempts = 30", "max_attempts = 2");
+    if arm {
+        text = text.replace("restrict = \"any\"", "restrict = \"arm\"");
+    }
+    std::fs::write(&planner_config, text).expect("planner settings written");
+    format!("\"--config\", \"{}\"", planner_config.display())
 }
 
 /// Like [`exploration_config`], with the planner's shipped settings (the full prior, as
 /// `glance run` has it).
 pub fn shipped_exploration_config(trials: &str) -> String {
-    processes_and_trials("", trials)
+    processes_and_trials("", "", trials)
 }
 
-fn processes_and_trials(planner_args: &str, trials: &str) -> String {
+fn processes_and_trials(sim_args: &str, planner_args: &str, trials: &str) -> String {
     let process = |name: &str, bin: &str, after: &str, args: &str| {
         format!(
             "[[process]]\nname = \"{name}\"\nexec = \"{}\"\nafter = [{after}]\nargs = [{args}]\n[process.restart]\nbackoff_ms = 50\n",
@@ -288,7 +299,7 @@ fn processes_and_trials(planner_args: &str, trials: &str) -> String {
     };
     [
         process("tactile", "glance-tactile", "", ""),
-        process("sim", "glance-sim", "\"tactile\"", ""),
+        process("sim", "glance-sim", "\"tactile\"", sim_args),
         process("gpis", "glance-gpis", "", ""),
         process(
             "planner",

@@ -4,6 +4,7 @@ use serde::Deserialize;
 
 use crate::pfc::PfcConfig;
 use crate::prior::PriorConfig;
+use crate::reach::ReachConfig;
 use crate::search::BoConfig;
 
 /// Everything the grasp search needs besides the scene. A settings file may give any part of
@@ -21,6 +22,8 @@ pub struct PlannerConfig {
     pub prior: PriorConfig,
     /// Which grasps the end of a trial tests with lift and shake.
     pub holds: HoldsConfig,
+    /// Which wrist poses the search may ask for.
+    pub reach: ReachConfig,
 }
 
 /// Which grasps a trial tests with lift and shake at its end.
@@ -58,6 +61,7 @@ impl Default for PlannerConfig {
             bo: BoConfig::default(),
             prior: PriorConfig::default(),
             holds: HoldsConfig::default(),
+            reach: ReachConfig::default(),
         }
     }
 }
@@ -120,7 +124,7 @@ impl PlannerConfig {
     pub fn check(&self) -> Result<(), ConfigError> {
         use Range::*;
         let (p, b, h, r) = (&self.pfc, &self.bo, &self.bo.hyper, &self.prior);
-        let checks: [(&'static str, f64, Range); 19] = [
+        let checks: [(&'static str, f64, Range); 20] = [
             ("lambda", self.lambda, Finite),
             ("pfc.samples", p.samples as f64, AtLeast(1)),
             ("pfc.epsilon_threshold", p.epsilon_threshold, NonNegative),
@@ -141,7 +145,15 @@ impl PlannerConfig {
             ("prior.good_pfc", r.good_pfc, Unit),
             ("prior.max_attempts", r.max_attempts as f64, AtLeast(1)),
             ("bo.local_starts", b.local_starts as f64, AtLeast(1)),
+            (
+                "reach.approach_distance",
+                self.reach.approach_distance,
+                NonNegative,
+            ),
         ];
+        for v in self.reach.ready_deg {
+            Finite.check("reach.ready_deg", v)?;
+        }
         for (field, value, range) in checks {
             range.check(field, value)?;
         }

@@ -17,6 +17,7 @@ pub mod pinch;
 pub use glance_kinematics::query;
 pub mod prior;
 pub mod quality;
+pub mod reach;
 pub mod records;
 pub mod search;
 pub mod session;
@@ -36,6 +37,7 @@ pub use pfc::{ComEstimate, NoiseModel, PfcConfig, nominal_epsilon, probability_o
 pub use pinch::{PinchSampler, Spread};
 pub use prior::{Evaluation, Prior, PriorConfig, pre_explore};
 pub use quality::ferrari_canny;
+pub use reach::{Reach, ReachConfig, Restrict};
 pub use search::{BayesOpt, BoConfig, GaussianSearch, Optimizer};
 pub use surface::{Sphere, Surface};
 pub use surrogate::{Hyper, Surrogate};

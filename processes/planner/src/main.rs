@@ -7,11 +7,11 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use clap::Parser;
-use glance_kinematics::HandModel;
-use glance_planner::PlannerConfig;
+use glance_kinematics::{ArmModel, HandModel};
 use glance_planner::records::Outbox;
 use glance_planner::session::Session;
 use glance_planner::timeouts::{Due, Timeouts};
+use glance_planner::{PlannerConfig, Reach, Restrict};
 use glance_runtime::{
     EventLoop, Flow, Handlers, ProcessContext, Publisher, RuntimeError, SettingsArgs,
 };
@@ -114,6 +114,13 @@ fn main() -> Result<()> {
     let cli = Cli::parse();
     let config: PlannerConfig = cli.settings.load()?;
     let hand = HandModel::load(glance_runtime::env::hand_urdf().as_deref())?;
+    let reach = match config.reach.restrict {
+        Restrict::Any => None,
+        Restrict::Arm => {
+            let arm = ArmModel::load(glance_runtime::env::arm_urdf().as_deref())?;
+            Some(Reach::new(&config.reach, arm, hand.clone()))
+        }
+    };
     if cli.settings.checked_only("planner") {
         return Ok(());
     }
@@ -134,9 +141,13 @@ fn main() -> Result<()> {
             glance_runtime::env::RUN_DIR
         );
     }
+    let mut session =
+        Session::new(config, hand, journal).with_stop(glance_runtime::termination_requested);
+    if let Some(reach) = reach {
+        session = session.with_reach(reach);
+    }
     let mut planner = Planner {
-        session: Session::new(config, hand, journal)
-            .with_stop(glance_runtime::termination_requested),
+        session,
         timeouts: Timeouts::default(),
     };
     let send = |p: &mut Planner, out: Outbox| {

@@ -13,11 +13,21 @@ use crate::surrogate::{Hyper, Surrogate};
 pub trait Optimizer {
     /// The next query, inside the domain.
     fn ask(&mut self) -> Vec<f64>;
+    /// The next query that `admissible` admits, when the optimiser finds one among its
+    /// [`ADMISSIBLE_TRIES`] best candidates; else its first choice (which the hand may then
+    /// refuse). By default the optimiser's first choice, admitted or not.
+    fn ask_within(&mut self, admissible: &dyn Fn(&[f64]) -> bool) -> Vec<f64> {
+        let _ = admissible;
+        self.ask()
+    }
     /// The value observed at `x`.
     fn tell(&mut self, x: &[f64], y: f64);
     /// The best observation so far.
     fn best(&self) -> Option<(&[f64], f64)>;
 }
+
+/// Candidates an ask tries against its admissibility test before it gives up.
+pub const ADMISSIBLE_TRIES: usize = 64;
 
 /// Every observation, for `best`.
 #[derive(Debug, Clone, Default)]
@@ -157,6 +167,12 @@ impl BayesOpt {
 
 impl Optimizer for BayesOpt {
     fn ask(&mut self) -> Vec<f64> {
+        self.ask_within(&|_| true)
+    }
+
+    /// EI's maximiser among the admitted: the polished starts best first, then unpolished
+    /// candidates best first, at ranks spread over the whole list.
+    fn ask_within(&mut self, admissible: &dyn Fn(&[f64]) -> bool) -> Vec<f64> {
         let d = self.domain.dim();
         self.rng = ask_rng(self.seed, self.history.len());
         let Some((best_x, best)) = self.history.best() else {
@@ -180,14 +196,36 @@ impl Optimizer for BayesOpt {
             .map(|u| (self.ei(&u, best), u))
             .collect();
         scored.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let chosen = scored
-            .into_iter()
-            .take(self.config.local_starts.max(1))
-            .map(|(_, u)| self.polish(u, best))
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(u, _)| u)
+        let starts = self.config.local_starts.max(1).min(scored.len());
+        let mut polished: Vec<(Vec<f64>, f64)> = scored[..starts]
+            .iter()
+            .map(|(_, u)| self.polish(u.clone(), best))
+            .collect();
+        // The maximum first (the last of equals, as max_by takes it), then the rest by EI.
+        let first = polished
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.1.total_cmp(&b.1.1))
+            .map(|(i, _)| i)
             .expect("at least one start");
-        self.domain.from_unit(&chosen)
+        let chosen = polished.swap_remove(first).0;
+        polished.sort_by(|a, b| b.1.total_cmp(&a.1));
+        // The unpolished candidates at ranks spread over the whole list: the best ones
+        // crowd round one point, whose neighbours a refusal there likely refuses too.
+        let stride = (scored.len() - starts).div_ceil(ADMISSIBLE_TRIES).max(1);
+        let others = polished.into_iter().map(|(u, _)| u).chain(
+            scored
+                .into_iter()
+                .skip(starts)
+                .step_by(stride)
+                .map(|(_, u)| u),
+        );
+        std::iter::once(chosen.clone())
+            .chain(others)
+            .take(ADMISSIBLE_TRIES)
+            .map(|u| self.domain.from_unit(&u))
+            .find(|x| admissible(x))
+            .unwrap_or_else(|| self.domain.from_unit(&chosen))
     }
 
     fn tell(&mut self, x: &[f64], y: f64) {
@@ -335,5 +373,34 @@ mod tests {
         assert_eq!(x, start, "no step is taken once the process is stopping");
         let (moved, _) = bo.polish(start.clone(), best);
         assert_ne!(moved, start, "a running process polishes");
+    }
+
+    #[test]
+    fn an_ask_within_a_test_returns_the_best_query_it_admits() {
+        let domain = Domain::new(vec![0.0; 4], vec![1.0; 4]).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let mut bo = BayesOpt::new(domain, BoConfig::default(), 5);
+        for _ in 0..10 {
+            let x: Vec<f64> = (0..4).map(|_| rng.random()).collect();
+            bo.tell(&x, rng.random::<f64>());
+        }
+        let first = bo.clone().ask();
+        assert_eq!(
+            bo.clone().ask_within(&|_| true),
+            first,
+            "admitting all changes nothing"
+        );
+        // Refusing the half of the box the first choice lies in moves the query out of it.
+        let side = first[0] < 0.5;
+        let admitted = |x: &[f64]| (x[0] < 0.5) != side;
+        let moved = bo.clone().ask_within(&admitted);
+        assert!(admitted(&moved), "{moved:?}");
+        assert_eq!(
+            bo.clone().ask_within(&admitted),
+            moved,
+            "the same bytes again"
+        );
+        // Nothing admitted: the first choice goes out, for the hand to refuse.
+        assert_eq!(bo.ask_within(&|_| false), first);
     }
 }

@@ -238,6 +238,16 @@ impl TrialPlanner {
         }
     }
 
+    /// The next query `admissible` admits where the search finds one (see
+    /// [`Optimizer::ask_within`]), or `None` when the trial is finished.
+    pub fn ask_within(&mut self, admissible: &dyn Fn(&[f64]) -> bool) -> Option<Vec<f64>> {
+        match self.stage() {
+            Stage::Prior => Some(self.prior.ask_within(admissible)),
+            Stage::Search => Some(self.search.optimizer().ask_within(admissible)),
+            Stage::Finished => None,
+        }
+    }
+
     /// What the query asked last scored.
     pub fn tell(&mut self, x: &[f64], e: Evaluation) {
         match self.stage() {

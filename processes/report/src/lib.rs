@@ -13,6 +13,7 @@ pub mod picture;
 pub mod plots;
 pub mod progress_curves;
 pub mod reflex;
+pub mod refusals;
 pub mod summary;
 
 use std::collections::BTreeMap;
@@ -239,16 +240,11 @@ pub fn write_run_report(
         calibration::write(folder.dir(), &bins)?;
     }
     let path = folder.report();
-    let reflex = reflex::read(folder)?;
-    let text = markdown::render(
-        pipeline,
-        summaries,
-        &files,
-        &holds,
-        &bins,
-        reflex.as_ref(),
-        latency,
-    );
+    let driver = markdown::DriverLogs {
+        reflex: reflex::read(folder)?,
+        refusals: refusals::read(folder, summaries)?,
+    };
+    let text = markdown::render(pipeline, summaries, &files, &holds, &bins, &driver, latency);
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(path)
 }

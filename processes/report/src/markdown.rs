@@ -143,6 +143,15 @@ fn holds_section(out: &mut String, holds: &[&ResultLine]) {
     }
 }
 
+/// What the driver wrote beside the results, when it wrote it.
+#[derive(Debug, Clone, Default)]
+pub struct DriverLogs {
+    /// `reflex.jsonl`, summarised.
+    pub reflex: Option<crate::reflex::ReflexSummary>,
+    /// `refusals.jsonl`, counted.
+    pub refusals: Option<crate::refusals::RefusalSummary>,
+}
+
 /// The whole page.
 pub fn render(
     pipeline: &str,
@@ -150,7 +159,7 @@ pub fn render(
     files: &[TrialFiles],
     holds: &[&ResultLine],
     calibration: &[crate::calibration::Bin],
-    reflex: Option<&crate::reflex::ReflexSummary>,
+    driver: &DriverLogs,
     latency: &[StageRow],
 ) -> String {
     let mut out = format!(
@@ -173,7 +182,10 @@ pub fn render(
     for (summary, f) in summaries.iter().zip(files) {
         trial_section(&mut out, summary, f);
     }
-    if let Some(reflex) = reflex {
+    if let Some(refusals) = &driver.refusals {
+        out.push_str(&crate::refusals::markdown(refusals));
+    }
+    if let Some(reflex) = &driver.reflex {
         out.push_str(&crate::reflex::markdown(reflex));
     }
     out.push_str("\n## Latency per stage (microseconds)\n\n");

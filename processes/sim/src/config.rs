@@ -314,7 +314,7 @@ impl Default for ClosingConfig {
 impl Default for ArmConfig {
     fn default() -> Self {
         Self {
-            ready_deg: [0.0, -15.0, 0.0, -100.0, 0.0, 95.0, 0.0],
+            ready_deg: glance_kinematics::arm::READY_DEG,
             stiffness_per_nm: 100.0,
             damping_per_nm: 2.0,
             approach_distance: 0.05,

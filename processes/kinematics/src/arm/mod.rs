@@ -24,6 +24,11 @@ pub const ARM_JOINTS: usize = 7;
 /// Angles of the arm's joints, base to flange, radians.
 pub type ArmAngles = [f64; ARM_JOINTS];
 
+/// The shipped iiwa's ready configuration, degrees: the palm facing down 0.3 m in front of
+/// its base (`configs/iiwa7.urdf`'s placement), out of the camera's view; where the
+/// simulator's arm waits and every inverse kinematics of a wrist pose starts from.
+pub const READY_DEG: [f64; ARM_JOINTS] = [0.0, -15.0, 0.0, -100.0, 0.0, 95.0, 0.0];
+
 /// The link the arm's chain ends at: the hand's palm (the root of `configs/sdh2.urdf`).
 pub const PALM_LINK: &str = "palm";
 

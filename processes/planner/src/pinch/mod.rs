@@ -119,6 +119,11 @@ impl PinchSampler {
     /// The pinch through `aim` ([`PinchSampler::ask_towards`]), or from a random camera point.
     fn draw(&mut self, aim: Option<[f64; 3]>) -> Vec<f64> {
         self.search.begin_ask();
+        self.draw_on(aim)
+    }
+
+    /// Another pinch from the ask's draws so far (a redraw of a pinch that was not admitted).
+    fn draw_on(&mut self, aim: Option<[f64; 3]>) -> Vec<f64> {
         let rng = self.search.rng();
         let anchors = self.surface.anchors();
         let anchor = anchors[rng.random_range(0..anchors.len())];
@@ -159,6 +164,18 @@ impl Optimizer for PinchSampler {
         self.draw(None)
     }
 
+    /// Pinches drawn on from the ask's stream until one is admitted.
+    fn ask_within(&mut self, admissible: &dyn Fn(&[f64]) -> bool) -> Vec<f64> {
+        let first = self.draw(None);
+        if admissible(&first) {
+            return first;
+        }
+        (1..crate::search::ADMISSIBLE_TRIES)
+            .map(|_| self.draw_on(None))
+            .find(|x| admissible(x))
+            .unwrap_or(first)
+    }
+
     fn tell(&mut self, x: &[f64], y: f64) {
         self.search.tell(x, y);
     }
@@ -190,6 +207,19 @@ mod tests {
         let domain = grasp_domain(&camera).unwrap();
         let hand = HandModel::sdh2().unwrap();
         PinchSampler::new(domain, camera, [0.0, 0.0, 0.12], hand, spread, 5).unwrap()
+    }
+
+    #[test]
+    fn a_pinch_not_admitted_is_drawn_again_from_the_same_ask() {
+        let mut sampler = sampler(Spread::PAPER);
+        let first = sampler.clone().ask();
+        assert_eq!(sampler.clone().ask_within(&|_| true), first);
+        let thumb_low = first[THUMB][2] < 0.12;
+        let admitted = |x: &[f64]| (x[THUMB][2] < 0.12) != thumb_low;
+        let drawn = sampler.clone().ask_within(&admitted);
+        assert!(admitted(&drawn), "{drawn:?}");
+        assert_eq!(sampler.clone().ask_within(&admitted), drawn);
+        assert_eq!(sampler.ask_within(&|_| false), first);
     }
 
     #[test]

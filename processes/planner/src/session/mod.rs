@@ -18,6 +18,7 @@ use tracing::{info, warn};
 pub use commands::{EXPLORING_STEP, close_command, hand_command};
 
 use crate::config::PlannerConfig;
+use crate::reach::Reach;
 use crate::records::Outbox;
 use search::Scoring;
 use state::{Context, Trial};
@@ -41,6 +42,7 @@ impl Session {
             ctx: Context {
                 config,
                 hand,
+                reach: None,
                 stop: || false,
             },
             trial: None,
@@ -48,6 +50,12 @@ impl Session {
             early_cloud: None,
             early_model: None,
         }
+    }
+
+    /// The search asks only for wrist poses `reach` admits (`[reach] restrict = "arm"`).
+    pub fn with_reach(mut self, reach: Reach) -> Self {
+        self.ctx.reach = Some(reach);
+        self
     }
 
     /// The search's asks end early once `stop` returns true (a stopping process).

@@ -51,7 +51,10 @@ pub(crate) fn advance(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
     if let Some(model) = &t.model {
         planner.observe(model);
     }
-    let x = planner.ask();
+    let x = match &ctx.reach {
+        Some(reach) => planner.ask_within(&|x| reach.admits(x)),
+        None => planner.ask(),
+    };
     out.timed("stage/planner/ask", asked);
     let Some(x) = x else {
         return;

@@ -7,6 +7,7 @@ use tracing::warn;
 use crate::config::PlannerConfig;
 use crate::journal::{Entry, Journal};
 use crate::query::DIM;
+use crate::reach::Reach;
 use crate::records::{AttemptRecord, HoldRecord};
 use crate::trial::TrialPlanner;
 
@@ -14,6 +15,8 @@ use crate::trial::TrialPlanner;
 pub(crate) struct Context {
     pub config: PlannerConfig,
     pub hand: HandModel,
+    /// The reach test of `[reach] restrict = "arm"`.
+    pub reach: Option<Reach>,
     /// Whether the process is stopping (ends a search's ask early).
     pub stop: fn() -> bool,
 }
