@@ -7,6 +7,7 @@ mod common;
 
 use common::{block_grasp, can_grasp, close};
 use glance_kinematics::HandModel;
+use glance_runtime::refusal_log::Cause;
 use glance_sim::config::Mount;
 use glance_sim::world::ready;
 use glance_sim::{ObjectModel, SimConfig, SimWorld};
@@ -104,6 +105,34 @@ fn a_wrist_pose_beyond_the_arms_reach_is_refused_with_the_distances() {
     );
     let mut floating = common::world("chips_can", 7);
     assert_eq!(floating.place(&wrist, &q), Ok(()));
+}
+
+#[test]
+fn a_close_refused_for_the_arm_says_so_though_its_first_pre_shape_hit_the_object() {
+    // The can's far side again, the fingers planned 5 cm inside the can: the first pre-shapes
+    // start inside it, a wider one clears it, and the arm cannot reach the pose at all.
+    let rotation =
+        UnitQuaternion::from_basis_unchecked(&[Vector3::z(), -Vector3::x(), -Vector3::y()]);
+    let wrist = Isometry3::from_parts(Translation3::new(0.0, 0.1365, 0.12), rotation);
+    let mut floating = common::world("chips_can", 7);
+    let q = common::parallel(0.0, [0.0335, 0.0145, 0.0145]);
+    let first = floating.preshapes(&q)[0];
+    assert_eq!(
+        floating.place(&wrist, &first).map_err(|e| e.cause),
+        Err(Cause::Hand)
+    );
+    let out = close(&mut floating, &(wrist, q));
+    assert!(
+        out.steps > 0,
+        "a wider pre-shape closes for the floating hand"
+    );
+    let mut world = arm_world("chips_can", 7);
+    let ex = common::extractor();
+    let mut frame: Box<shared_types::TactileFrame> = bytemuck::zeroed_box();
+    let refusal = world
+        .close_guarded(&wrist, &q, &mut frame, &mut common::answer_with(&ex))
+        .unwrap_err();
+    assert_eq!(refusal.cause, Cause::ArmReach, "{}", refusal.reason);
 }
 
 #[test]

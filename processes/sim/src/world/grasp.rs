@@ -6,6 +6,8 @@ use nalgebra::Isometry3;
 use rapier3d::math::Vector;
 use shared_types::{FINGERS, FingerContact, HoldLoads, TactileFrame};
 
+use glance_runtime::refusal_log::Cause;
+
 use super::contacts::LoadMeter;
 use super::{Infeasible, SimWorld};
 use crate::convert::to_isometry;
@@ -157,7 +159,7 @@ impl SimWorld {
         reflex: &mut impl Reflex,
     ) -> Result<CloseOutcome, Infeasible> {
         let targets = self.hand.model.clamp(targets);
-        let mut refusal = None;
+        let mut refusal: Option<Infeasible> = None;
         let mut open = None;
         for candidate in self.preshapes(&targets) {
             match self.place(wrist, &candidate) {
@@ -165,9 +167,15 @@ impl SimWorld {
                     open = Some(candidate);
                     break;
                 }
-                Err(e) => {
-                    refusal.get_or_insert(e);
-                }
+                // The first refusal, unless a pre-shape the hand could take was then refused
+                // for the arm: that is what stops the close, whichever pre-shape.
+                Err(e) => match &refusal {
+                    Some(first) if first.cause == Cause::Hand && e.cause != Cause::Hand => {
+                        refusal = Some(e)
+                    }
+                    Some(_) => {}
+                    None => refusal = Some(e),
+                },
             }
         }
         let Some(open) = open else {
