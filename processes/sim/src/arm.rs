@@ -206,25 +206,24 @@ impl SimArm {
 
     /// The joint angles now.
     pub fn joint_angles(&self, world: &PhysicsWorld) -> ArmAngles {
-        let mut q = [0.0; ARM_JOINTS];
-        for (angle, handle) in q.iter_mut().zip(&self.joints) {
-            if let Some((mb, link)) = world.multibody_joints.get(*handle)
-                && let Some(link) = mb.link(link)
-            {
-                *angle = f64::from(link.joint().coords()[3]);
-            }
-        }
-        q
+        self.per_joint(world, |joint| joint.coords()[3])
     }
 
     /// The angles the servos hold the joints to.
     pub fn targets(&self, world: &PhysicsWorld) -> ArmAngles {
+        self.per_joint(world, |joint| {
+            joint.data.motors[JointAxis::AngX as usize].target_pos
+        })
+    }
+
+    /// `read` of each joint's multibody joint.
+    fn per_joint(&self, world: &PhysicsWorld, read: impl Fn(&MultibodyJoint) -> f32) -> ArmAngles {
         let mut q = [0.0; ARM_JOINTS];
         for (angle, handle) in q.iter_mut().zip(&self.joints) {
             if let Some((mb, link)) = world.multibody_joints.get(*handle)
                 && let Some(link) = mb.link(link)
             {
-                *angle = f64::from(link.joint.data.motors[JointAxis::AngX as usize].target_pos);
+                *angle = f64::from(read(link.joint()));
             }
         }
         q
