@@ -327,7 +327,9 @@ pub(crate) fn write_tables(
         "# Glance experiment `{}`\n\n{} of {} trials{} finished{}.\n\n\
          ## Table I\n\n{table_md}\n\
          GPIS evolution: improvement of the Hausdorff distance to the true surface and drop of \
-         the mean surface variance from the first to the last attempt, percent (mean over \
+         the mean surface variance from the first to the last attempt, percent; the F-score at \
+         5 mm after the first and the last attempt, percent, and the Chamfer distance after the \
+         last, millimetres (20 000 seeded area-weighted samples of each surface; means over \
          trials). Lifting and shaking: passed over tested stable grasps (at most 3 per trial). \
          CSV: [table1.csv](table1.csv); every trial: [trials.json](trials.json).\n\n\
          ![best PFC so far against the attempt](best-pfc.png)\n\n\

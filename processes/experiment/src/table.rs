@@ -9,6 +9,7 @@
 use std::fmt::Write as _;
 
 use glance_trials::TrialSummary;
+use glance_trials::summary::Accuracy;
 use shared_types::Method;
 
 use crate::stats::{Interval, RankTest, bootstrap_mean, mann_whitney};
@@ -40,6 +41,11 @@ pub struct Cell {
     pub stable: (f64, f64),
     /// Mean over the trials that have them, percent.
     pub hausdorff_improvement_pct: Option<f64>,
+    /// F-score at 5 mm after the first and the last attempt, percent (means over the trials
+    /// with a true surface).
+    pub fscore_5mm_pct: Option<(f64, f64)>,
+    /// Chamfer distance after the first and the last attempt, millimetres (means).
+    pub chamfer_mm: Option<(f64, f64)>,
     /// Drop of the mean surface variance, percent (mean over the trials that have it).
     pub variance_drop_pct: Option<f64>,
     /// Passed over tested, percent; none when no grasp was tested.
@@ -57,6 +63,17 @@ pub struct Cell {
 fn mean_of(values: impl Iterator<Item = f64>) -> Option<f64> {
     let v: Vec<f64> = values.collect();
     (!v.is_empty()).then(|| mean_std(&v).0)
+}
+
+/// The means over `trials` of one accuracy figure after the first and the last attempt.
+fn first_last(trials: &[&TrialSummary], figure: fn(&Accuracy) -> f64) -> Option<(f64, f64)> {
+    let pairs: Vec<(f64, f64)> = trials
+        .iter()
+        .filter_map(|t| t.shape)
+        .filter_map(|s| Some((figure(&s.accuracy_first?), figure(&s.accuracy_last?))))
+        .collect();
+    let first = mean_of(pairs.iter().map(|p| p.0))?;
+    Some((first, mean_of(pairs.iter().map(|p| p.1))?))
 }
 
 impl Cell {
@@ -80,6 +97,8 @@ impl Cell {
                     .iter()
                     .filter_map(|t| t.shape.and_then(|s| s.hausdorff_improvement_pct)),
             ),
+            fscore_5mm_pct: first_last(trials, |a| 100.0 * a.fscore_5mm),
+            chamfer_mm: first_last(trials, |a| 1000.0 * a.chamfer_m),
             variance_drop_pct: mean_of(
                 trials
                     .iter()
@@ -179,8 +198,8 @@ fn opt(v: Option<f64>, digits: usize) -> String {
 /// The table in the paper's layout.
 pub fn markdown(rows: &[Row]) -> String {
     let mut out = String::from(
-        "| object | best PFC BO (std) | best PFC baseline (std) | GPIS evolution BO [%] (Hausdorff, variance) \
-         | GPIS evolution baseline [%] | stable grasps BO total (mean, std) | stable grasps baseline total (mean, std) \
+        "| object | best PFC BO (std) | best PFC baseline (std) | GPIS evolution BO (Hausdorff %, variance %; F-score 5 mm first → last %; Chamfer last mm) \
+         | GPIS evolution baseline | stable grasps BO total (mean, std) | stable grasps baseline total (mean, std) \
          | lifting % BO | lifting % baseline | shaking % BO | shaking % baseline | trials BO / baseline |\n\
          |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
@@ -195,9 +214,12 @@ pub fn markdown(rows: &[Row]) -> String {
             || "–".into(),
             |c| {
                 format!(
-                    "{}, {}",
+                    "{}, {}; {}; {}",
                     opt(c.hausdorff_improvement_pct, 1),
-                    opt(c.variance_drop_pct, 1)
+                    opt(c.variance_drop_pct, 1),
+                    c.fscore_5mm_pct
+                        .map_or_else(|| "–".into(), |(a, b)| format!("{a:.0} → {b:.0}")),
+                    opt(c.chamfer_mm.map(|p| p.1), 1)
                 )
             },
         )
@@ -247,7 +269,7 @@ pub fn markdown(rows: &[Row]) -> String {
     if !others.is_empty() {
         out.push_str(
             "\nThe further baselines, in the same columns:\n\n\
-             | object | method | best PFC (std) | GPIS evolution [%] (Hausdorff, variance) \
+             | object | method | best PFC (std) | GPIS evolution (as above) \
              | stable grasps total (mean, std) | lifting % | shaking % | trials |\n\
              |---|---|---:|---:|---:|---:|---:|---:|\n",
         );
@@ -313,7 +335,8 @@ fn statistics(rows: &[Row]) -> String {
 pub fn csv(rows: &[Row]) -> String {
     let mut out = String::from(
         "object,method,trials,best_pfc_mean,best_pfc_std,stable_total,stable_mean,stable_std,\
-         hausdorff_improvement_pct,variance_drop_pct,hold_tests,lift_pct,shake_pct,\
+         hausdorff_improvement_pct,variance_drop_pct,fscore_5mm_first_pct,fscore_5mm_last_pct,\
+         chamfer_first_mm,chamfer_last_mm,hold_tests,lift_pct,shake_pct,\
          best_pfc_ci_lo,best_pfc_ci_hi,stable_ci_lo,stable_ci_hi,p_best_pfc_bo_vs_method,\
          p_stable_bo_vs_method\n",
     );
@@ -324,7 +347,7 @@ pub fn csv(rows: &[Row]) -> String {
             let p = |t: Option<RankTest>| t.map_or_else(String::new, |t| format!("{:.4e}", t.p));
             let _ = writeln!(
                 out,
-                "{},{},{},{:.4},{:.4},{},{:.3},{:.3},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{:.4},{:.4},{},{:.3},{:.3},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.object,
                 method.label(),
                 c.trials,
@@ -337,6 +360,10 @@ pub fn csv(rows: &[Row]) -> String {
                     .map_or_else(String::new, |v| format!("{v:.2}")),
                 c.variance_drop_pct
                     .map_or_else(String::new, |v| format!("{v:.2}")),
+                num(c.fscore_5mm_pct.map(|p| p.0)),
+                num(c.fscore_5mm_pct.map(|p| p.1)),
+                num(c.chamfer_mm.map(|p| p.0)),
+                num(c.chamfer_mm.map(|p| p.1)),
                 c.hold_tests,
                 c.lift_pct.map_or_else(String::new, |v| format!("{v:.2}")),
                 c.shake_pct.map_or_else(String::new, |v| format!("{v:.2}")),

@@ -3,7 +3,7 @@
 
 use crate::model::Gpis;
 use crate::scene::SceneBox;
-use crate::tracked::TrackedPoints;
+use crate::tracked::{Stopped, TrackedPoints};
 
 /// Centre of mass and its covariance, metres and m^2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,10 +20,6 @@ pub struct CentreOfMass {
 fn phi(x: f64) -> f64 {
     0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
 }
-
-/// The computation was given up: the process is stopping.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Stopped;
 
 /// The `n`^3 grid over a model's scene box whose cells' mean and variance follow the model as
 /// it grows ([`TrackedPoints`]): a trial's first model costs O(n_cells n^2), each attempt after
@@ -239,7 +235,7 @@ mod tests {
     fn a_stopped_update_gives_up_and_the_next_starts_afresh() {
         let model = camera_model();
         let mut grid = CentreOfMassGrid::new(8);
-        assert_eq!(grid.update(&model, || true), Err(super::Stopped));
+        assert_eq!(grid.update(&model, || true), Err(crate::tracked::Stopped));
         assert_eq!(
             grid.update(&model, || false).unwrap(),
             centre_of_mass(&model, 8)

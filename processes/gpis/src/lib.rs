@@ -5,6 +5,7 @@
 
 #![warn(missing_docs)]
 
+mod block;
 pub mod cholesky;
 pub mod com;
 pub mod config;
@@ -21,7 +22,7 @@ pub mod tracked;
 pub mod tracker;
 pub mod trial_log;
 
-pub use com::{CentreOfMass, CentreOfMassGrid, Stopped, centre_of_mass, centre_of_mass_or_stop};
+pub use com::{CentreOfMass, CentreOfMassGrid, centre_of_mass, centre_of_mass_or_stop};
 pub use config::{GpisConfig, Noise};
 pub use error::GpisError;
 pub use mesh::{SurfaceMesh, extract, level_set};
@@ -29,5 +30,5 @@ pub use metrics::{SurfaceDistance, surface_distance, trimesh};
 pub use model::{Gpis, Prediction, checked_cloud};
 pub use observation::{Kind, Observation, voxel_downsample};
 pub use scene::SceneBox;
-pub use tracked::TrackedPoints;
+pub use tracked::{Stopped, TrackedPoints};
 pub use tracker::{TrackError, Tracker};

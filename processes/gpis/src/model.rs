@@ -1,13 +1,13 @@
 //! The Gaussian-process implicit surface: a GP over the scene box whose zero level set is the
 //! object's surface. Observations extend the Cholesky factor one row at a time.
 
+use crate::block::{BLOCK, Block, Support};
 use crate::cholesky::IncrementalCholesky;
 use crate::config::GpisConfig;
 use crate::error::GpisError;
 use crate::kernel::ThinPlate;
 use crate::observation::{Kind, Observation, voxel_downsample};
 use crate::scene::SceneBox;
-use crate::tracked::{BLOCK, Block};
 
 /// Mean and variance of the implicit function at a point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -312,7 +312,7 @@ impl Gpis {
                         let mut out = Vec::with_capacity(part.len());
                         for queries in part.chunks(BLOCK) {
                             let mut block = Block::new(queries);
-                            block.follow(self);
+                            block.follow(self.support());
                             out.extend(block.predictions(prior));
                         }
                         out
@@ -327,14 +327,14 @@ impl Gpis {
         parts.concat()
     }
 
-    /// The Cholesky factor of the support points' covariance (noise included).
-    pub(crate) fn factor(&self) -> &IncrementalCholesky {
-        &self.factor
-    }
-
-    /// L^-1 y, one entry per support point.
-    pub(crate) fn whitened(&self) -> &[f64] {
-        &self.whitened
+    /// What a block of query points follows: the factor, L^-1 y, kernel and support points.
+    pub(crate) fn support(&self) -> Support<'_> {
+        Support {
+            factor: &self.factor,
+            whitened: &self.whitened,
+            kernel: &self.kernel,
+            observations: &self.observations,
+        }
     }
 
     /// Gradient of the mean (points outwards across the surface).

@@ -7,11 +7,12 @@ use std::path::PathBuf;
 
 use shared_types::{HandState, HandStatus, Phase, TrialControl};
 
-use crate::com::{CentreOfMass, CentreOfMassGrid, Stopped};
+use crate::com::{CentreOfMass, CentreOfMassGrid};
 use crate::config::GpisConfig;
 use crate::error::GpisError;
 use crate::model::{Gpis, checked_cloud};
 use crate::observation::{Kind, Observation};
+use crate::tracked::Stopped;
 use crate::trial_log::{self, Entry, LogError, TrialLog};
 
 /// Why an input could not be applied.

@@ -79,8 +79,13 @@ fn touching_the_far_side_halves_the_hausdorff_distance_of_a_sphere() {
     }
     let (after, far_var_after) = measure(&model, "after touching");
     println!(
-        "hausdorff {:.4} -> {:.4} m, mean distance {:.4} -> {:.4} m, far-side variance {:.3e} -> {:.3e}",
-        before.hausdorff, after.hausdorff, before.mean, after.mean, far_var_before, far_var_after
+        "hausdorff {:.4} -> {:.4} m, Chamfer {:.4} -> {:.4} m, far-side variance {:.3e} -> {:.3e}",
+        before.hausdorff,
+        after.hausdorff,
+        before.chamfer,
+        after.chamfer,
+        far_var_before,
+        far_var_after
     );
     assert!(
         after.hausdorff <= 0.5 * before.hausdorff,

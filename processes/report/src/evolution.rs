@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use glance_gpis::trial_log::{self, TrialLog};
 use glance_gpis::{GpisConfig, SurfaceDistance, SurfaceMesh, Tracker, extract, surface_distance};
 use glance_runtime::RunFolder;
-use glance_trials::summary::Evolution;
+use glance_trials::summary::{Accuracy, Evolution};
 use parry3d::shape::TriMesh;
 
 use super::ReportError;
@@ -153,14 +153,26 @@ pub fn snapshots(
     Ok(out)
 }
 
+/// A distance to the truth as the summaries carry it.
+pub fn accuracy(d: &SurfaceDistance) -> Accuracy {
+    let [fscore_2mm, fscore_5mm, fscore_10mm] = d.fscore;
+    Accuracy {
+        hausdorff_m: d.hausdorff,
+        chamfer_m: d.chamfer,
+        fscore_2mm,
+        fscore_5mm,
+        fscore_10mm,
+    }
+}
+
 /// The paper's GPIS evolution of a trial from its first and last snapshot; `None` without
 /// snapshots.
 pub fn evolution_of(snapshots: &[Snapshot]) -> Option<Evolution> {
     let (first, last) = (snapshots.first()?, snapshots.last()?);
-    let h = |s: &Snapshot| s.distance.map(|d| d.hausdorff);
+    let a = |s: &Snapshot| s.distance.as_ref().map(accuracy);
     Some(Evolution::new(
         (first.attempt, last.attempt),
-        (h(first), h(last)),
+        (a(first), a(last)),
         (first.mesh.mean_variance(), last.mesh.mean_variance()),
     ))
 }

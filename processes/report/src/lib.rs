@@ -24,7 +24,7 @@ use glance_gpis::ply::write_ply;
 use evolution::{Pick, Snapshot, Truth, evolution_of};
 use glance_runtime::RunFolder;
 use glance_supervisor::latency::StageRow;
-use glance_trials::summary::Evolution;
+use glance_trials::summary::{Accuracy, Evolution};
 use glance_trials::{ResultLine, TrialSummary, results};
 
 /// Why a part of the report could not be made, naming the file.
@@ -90,8 +90,8 @@ pub struct SnapshotFiles {
     pub mesh: PathBuf,
     /// Its picture (PNG).
     pub picture: PathBuf,
-    /// Hausdorff distance to the true surface, metres, when known.
-    pub hausdorff_m: Option<f64>,
+    /// Against the true surface, when known.
+    pub accuracy: Option<Accuracy>,
     /// Mean variance over the mesh.
     pub mean_variance: f64,
 }
@@ -179,9 +179,10 @@ fn trial_files(
         let picture = RunFolder::pictures().join(format!("{stem}.png"));
         let heading = match s.distance {
             Some(d) => format!(
-                "{title}, model after attempt {} (Hausdorff {:.1} mm)",
+                "{title}, model after attempt {} (Chamfer {:.1} mm, F-score at 5 mm {:.0} %)",
                 s.attempt,
-                1000.0 * d.hausdorff
+                1000.0 * d.chamfer,
+                100.0 * d.fscore_5mm()
             ),
             None => format!("{title}, model after attempt {}", s.attempt),
         };
@@ -190,7 +191,7 @@ fn trial_files(
             attempt: s.attempt,
             mesh,
             picture,
-            hausdorff_m: s.distance.map(|d| d.hausdorff),
+            accuracy: s.distance.map(|d| evolution::accuracy(&d)),
             mean_variance: s.mesh.mean_variance(),
         });
     }

@@ -29,12 +29,17 @@ pub fn trials_table(summaries: &[TrialSummary]) -> TextTable {
         ("stable grasps", right),
         ("lift", right),
         ("shake", right),
+        ("Chamfer first → last (mm)", right),
+        ("F-score 5 mm first → last", right),
         ("Hausdorff first → last (mm)", right),
-        ("Hausdorff improvement", right),
         ("mean variance drop", right),
     ]);
     for s in summaries {
         let shape = s.shape.as_ref();
+        let (first, last) = (
+            shape.and_then(|e| e.accuracy_first),
+            shape.and_then(|e| e.accuracy_last),
+        );
         t.row(vec![
             s.trial.to_string(),
             s.object.clone(),
@@ -46,10 +51,19 @@ pub fn trials_table(summaries: &[TrialSummary]) -> TextTable {
             format!("{}/{}", s.shake_passed, s.hold_tests),
             format!(
                 "{} → {}",
+                mm(first.map(|a| a.chamfer_m)),
+                mm(last.map(|a| a.chamfer_m))
+            ),
+            format!(
+                "{} → {}",
+                pct(first.map(|a| 100.0 * a.fscore_5mm)),
+                pct(last.map(|a| 100.0 * a.fscore_5mm))
+            ),
+            format!(
+                "{} → {}",
                 mm(shape.and_then(|e| e.hausdorff_first_m)),
                 mm(shape.and_then(|e| e.hausdorff_last_m))
             ),
-            pct(shape.and_then(|e| e.hausdorff_improvement_pct)),
             pct(shape.map(|e| e.variance_drop_pct)),
         ]);
     }
@@ -69,18 +83,28 @@ fn trial_section(out: &mut String, summary: &TrialSummary, files: &TrialFiles) {
         return;
     }
     if files.no_truth {
-        out.push_str("The driver left no true surface, so there is no Hausdorff distance.\n\n");
+        out.push_str("The driver left no true surface, so there is no distance to it.\n\n");
     }
     out.push_str(
-        "| after attempt | Hausdorff to the truth (mm) | mean variance | mesh (PLY) | picture |\n\
-         |---:|---:|---:|---|---|\n",
+        "| after attempt | Chamfer (mm) | F-score 2 / 5 / 10 mm | Hausdorff (mm) | mean variance | mesh (PLY) | picture |\n\
+         |---:|---:|---:|---:|---:|---|---|\n",
     );
     for s in &files.snapshots {
         let _ = writeln!(
             out,
-            "| {} | {} | {:.3e} | [{}]({}) | [{}]({}) |",
+            "| {} | {} | {} | {} | {:.3e} | [{}]({}) | [{}]({}) |",
             s.attempt,
-            mm(s.hausdorff_m),
+            mm(s.accuracy.map(|a| a.chamfer_m)),
+            s.accuracy.map_or_else(
+                || "–".into(),
+                |a| format!(
+                    "{:.0} / {:.0} / {:.0} %",
+                    100.0 * a.fscore_2mm,
+                    100.0 * a.fscore_5mm,
+                    100.0 * a.fscore_10mm
+                )
+            ),
+            mm(s.accuracy.map(|a| a.hausdorff_m)),
             s.mean_variance,
             s.mesh.display(),
             s.mesh.display(),
@@ -166,7 +190,9 @@ pub fn render(
         "# Glance run `{pipeline}`\n\n\
          A stable grasp has PFC > {}; lift and shake test the best stable grasps. The GPIS \
          evolution compares the shape model after the first and the last attempt with the true \
-         surface (Hausdorff distance) and by its mean variance on the surface.\n\n",
+         surface (Chamfer distance and F-score at 5 mm from 20 000 seeded area-weighted samples of \
+         each surface, and the Hausdorff distance, the worst point) and by its mean variance on \
+         the surface.\n\n",
         shared_types::STABLE_PFC
     );
     out.push_str(&trials_table(summaries).markdown());

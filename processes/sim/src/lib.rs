@@ -10,6 +10,7 @@ pub mod config;
 pub mod convert;
 pub mod driver;
 pub mod error;
+pub mod generated;
 pub mod hand;
 pub mod mesh;
 pub mod objects;

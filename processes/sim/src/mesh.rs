@@ -146,6 +146,66 @@ impl Mesh {
         }
     }
 
+    /// A surface of revolution about the z axis: `profile` is a polyline of (r, z) points
+    /// walked with the solid on its left (counter-clockwise in the r-z plane), turned through
+    /// `sweep` radians from the +x axis in `segments` steps. A full turn (TAU) is closed where
+    /// the profile starts and ends on the axis (r = 0, a pole); a partial turn is closed by
+    /// fan caps, so its profile must be a closed convex polygon off the axis.
+    pub fn lathe(profile: &[[f32; 2]], sweep: f32, segments: u32) -> Mesh {
+        let full = (sweep - TAU).abs() < 1e-6;
+        let columns = if full { segments } else { segments + 1 };
+        let mut vertices = Vec::new();
+        // Per profile point: its first vertex and whether it is a pole (one vertex) or a
+        // column (one per step); a closed profile's last point is its first.
+        let closed = profile.len() > 2 && profile.first() == profile.last();
+        let mut index: Vec<(u32, bool)> = Vec::with_capacity(profile.len());
+        for (k, &[r, z]) in profile.iter().enumerate() {
+            if closed && k == profile.len() - 1 {
+                index.push(index[0]);
+            } else if r <= 0.0 {
+                index.push((vertices.len() as u32, true));
+                vertices.push(Vector::new(0.0, 0.0, z));
+            } else {
+                index.push((vertices.len() as u32, false));
+                for s in 0..columns {
+                    let a = sweep * s as f32 / segments as f32;
+                    vertices.push(Vector::new(r * a.cos(), r * a.sin(), z));
+                }
+            }
+        }
+        let at = |k: usize, s: u32| -> u32 {
+            match index[k] {
+                (first, false) => first + if full { s % segments } else { s },
+                (pole, true) => pole,
+            }
+        };
+        let mut triangles = Vec::new();
+        for k in 0..profile.len() - 1 {
+            for s in 0..segments {
+                let (a, b, c, d) = (at(k, s), at(k, s + 1), at(k + 1, s), at(k + 1, s + 1));
+                if !index[k].1 {
+                    triangles.push([a, b, d]);
+                }
+                if !index[k + 1].1 {
+                    triangles.push([a, d, c]);
+                }
+            }
+        }
+        if !full {
+            // The start cap faces -y at angle 0, the end cap faces the other way.
+            let n = profile.len() as u32 - 1;
+            for k in 1..n - 1 {
+                let (o, p, q) = (0, k as usize, k as usize + 1);
+                triangles.push([at(o, 0), at(p, 0), at(q, 0)]);
+                triangles.push([at(o, segments), at(q, segments), at(p, segments)]);
+            }
+        }
+        Mesh {
+            vertices,
+            triangles,
+        }
+    }
+
     /// All shapes of an OBJ file as one mesh, in the file's units (metres expected).
     pub fn load_obj(path: &Path) -> Result<Mesh, SimError> {
         Ok(Self::from_obj(glance_mesh::load_obj(path)?))
@@ -206,6 +266,32 @@ mod tests {
             (volume(&ball) / exact - 1.0).abs() < 0.01,
             "{}",
             volume(&ball)
+        );
+        // A lathed cylinder (poles at both ends) and a half ring with caps.
+        let turned = Mesh::lathe(
+            &[[0.0, 0.0], [0.05, 0.0], [0.05, 0.1], [0.0, 0.1]],
+            TAU,
+            256,
+        );
+        let exact = std::f32::consts::PI * 0.05f32.powi(2) * 0.1;
+        assert!(
+            (volume(&turned) / exact - 1.0).abs() < 1e-3,
+            "{}",
+            volume(&turned)
+        );
+        let square = [
+            [0.04, 0.0],
+            [0.06, 0.0],
+            [0.06, 0.02],
+            [0.04, 0.02],
+            [0.04, 0.0],
+        ];
+        let half = Mesh::lathe(&square, std::f32::consts::PI, 256);
+        let exact = std::f32::consts::PI / 2.0 * (0.06f32.powi(2) - 0.04f32.powi(2)) * 0.02;
+        assert!(
+            (volume(&half) / exact - 1.0).abs() < 1e-3,
+            "{}",
+            volume(&half)
         );
     }
 }

@@ -1,7 +1,7 @@
 //! The test objects (docs/design.md, section 4) as triangle meshes with masses, standing on the
 //! table at the origin (base at z = 0): the four with YCB scans from those scans (built into
-//! the program, `configs/objects/ycb/`), the other three generated, plus any OBJ mesh loaded
-//! from a file.
+//! the program, `configs/objects/ycb/`), the other six generated (three of them the stand-ins
+//! of `generated`: a bowl, a mug and a curved bar), plus any OBJ mesh loaded from a file.
 
 use std::path::Path;
 
@@ -13,7 +13,7 @@ use crate::error::SimError;
 use crate::mesh::Mesh;
 
 /// Names of the built-in objects.
-pub const BUILTIN: [&str; 7] = [
+pub const BUILTIN: [&str; 10] = [
     "chips_can",
     "pitcher",
     "bleach_cleanser",
@@ -21,6 +21,19 @@ pub const BUILTIN: [&str; 7] = [
     "wood_block",
     "book",
     "toy_robot",
+    "bowl",
+    "mug",
+    "curved_bar",
+];
+
+/// Builds a generated object's surface.
+type Surface = fn() -> Mesh;
+
+/// The generated objects with a cavity or lying flat (`generated`): name, surface, mass (kg).
+const STAND_INS: [(&str, Surface, f32); 3] = [
+    ("bowl", crate::generated::bowl, 0.3),
+    ("mug", crate::generated::mug, 0.3),
+    ("curved_bar", crate::generated::curved_bar, 0.066),
 ];
 
 /// One object: its parts (convex for the generated ones), whole mesh and mass.
@@ -102,6 +115,16 @@ impl ObjectModel {
         if let Some((_, text, mass)) = SCANS.iter().find(|(n, _, _)| *n == name) {
             let path = std::path::PathBuf::from(format!("configs/objects/ycb/{name}.obj"));
             let mut mesh = Mesh::from_obj(glance_mesh::parse_obj(&path, text)?);
+            mesh.place_on_table();
+            return Ok(Self {
+                name: name.to_owned(),
+                mesh,
+                parts: Vec::new(),
+                mass_kg: *mass,
+            });
+        }
+        if let Some((_, surface, mass)) = STAND_INS.iter().find(|(n, _, _)| *n == name) {
+            let mut mesh = surface();
             mesh.place_on_table();
             return Ok(Self {
                 name: name.to_owned(),
@@ -224,6 +247,9 @@ mod tests {
         assert_eq!(size("softball"), [95.0, 96.0, 95.0]);
         assert_eq!(size("bleach_cleanser"), [102.0, 68.0, 251.0]);
         assert_eq!(size("pitcher"), [149.0, 145.0, 242.0]);
+        assert_eq!(size("bowl"), [150.0, 150.0, 55.0]);
+        assert_eq!(size("mug"), [111.0, 80.0, 95.0]);
+        assert_eq!(size("curved_bar")[2], 34.0);
         for name in BUILTIN {
             let object = ObjectModel::builtin(name).unwrap();
             assert!(

@@ -84,6 +84,21 @@ impl std::fmt::Display for TrialFailure {
     }
 }
 
+/// How close one model is to the true surface: the field's metrics beside the worst point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Accuracy {
+    /// Symmetric Hausdorff distance, metres.
+    pub hausdorff_m: f64,
+    /// Chamfer distance (mean of the two directed mean distances), metres.
+    pub chamfer_m: f64,
+    /// F-score at 2 mm, 0 to 1.
+    pub fscore_2mm: f64,
+    /// F-score at 5 mm, 0 to 1.
+    pub fscore_5mm: f64,
+    /// F-score at 10 mm, 0 to 1.
+    pub fscore_10mm: f64,
+}
+
 /// The paper's GPIS evolution of one trial: first and last attempt compared.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Evolution {
@@ -97,6 +112,10 @@ pub struct Evolution {
     pub hausdorff_last_m: Option<f64>,
     /// (first - last) / first, percent: positive when touch brought the model closer.
     pub hausdorff_improvement_pct: Option<f64>,
+    /// Against the true surface after the first attempt (none without a true mesh).
+    pub accuracy_first: Option<Accuracy>,
+    /// Against the true surface after the last attempt.
+    pub accuracy_last: Option<Accuracy>,
     /// Mean surface variance after the first attempt.
     pub mean_variance_first: f64,
     /// Mean surface variance after the last attempt.
@@ -114,13 +133,14 @@ fn percent_drop(first: f64, last: f64) -> f64 {
 }
 
 impl Evolution {
-    /// From the (first, last) attempt, Hausdorff distance and mean surface variance.
+    /// From the (first, last) attempt, accuracy against the truth and mean surface variance.
     pub fn new(
         attempts: (u32, u32),
-        hausdorff_m: (Option<f64>, Option<f64>),
+        accuracy: (Option<Accuracy>, Option<Accuracy>),
         mean_variance: (f64, f64),
     ) -> Self {
-        let (h0, h1) = hausdorff_m;
+        let (a0, a1) = accuracy;
+        let (h0, h1) = (a0.map(|a| a.hausdorff_m), a1.map(|a| a.hausdorff_m));
         let (v0, v1) = mean_variance;
         Self {
             first_attempt: attempts.0,
@@ -128,6 +148,8 @@ impl Evolution {
             hausdorff_first_m: h0,
             hausdorff_last_m: h1,
             hausdorff_improvement_pct: h0.zip(h1).map(|(a, b)| percent_drop(a, b)),
+            accuracy_first: a0,
+            accuracy_last: a1,
             mean_variance_first: v0,
             mean_variance_last: v1,
             variance_drop_pct: percent_drop(v0, v1),
@@ -148,7 +170,14 @@ mod tests {
 
     #[test]
     fn an_evolution_without_a_true_mesh_has_no_hausdorff_improvement() {
-        let e = Evolution::new((1, 9), (None, Some(0.01)), (2.0, 1.0));
+        let last = Accuracy {
+            hausdorff_m: 0.01,
+            chamfer_m: 0.002,
+            fscore_2mm: 0.5,
+            fscore_5mm: 0.9,
+            fscore_10mm: 1.0,
+        };
+        let e = Evolution::new((1, 9), (None, Some(last)), (2.0, 1.0));
         assert_eq!(e.hausdorff_improvement_pct, None);
         assert_eq!(e.variance_drop_pct, 50.0);
     }
