@@ -112,26 +112,23 @@ impl ObjectModel {
 
     /// A built-in object by name (see [`BUILTIN`]).
     pub fn builtin(name: &str) -> Result<Self, SimError> {
+        // One surface on the table, its body a convex decomposition of it.
+        let on_table = |mut mesh: Mesh, mass_kg: f32| {
+            mesh.place_on_table();
+            Self {
+                name: name.to_owned(),
+                mesh,
+                parts: Vec::new(),
+                mass_kg,
+            }
+        };
         if let Some((_, text, mass)) = SCANS.iter().find(|(n, _, _)| *n == name) {
             let path = std::path::PathBuf::from(format!("configs/objects/ycb/{name}.obj"));
-            let mut mesh = Mesh::from_obj(glance_mesh::parse_obj(&path, text)?);
-            mesh.place_on_table();
-            return Ok(Self {
-                name: name.to_owned(),
-                mesh,
-                parts: Vec::new(),
-                mass_kg: *mass,
-            });
+            let mesh = Mesh::from_obj(glance_mesh::parse_obj(&path, text)?);
+            return Ok(on_table(mesh, *mass));
         }
         if let Some((_, surface, mass)) = STAND_INS.iter().find(|(n, _, _)| *n == name) {
-            let mut mesh = surface();
-            mesh.place_on_table();
-            return Ok(Self {
-                name: name.to_owned(),
-                mesh,
-                parts: Vec::new(),
-                mass_kg: *mass,
-            });
+            return Ok(on_table(surface(), *mass));
         }
         let parts = match name {
             "chips_can" => vec![Mesh::cylinder(
