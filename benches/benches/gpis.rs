@@ -18,18 +18,18 @@ fn observations(n: usize) -> Vec<Observation> {
             let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
             let r = (1.0 - z * z).sqrt();
             let radius = if i % 7 == 0 { 0.07 } else { 0.05 };
-            Observation {
-                point: [
+            Observation::new(
+                [
                     radius * r * golden.cos(),
                     radius * r * golden.sin(),
                     radius * z,
                 ],
-                kind: if i % 7 == 0 {
+                if i % 7 == 0 {
                     Kind::FreeSpace
                 } else {
                     Kind::Camera
                 },
-            }
+            )
         })
         .collect()
 }

@@ -13,10 +13,13 @@ use crate::payload::Payload;
 #[derive(Debug, Clone, Copy, Default, PartialEq, Pod, Zeroable, ZeroCopySend)]
 #[type_name("glance::FingerContact")]
 pub struct FingerContact {
-    /// 1 when the finger touches; the point, normal and force are meaningful only then.
+    /// 1 when the finger touches the object; the point, normal and force are meaningful only
+    /// then.
     pub valid: u32,
-    /// Padding (keeps the layout 8-byte aligned).
-    pub _reserved: u32,
+    /// 1 when the finger touched the support the object stands on, not the object: a record
+    /// of the planner's (`trial/result`), whose `valid` is then 0 and whose point, normal and
+    /// force are the support's touch. Always 0 from the tactile process and the driver.
+    pub support: u32,
     /// Contact point, metres.
     pub point: [f64; 3],
     /// Unit surface normal at the contact, pointing out of the object.
@@ -31,6 +34,7 @@ impl FingerContact {
     /// Checks one finger's entry; `i` is its index for the error message.
     pub fn validate(&self, check: &Checker, i: usize) -> Result<bool, ValidationError> {
         let valid = check.flag(Field::at("fingers.valid", i), self.valid)?;
+        check.flag(Field::at("fingers.support", i), self.support)?;
         check.finite(Field::at("fingers.fingertip", i), &self.fingertip)?;
         if valid {
             check.finite(Field::at("fingers.point", i), &self.point)?;

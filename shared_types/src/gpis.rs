@@ -48,6 +48,18 @@ pub struct GpisModel {
     /// Where the surface is least known: points the model may well have on its surface
     /// (|mean| within two sd of 0) with the largest sd first, x, y, z (metres) and the sd.
     pub uncertain: [[f64; 4]; UNCERTAIN_CAPACITY],
+    /// The support the object stands on, found in the camera cloud (or given): its unit
+    /// normal (upwards) and offset d, a point p on it has normal . p = d. Meaningful when
+    /// `support_known` is 1.
+    pub support: [f64; 4],
+    /// A camera point at most this high above the support is the support's, metres.
+    pub support_inlier_m: f64,
+    /// A contact at most this high above the support is a touch of the support, metres.
+    pub support_contact_m: f64,
+    /// 1 when the support is known.
+    pub support_known: u32,
+    /// Padding (keeps the layout 8-byte aligned).
+    pub _reserved3: u32,
 }
 
 impl Payload for GpisModel {
@@ -104,6 +116,22 @@ impl Payload for GpisModel {
             u64::from(self.uncertain_count),
             UNCERTAIN_CAPACITY,
         )?;
+        if check.flag(Field::new("support_known"), self.support_known)? {
+            check.unit(Field::new("support"), &self.support[..3])?;
+            check.finite(Field::new("support"), &self.support[3..])?;
+            check.range(
+                Field::new("support_inlier_m"),
+                self.support_inlier_m,
+                0.0,
+                f64::MAX,
+            )?;
+            check.range(
+                Field::new("support_contact_m"),
+                self.support_contact_m,
+                0.0,
+                f64::MAX,
+            )?;
+        }
         for (i, p) in self.uncertain[..u].iter().enumerate() {
             check.finite(Field::at("uncertain", i), p)?;
             if p[3] < 0.0 {

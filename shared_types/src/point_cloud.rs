@@ -8,8 +8,8 @@ use crate::geometry::Pose;
 use crate::header::Header;
 use crate::payload::Payload;
 
-/// Capacity of a point cloud.
-pub const CLOUD_CAPACITY: usize = 8192;
+/// Capacity of a point cloud: a 160 x 120 depth image whole, with room to spare.
+pub const CLOUD_CAPACITY: usize = 20480;
 
 /// Up to [`CLOUD_CAPACITY`] points in the world frame (metres) and the camera pose.
 #[repr(C)]

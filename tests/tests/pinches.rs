@@ -15,8 +15,16 @@ use shared_types::TactileFrame;
 fn close_queries(object: ObjectModel, spread: Spread, attempts: usize) -> Vec<Option<usize>> {
     let hand = HandModel::sdh2().unwrap();
     let mut world = SimWorld::new(SimConfig::default(), hand.clone(), object, 1).unwrap();
-    let (cloud, _) = world.capture();
-    let camera: Vec<[f64; 3]> = cloud.iter().map(|p| p.map(f64::from)).collect();
+    // The object as the pipeline segments it from the camera's raw cloud.
+    let (cloud, pose) = world.capture();
+    let raw: Vec<[f64; 3]> = cloud.iter().map(|p| p.map(f64::from)).collect();
+    let support = glance_gpis::SupportConfig::default();
+    let view = glance_gpis::CameraView {
+        eye: pose.translation.vector.into(),
+        forward: (pose.rotation * nalgebra::Vector3::z()).into(),
+    };
+    let plane = glance_gpis::support_plane(&raw, &support);
+    let camera = glance_gpis::segment(&raw, plane, support.inlier_m, Some(&view)).object;
     // The centre the shape model estimates lies near the middle of the object's box.
     let (lo, hi) = world.object.mesh.bounds();
     let middle = world.object_pose()

@@ -10,7 +10,7 @@ use crate::observation::Observation;
 /// What a block needs of the model it follows: the factor, L^-1 y, the kernel and the
 /// support points, borrowed from one [`crate::Gpis`].
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Support<'a> {
+pub(crate) struct Factored<'a> {
     pub(crate) factor: &'a IncrementalCholesky,
     pub(crate) whitened: &'a [f64],
     pub(crate) kernel: &'a ThinPlate,
@@ -53,8 +53,8 @@ impl Block {
     /// Brings the block to all of `model`'s support points. New rows go in groups that share
     /// one sweep over the rows before them (each old row read once per group); every row still
     /// subtracts its terms in index order, so the bytes do not depend on how the rows came.
-    pub(crate) fn follow(&mut self, model: Support<'_>) {
-        let Support {
+    pub(crate) fn follow(&mut self, model: Factored<'_>) {
+        let Factored {
             factor,
             whitened,
             kernel,

@@ -3,6 +3,7 @@
 
 use crate::model::Gpis;
 use crate::scene::SceneBox;
+use crate::support::Plane;
 use crate::tracked::{Stopped, TrackedPoints};
 
 /// Centre of mass and its covariance, metres and m^2.
@@ -28,12 +29,18 @@ fn phi(x: f64) -> f64 {
 pub struct CentreOfMassGrid {
     n: usize,
     cells: Option<(SceneBox, TrackedPoints)>,
+    /// The support of the model last followed: no cell below it is inside.
+    support: Option<Plane>,
 }
 
 impl CentreOfMassGrid {
     /// A grid of `n` cells per axis, laid over the first model's scene.
     pub fn new(n: usize) -> Self {
-        Self { n, cells: None }
+        Self {
+            n,
+            cells: None,
+            support: None,
+        }
     }
 
     /// The centre of the cells with negative mean. The covariance treats each cell as inside
@@ -57,7 +64,8 @@ impl CentreOfMassGrid {
             }
         };
         cells.follow(model, stop)?;
-        Ok(weighted_centre(cells))
+        self.support = model.support();
+        Ok(weighted_centre(cells, self.support))
     }
 }
 
@@ -73,6 +81,7 @@ impl CentreOfMassGrid {
             .points()
             .iter()
             .zip(cells.predictions())
+            .filter(|(p, _)| above(self.support, p))
             .filter_map(|(p, pred)| {
                 let sd = pred.variance.max(0.0).sqrt();
                 (pred.mean.abs() <= 2.0 * sd).then_some((*p, sd))
@@ -85,9 +94,19 @@ impl CentreOfMassGrid {
     }
 }
 
-fn weighted_centre(cells: &TrackedPoints) -> Option<CentreOfMass> {
+/// Whether `p` lies above the support (everywhere, without one).
+fn above(support: Option<Plane>, p: &[f64; 3]) -> bool {
+    support.is_none_or(|s| s.height(p) > 0.0)
+}
+
+/// The centre of the cells inside, none of them below the support.
+fn weighted_centre(cells: &TrackedPoints, support: Option<Plane>) -> Option<CentreOfMass> {
     let (mut inside, mut inside_p) = (Vec::new(), Vec::with_capacity(cells.points().len()));
     for (c, pred) in cells.points().iter().zip(cells.predictions()) {
+        if !above(support, c) {
+            inside_p.push(0.0);
+            continue;
+        }
         if pred.mean < 0.0 {
             inside.push(c);
         }

@@ -3,6 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::GpisError;
+use crate::rays::RaysConfig;
+use crate::support::SupportConfig;
 
 /// Observation noise variances, in squared target units (targets are -1, 0, +1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -44,6 +46,10 @@ pub struct GpisConfig {
     pub mesh_grid: usize,
     /// Most support points the model may hold (the `gpis/model` payload capacity).
     pub capacity: usize,
+    /// The support the object stands on, and the object's segmentation from it.
+    pub support: SupportConfig,
+    /// Free space along the camera's rays.
+    pub rays: RaysConfig,
 }
 
 impl Default for Noise {
@@ -69,6 +75,8 @@ impl Default for GpisConfig {
             com_grid: 16,
             mesh_grid: 40,
             capacity: shared_types::gpis::GPIS_CAPACITY,
+            support: SupportConfig::default(),
+            rays: RaysConfig::default(),
         }
     }
 }
@@ -121,19 +129,21 @@ impl GpisConfig {
         }
         // The box anchors: the n^3 lattice less its inside (n-2)^3, and the centroid point.
         let n = self.boundary_per_edge;
-        let anchors = n.pow(3) - (n - 2).pow(3) + 1;
-        if self.capacity < self.voxel_budget + anchors {
+        let anchors = n.pow(3) - (n - 2).pow(3) + self.rays.inside_budget;
+        let first = self.voxel_budget + anchors + self.rays.budget;
+        if self.capacity < first {
             return bad(
                 "capacity",
                 format!(
-                    "{} cannot hold a camera cloud of voxel_budget = {} points and the {anchors} \
-                     box anchors: it must be at least {}",
-                    self.capacity,
-                    self.voxel_budget,
-                    self.voxel_budget + anchors
+                    "{} cannot hold a camera cloud of voxel_budget = {} points, the {anchors} \
+                     box anchors and rays.budget = {} free-space points: it must be at least \
+                     {first}",
+                    self.capacity, self.voxel_budget, self.rays.budget
                 ),
             );
         }
+        self.support.check()?;
+        self.rays.check()?;
         if self.capacity == 0 || self.capacity > shared_types::gpis::GPIS_CAPACITY {
             return bad(
                 "capacity",

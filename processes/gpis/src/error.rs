@@ -24,6 +24,16 @@ pub enum GpisError {
         /// Points in the cloud.
         count: usize,
     },
+    /// A camera cloud that is all support.
+    #[error(
+        "the camera cloud holds no object: {support} of its {count} points lie on the support plane and none above it"
+    )]
+    NoObject {
+        /// Points in the cloud.
+        count: usize,
+        /// Points on the support.
+        support: usize,
+    },
     /// More support points than the model holds.
     #[error("{count} points exceed the model's capacity of {capacity} support points")]
     OverCapacity {

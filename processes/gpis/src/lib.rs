@@ -16,8 +16,10 @@ pub mod metrics;
 pub mod model;
 pub mod observation;
 pub mod ply;
+pub mod rays;
 pub mod scene;
 pub mod snapshot;
+pub mod support;
 pub mod tracked;
 pub mod tracker;
 pub mod trial_log;
@@ -27,8 +29,12 @@ pub use config::{GpisConfig, Noise};
 pub use error::GpisError;
 pub use mesh::{SurfaceMesh, extract, level_set};
 pub use metrics::{SurfaceDistance, surface_distance, trimesh};
-pub use model::{Gpis, Prediction, checked_cloud};
+pub use model::{Gpis, Prediction, Scan, checked_cloud};
 pub use observation::{Kind, Observation, voxel_downsample};
+pub use rays::RaysConfig;
 pub use scene::SceneBox;
+pub use support::{
+    CameraView, Plane, Segmented, SupportConfig, SupportMode, segment, support_plane,
+};
 pub use tracked::{Stopped, TrackedPoints};
 pub use tracker::{TrackError, Tracker};

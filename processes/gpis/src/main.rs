@@ -8,7 +8,7 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use glance_gpis::tracker::Tracker;
-use glance_gpis::trial_log::TrialLog;
+use glance_gpis::trial_log::{Entry, TrialLog};
 use glance_gpis::{GpisConfig, extract, ply, snapshot};
 use glance_runtime::clock::monotonic_ns;
 use glance_runtime::{
@@ -37,7 +37,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Rebuild a model from a trial log and write its mesh as PLY (variance as colour).
+    /// Rebuild a model from a trial log and write its mesh as PLY (variance as colour); with
+    /// --truth, also measure it against the true surface (Chamfer, F-score, Hausdorff).
     Export {
         /// A trial log written by the process (runs/.../gpis/trial-N.jsonl).
         #[arg(long)]
@@ -45,6 +46,12 @@ enum Command {
         /// PLY file to write.
         #[arg(long)]
         out: PathBuf,
+        /// The model after this attempt (0: the camera's alone); default the whole log.
+        #[arg(long)]
+        attempt: Option<u32>,
+        /// The true surface as OBJ (the run folder's truth/<object>.obj).
+        #[arg(long)]
+        truth: Option<PathBuf>,
     },
 }
 
@@ -57,12 +64,26 @@ fn main() -> Result<()> {
     }
     match cli.command {
         None => run(config),
-        Some(Command::Export { log, out }) => export(config, &log, &out),
+        Some(Command::Export {
+            log,
+            out,
+            attempt,
+            truth,
+        }) => export(config, &log, &out, attempt, truth.as_deref()),
     }
 }
 
-fn export(config: GpisConfig, log: &Path, out: &Path) -> Result<()> {
-    let entries = TrialLog::read(log)?;
+fn export(
+    config: GpisConfig,
+    log: &Path,
+    out: &Path,
+    attempt: Option<u32>,
+    truth: Option<&Path>,
+) -> Result<()> {
+    let mut entries = TrialLog::read(log)?;
+    if let Some(last) = attempt {
+        entries.retain(|e| !matches!(e, Entry::Attempt { attempt, .. } if *attempt > last));
+    }
     let mut tracker = Tracker::new(config, None);
     tracker
         .replay_entries(&entries, |_, _, _| {})
@@ -81,6 +102,22 @@ fn export(config: GpisConfig, log: &Path, out: &Path) -> Result<()> {
         mesh.is_closed(),
         mesh.mean_variance()
     );
+    if let Some(path) = truth {
+        let obj = glance_mesh::load_obj(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let vertices: Vec<[f64; 3]> = obj.vertices.iter().map(|v| v.map(f64::from)).collect();
+        let truth = glance_gpis::trimesh("the true surface", &vertices, &obj.triangles)
+            .with_context(|| format!("{}", path.display()))?;
+        let d = glance_gpis::surface_distance(&mesh, &truth)?;
+        println!(
+            "against {}: Chamfer {:.2} mm, F-score at 2 / 5 / 10 mm {:.1} / {:.1} / {:.1} %, Hausdorff {:.1} mm",
+            path.display(),
+            1e3 * d.chamfer,
+            100.0 * d.fscore[0],
+            100.0 * d.fscore[1],
+            100.0 * d.fscore[2],
+            1e3 * d.hausdorff
+        );
+    }
     Ok(())
 }
 
@@ -192,7 +229,8 @@ fn run(config: GpisConfig) -> Result<()> {
             changed(tracker, result, m.payload.header, m.received_ns)
         })
         .on(&clouds, |tracker, m| {
-            let result = tracker.on_cloud(m.payload.header.trial, m.payload.points());
+            let camera = glance_gpis::CameraView::from_pose(&m.payload.camera_pose);
+            let result = tracker.on_cloud(m.payload.header.trial, m.payload.points(), Some(camera));
             refused(&result, m.payload.header.trial)?;
             changed(tracker, result, m.payload.header, m.received_ns)
         })

@@ -58,16 +58,37 @@ impl SurfaceMesh {
 /// Value given to the padding layer: clearly outside.
 const OUTSIDE: f64 = 1.0;
 
-/// Extracts the zero level set of the mean on an `n`^3 grid over the scene box, with the
-/// model's variance at each vertex.
+/// Extracts the zero level set of the mean, cut at the support ([`Gpis::clipped_mean`]), on an
+/// `n`^3 grid over the scene box, with the model's variance at each vertex.
 pub fn extract(model: &Gpis, n: usize) -> SurfaceMesh {
-    let mut mesh = level_set(model.scene(), n, |p| model.mean(p));
+    let grid = match model.support() {
+        Some(plane) => on_support(model.scene(), n, &plane),
+        None => *model.scene(),
+    };
+    let mut mesh = level_set(&grid, n, |p| model.clipped_mean(p));
     mesh.variance = model
         .predict_batch(&mesh.vertices)
         .into_iter()
         .map(|p| p.variance)
         .collect();
     mesh
+}
+
+/// The grid box of `scene` lowered so that one layer of an `n`^3 grid lies on the support
+/// (where it meets the box's vertical axis): there the cut mean is exactly zero, so the
+/// mesh's bottom lies on the plane instead of up to a cell above it.
+fn on_support(scene: &SceneBox, n: usize, plane: &crate::support::Plane) -> SceneBox {
+    let centre = [0, 1].map(|a| 0.5 * (scene.min[a] + scene.max[a]));
+    let z = plane.z_at(centre[0], centre[1]);
+    let step = (scene.max[2] - scene.min[2]) / (n - 1) as f64;
+    let below = ((z - scene.min[2]) / step).ceil().max(1.0);
+    if !z.is_finite() || z >= scene.max[2] || below >= (n - 2) as f64 {
+        return *scene;
+    }
+    let step = (scene.max[2] - z) / ((n - 1) as f64 - below);
+    let mut grid = *scene;
+    grid.min[2] = z - below * step;
+    grid
 }
 
 /// The zero level set of `value` sampled on an `n`^3 grid over `scene`, without variance: what

@@ -1,13 +1,14 @@
 //! The Gaussian-process implicit surface: a GP over the scene box whose zero level set is the
 //! object's surface. Observations extend the Cholesky factor one row at a time.
 
-use crate::block::{BLOCK, Block, Support};
+use crate::block::{BLOCK, Block, Factored};
 use crate::cholesky::IncrementalCholesky;
 use crate::config::GpisConfig;
 use crate::error::GpisError;
 use crate::kernel::ThinPlate;
 use crate::observation::{Kind, Observation, voxel_downsample};
 use crate::scene::SceneBox;
+use crate::support::{CameraView, Plane};
 
 /// Mean and variance of the implicit function at a point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,6 +31,20 @@ pub struct Gpis {
     whitened: Vec<f64>,
     /// K^-1 y: the weights of the mean.
     weights: Vec<f64>,
+    /// The support the object stands on: nothing below it is the object.
+    support: Option<Plane>,
+}
+
+/// What a trial's camera gave the model: the object's points, the support they stand on and
+/// where the camera looked from.
+#[derive(Debug, Clone, Copy)]
+pub struct Scan<'a> {
+    /// The object's camera points (segmented from the support).
+    pub object: &'a [[f64; 3]],
+    /// The support, when known.
+    pub support: Option<Plane>,
+    /// The camera, when known: its rays crossed free space before each hit.
+    pub camera: Option<CameraView>,
 }
 
 fn to_f64(p: &[f32; 3]) -> [f64; 3] {
@@ -67,13 +82,30 @@ impl Gpis {
             factor: IncrementalCholesky::new(),
             whitened: Vec::new(),
             weights: Vec::new(),
+            support: None,
         })
     }
 
-    /// The model of a camera cloud: scene box around it, +1 anchors on the box, a -1 anchor at
-    /// the data's centroid, and the voxel-downsampled points on the surface.
+    /// The model of an object's camera points alone (no support, no camera rays):
+    /// [`Gpis::from_scan`].
     pub fn from_camera(cloud: &[[f64; 3]], config: GpisConfig) -> Result<Self, GpisError> {
+        Self::from_scan(
+            &Scan {
+                object: cloud,
+                support: None,
+                camera: None,
+            },
+            config,
+        )
+    }
+
+    /// The model of a camera scan: scene box around the object's points (its floor under the
+    /// support), +1 anchors on the box, a -1 anchor at the data's centroid, the
+    /// voxel-downsampled points on the surface, and free-space points along the camera's rays
+    /// where the model would otherwise hold the object ([`crate::rays`]).
+    pub fn from_scan(scan: &Scan<'_>, config: GpisConfig) -> Result<Self, GpisError> {
         config.check()?;
+        let cloud = scan.object;
         if cloud.is_empty() {
             return Err(GpisError::EmptyCloud);
         }
@@ -91,31 +123,76 @@ impl Gpis {
         }
         let margin = config.margin_min_m.max(config.margin_ratio * dx.max(dy));
         let mut scene = SceneBox::around(cloud, margin);
-        scene.min[2] = scene.min[2].max(tight.min[2] - config.floor_margin_m);
+        // The floor: under the lowest point, or under the support where the object meets it.
+        let centre = [0, 1].map(|a| 0.5 * (tight.min[a] + tight.max[a]));
+        let lowest = scan.support.map_or(tight.min[2], |s| {
+            s.z_at(centre[0], centre[1]).min(tight.min[2])
+        });
+        scene.min[2] = scene.min[2].max(lowest - config.floor_margin_m);
         let surface = voxel_downsample(cloud, config.voxel_budget);
         let n = cloud.len() as f64;
         let centroid = cloud.iter().fold([0.0; 3], |c, p| {
             [c[0] + p[0] / n, c[1] + p[1] / n, c[2] + p[2] / n]
         });
-        let boundary = scene.boundary_points(config.boundary_per_edge);
+        let boundary = match scan.support {
+            Some(_) => scene.boundary_points_above_floor(config.boundary_per_edge),
+            None => scene.boundary_points(config.boundary_per_edge),
+        };
         let mut observations: Vec<Observation> = boundary
             .into_iter()
-            .map(|point| Observation {
-                point,
-                kind: Kind::Boundary,
-            })
+            .map(|point| Observation::new(point, Kind::Boundary))
             .collect();
-        observations.push(Observation {
-            point: centroid,
-            kind: Kind::Centroid,
-        });
-        observations.extend(surface.into_iter().map(|point| Observation {
-            point,
-            kind: Kind::Camera,
+        // The -1 anchor at the centroid, unless the camera saw through it (a cavity): then
+        // anchors just behind the seen surface.
+        let inside = match &scan.camera {
+            Some(camera)
+                if !scene.contains(&camera.eye)
+                    && crate::rays::seen_free(
+                        &centroid,
+                        &surface,
+                        camera,
+                        config.rays.clearance_m,
+                    ) =>
+            {
+                crate::rays::inside_anchors(&surface, camera, &config.rays)
+            }
+            _ => Vec::new(),
+        };
+        if inside.is_empty() {
+            observations.push(Observation::new(centroid, Kind::Centroid));
+        }
+        observations.extend(inside.into_iter().map(|point| {
+            Observation::at_distance(point, Kind::Centroid, config.rays.inside_m, margin)
         }));
+        observations.extend(
+            surface
+                .iter()
+                .map(|&point| Observation::new(point, Kind::Camera)),
+        );
         let mut model = Self::empty(scene, config)?;
+        model.support = scan.support;
         model.add_all(&observations)?;
+        if let Some(camera) = &scan.camera {
+            let free = crate::rays::free_space(&model, &surface, camera, &config.rays, margin);
+            model.add_all(&free)?;
+        }
         Ok(model)
+    }
+
+    /// The support the object stands on, when known.
+    pub fn support(&self) -> Option<Plane> {
+        self.support
+    }
+
+    /// The mean cut at the support: below it the model is outside whatever the GP says, so
+    /// the mesh, the volume and the centre of mass end on the plane. Above it, the mean.
+    pub fn clipped_mean(&self, p: &[f64; 3]) -> f64 {
+        let mean = self.mean(p);
+        match &self.support {
+            // One target unit per 2 cm below the plane: steep enough that the cut is sharp.
+            Some(s) => mean.max(-s.height(p) / 0.02),
+            None => mean,
+        }
     }
 
     /// The scene box the camera cloud set.
@@ -186,7 +263,7 @@ impl Gpis {
         let row = self.factor.push(&k, diag)?;
         let (last, rest) = row.split_last().expect("a pushed row is never empty");
         let s: f64 = rest.iter().zip(&self.whitened).map(|(l, z)| l * z).sum();
-        self.whitened.push((obs.kind.target() - s) / last);
+        self.whitened.push((obs.target - s) / last);
         self.observations.push(obs);
         Ok(())
     }
@@ -213,10 +290,7 @@ impl Gpis {
 
     /// A touch on the surface.
     pub fn add_contact(&mut self, point: [f64; 3]) -> Result<(), GpisError> {
-        self.add(Observation {
-            point,
-            kind: Kind::Tactile,
-        })
+        self.add(Observation::new(point, Kind::Tactile))
     }
 
     /// A touch on the surface, taken in even when it lies outside the scene box: the box then
@@ -247,13 +321,14 @@ impl Gpis {
                 scene.max[a] = v + margin;
             }
         }
-        let observations: Vec<Observation> = scene
-            .boundary_points(self.config.boundary_per_edge)
+        let per_edge = self.config.boundary_per_edge;
+        let boundary = match self.support {
+            Some(_) => scene.boundary_points_above_floor(per_edge),
+            None => scene.boundary_points(per_edge),
+        };
+        let observations: Vec<Observation> = boundary
             .into_iter()
-            .map(|point| Observation {
-                point,
-                kind: Kind::Boundary,
-            })
+            .map(|point| Observation::new(point, Kind::Boundary))
             .chain(
                 self.observations
                     .iter()
@@ -262,16 +337,14 @@ impl Gpis {
             )
             .collect();
         let mut grown = Self::empty(scene, self.config)?;
+        grown.support = self.support;
         grown.add_all(&observations)?;
         Ok(grown)
     }
 
     /// A fingertip that closed on nothing.
     pub fn add_free_space(&mut self, point: [f64; 3]) -> Result<(), GpisError> {
-        self.add(Observation {
-            point,
-            kind: Kind::FreeSpace,
-        })
+        self.add(Observation::new(point, Kind::FreeSpace))
     }
 
     /// Mean of the implicit function: negative inside, zero on the surface.
@@ -312,7 +385,7 @@ impl Gpis {
                         let mut out = Vec::with_capacity(part.len());
                         for queries in part.chunks(BLOCK) {
                             let mut block = Block::new(queries);
-                            block.follow(self.support());
+                            block.follow(self.factored());
                             out.extend(block.predictions(prior));
                         }
                         out
@@ -328,8 +401,8 @@ impl Gpis {
     }
 
     /// What a block of query points follows: the factor, L^-1 y, kernel and support points.
-    pub(crate) fn support(&self) -> Support<'_> {
-        Support {
+    pub(crate) fn factored(&self) -> Factored<'_> {
+        Factored {
             factor: &self.factor,
             whitened: &self.whitened,
             kernel: &self.kernel,

@@ -15,9 +15,12 @@ pub enum Kind {
     Tactile,
     /// A fingertip that closed without contact: outside the object.
     FreeSpace,
+    /// A point a camera ray crossed before its hit: outside the object.
+    CameraFreeSpace,
     /// A point on the scene box: outside.
     Boundary,
-    /// The centroid of the camera data: inside.
+    /// An inside anchor: the centroid of the camera data, or (where the camera saw through
+    /// the centroid) points just behind the seen surface.
     Centroid,
 }
 
@@ -26,7 +29,7 @@ impl Kind {
     pub fn target(self) -> f64 {
         match self {
             Kind::Camera | Kind::Tactile => 0.0,
-            Kind::FreeSpace | Kind::Boundary => 1.0,
+            Kind::FreeSpace | Kind::CameraFreeSpace | Kind::Boundary => 1.0,
             Kind::Centroid => -1.0,
         }
     }
@@ -36,7 +39,7 @@ impl Kind {
         match self {
             Kind::Camera => noise.camera,
             Kind::Tactile => noise.tactile,
-            Kind::FreeSpace => noise.free_space,
+            Kind::FreeSpace | Kind::CameraFreeSpace => noise.free_space,
             Kind::Boundary | Kind::Centroid => noise.anchor,
         }
     }
@@ -49,6 +52,34 @@ pub struct Observation {
     pub point: [f64; 3],
     /// What kind of point.
     pub kind: Kind,
+    /// The implicit-surface value the model is fitted to there: the kind's target, or for a
+    /// point known to lie at some distance from the surface, that distance in the field's
+    /// units ([`Observation::at_distance`]).
+    pub target: f64,
+}
+
+impl Observation {
+    /// A point of `kind` with the kind's target.
+    pub fn new(point: [f64; 3], kind: Kind) -> Self {
+        Self {
+            point,
+            kind,
+            target: kind.target(),
+        }
+    }
+
+    /// A point of `kind` about `distance` from the surface (outside for a positive kind, inside
+    /// for a negative one), where `unit` metres make one target unit: the target grows with
+    /// the distance up to the kind's full target. The ±1 field's slope is about one unit per
+    /// scene margin, so a free point 8 mm off a surface gets a fraction of +1, not all of it.
+    pub fn at_distance(point: [f64; 3], kind: Kind, distance: f64, unit: f64) -> Self {
+        let full = kind.target();
+        Self {
+            point,
+            kind,
+            target: full * (distance / unit).min(1.0),
+        }
+    }
 }
 
 /// Reduces `points` to at most `budget` by a voxel grid: the voxel size grows until the

@@ -50,6 +50,17 @@ impl SceneBox {
 
     /// A `per_edge` x `per_edge` grid on each face, shared edges and corners once.
     pub fn boundary_points(&self, per_edge: usize) -> Vec<[f64; 3]> {
+        self.walls(per_edge, true)
+    }
+
+    /// The grids of [`SceneBox::boundary_points`] on the side and top faces only: where the
+    /// object stands on a known support, that plane closes the surface from below, and +1
+    /// points under it would lift the model's bottom off the support.
+    pub fn boundary_points_above_floor(&self, per_edge: usize) -> Vec<[f64; 3]> {
+        self.walls(per_edge, false)
+    }
+
+    fn walls(&self, per_edge: usize, floor: bool) -> Vec<[f64; 3]> {
         let steps = (per_edge - 1) as f64;
         // The last step lands on `max` exactly, so every anchor passes `contains`.
         let at = |a: usize, i: usize| {
@@ -63,7 +74,8 @@ impl SceneBox {
         for i in 0..per_edge {
             for j in 0..per_edge {
                 for k in 0..per_edge {
-                    let on_face = [i, j, k].iter().any(|&v| v == 0 || v == per_edge - 1);
+                    let side = [i, j].iter().any(|&v| v == 0 || v == per_edge - 1);
+                    let on_face = side || k == per_edge - 1 || (floor && k == 0);
                     if on_face {
                         points.push([at(0, i), at(1, j), at(2, k)]);
                     }
@@ -96,5 +108,12 @@ mod tests {
         assert_eq!(pts.len(), 27 - 1, "a 3x3x3 lattice without its centre");
         assert!(pts.iter().all(|p| b.contains(p)));
         assert!((b.diagonal() - 14f64.sqrt()).abs() < 1e-12);
+        let open = b.boundary_points_above_floor(3);
+        assert_eq!(open.len(), pts.len() - 1, "the floor's middle left out");
+        assert!(open.iter().all(|p| p[2] > 0.0
+            || p[0] == 0.0
+            || p[0] == 1.0
+            || p[1] == 0.0
+            || p[1] == 2.0));
     }
 }

@@ -4,6 +4,7 @@ use shared_types::GpisModel;
 
 use crate::com::CentreOfMass;
 use crate::model::Gpis;
+use crate::support::Plane;
 
 /// Writes the model into a (zeroed, shared-memory) payload. The caller guarantees the model
 /// fits: [`crate::GpisConfig::capacity`] is at most the payload capacity.
@@ -17,6 +18,12 @@ pub fn write_payload(model: &Gpis, com: Option<&CentreOfMass>, out: &mut GpisMod
     out.weights[..n].copy_from_slice(&model.weights()[..n]);
     out.bounds_min = model.scene().min;
     out.bounds_max = model.scene().max;
+    if let Some(plane) = model.support() {
+        out.support = plane.to_array();
+        out.support_inlier_m = model.config().support.inlier_m;
+        out.support_contact_m = model.config().support.contact_m;
+        out.support_known = 1;
+    }
     match com {
         Some(c) => {
             out.com_mean = c.mean;
@@ -41,6 +48,16 @@ pub fn write_uncertain(uncertain: &[([f64; 3], f64)], out: &mut GpisModel) {
     for (dst, (p, sd)) in out.uncertain.iter_mut().zip(uncertain) {
         *dst = [p[0], p[1], p[2], *sd];
     }
+}
+
+/// The support a payload's model stands on, with the heights within which a camera point and
+/// a contact are the support's (metres); none when unknown.
+pub fn payload_support(model: &GpisModel) -> Option<(Plane, f64, f64)> {
+    if model.support_known != 1 {
+        return None;
+    }
+    let plane = Plane::new(model.support)?;
+    Some((plane, model.support_inlier_m, model.support_contact_m))
 }
 
 /// The mean of a payload's model at `p` (what a consumer evaluates).

@@ -68,7 +68,7 @@ impl TrackedPoints {
         };
         let follow_all = |part: &mut [Block]| {
             part.iter_mut().all(|b| {
-                b.follow(model.support());
+                b.follow(model.factored());
                 !stop()
             })
         };

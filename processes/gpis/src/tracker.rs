@@ -10,8 +10,9 @@ use shared_types::{HandState, HandStatus, Phase, TrialControl};
 use crate::com::{CentreOfMass, CentreOfMassGrid};
 use crate::config::GpisConfig;
 use crate::error::GpisError;
-use crate::model::{Gpis, checked_cloud};
+use crate::model::{Gpis, Scan, checked_cloud};
 use crate::observation::{Kind, Observation};
+use crate::support::{CameraView, segment, support_plane, touches_support};
 use crate::tracked::Stopped;
 use crate::trial_log::{self, Entry, LogError, TrialLog};
 
@@ -24,6 +25,31 @@ pub enum TrackError {
     /// The trial log cannot be read or written.
     #[error(transparent)]
     Log(#[from] LogError),
+}
+
+/// The model of a raw camera cloud: its support found (or given), the object segmented from
+/// it, the camera's free space carved.
+pub fn scan_model(
+    points: &[[f64; 3]],
+    camera: Option<&CameraView>,
+    config: GpisConfig,
+) -> Result<Gpis, GpisError> {
+    let plane = support_plane(points, &config.support);
+    let parts = segment(points, plane, config.support.inlier_m, camera);
+    if parts.object.is_empty() {
+        return Err(GpisError::NoObject {
+            count: points.len(),
+            support: parts.support_points,
+        });
+    }
+    Gpis::from_scan(
+        &Scan {
+            object: &parts.object,
+            support: parts.plane,
+            camera: camera.copied(),
+        },
+        config,
+    )
 }
 
 /// File in the log folder naming the trial in progress.
@@ -39,7 +65,7 @@ pub struct Tracker {
     log: Option<TrialLog>,
     applied: BTreeSet<u32>,
     /// A cloud that arrived before its trial's start (e.g. from history after a restart).
-    early_cloud: Option<(u32, Vec<[f64; 3]>)>,
+    early_cloud: Option<(u32, Vec<[f64; 3]>, Option<CameraView>)>,
     /// The centre-of-mass grid, following the model from update to update.
     com: CentreOfMassGrid,
 }
@@ -127,8 +153,8 @@ impl Tracker {
         self.applied.clear();
         let replayed = self.replay(trial)?;
         match self.early_cloud.take() {
-            Some((t, points)) if t == trial && self.model.is_none() => {
-                self.record(Entry::Camera { points })?;
+            Some((t, points, camera)) if t == trial && self.model.is_none() => {
+                self.record(Entry::Camera { points, camera })?;
                 Ok(true)
             }
             _ => Ok(replayed),
@@ -183,14 +209,15 @@ impl Tracker {
 
     fn apply(&mut self, entry: &Entry) -> Result<(), GpisError> {
         match entry {
-            Entry::Camera { points } => {
-                self.model = Some(Gpis::from_camera(points, self.config)?);
+            Entry::Camera { points, camera } => {
+                self.model = Some(scan_model(points, camera.as_ref(), self.config)?);
                 self.applied.clear();
             }
             Entry::Attempt {
                 attempt,
                 contacts,
                 free_space,
+                ..
             } => {
                 if let Some(model) = &mut self.model {
                     // A touch outside the scene box grows the box; one the model cannot take
@@ -211,7 +238,7 @@ impl Tracker {
                     // news, and no reason to grow it.
                     for &point in free_space {
                         let kind = Kind::FreeSpace;
-                        if let Err(e) = model.add(Observation { point, kind }) {
+                        if let Err(e) = model.add(Observation::new(point, kind)) {
                             tracing::debug!(attempt, "skipped a free-space point: {e}");
                         }
                     }
@@ -233,26 +260,33 @@ impl Tracker {
 
     /// The first camera cloud of the current trial builds its model; returns true when it did.
     /// Later clouds of the trial (or the same one again, from history after a restart) are
-    /// ignored, and a cloud that comes before its trial's start waits for it.
-    pub fn on_cloud(&mut self, trial: u32, points: &[[f32; 3]]) -> Result<bool, TrackError> {
+    /// ignored, and a cloud that comes before its trial's start waits for it. `camera` is
+    /// where it was taken from, when known.
+    pub fn on_cloud(
+        &mut self,
+        trial: u32,
+        points: &[[f32; 3]],
+        camera: Option<CameraView>,
+    ) -> Result<bool, TrackError> {
         let points = checked_cloud(points)?;
         if self.trial != Some(trial) {
             // The driver answers the next trial's start with its cloud, which can come in
             // before that start does: keep it for the start (dropping it stalled the trial).
-            self.early_cloud = Some((trial, points));
+            self.early_cloud = Some((trial, points, camera));
             return Ok(false);
         }
         if self.model.is_some() {
             return Ok(false);
         }
-        self.record(Entry::Camera { points })?;
+        self.record(Entry::Camera { points, camera })?;
         Ok(true)
     }
 
     /// When the driver reports an attempt's close as done, the contacts it ended on enter the
     /// model (contacts as surface points, fingers without contact as free space), once: a
-    /// repeated reply or a later step of the same attempt changes nothing. Returns true when
-    /// the model changed.
+    /// repeated reply or a later step of the same attempt changes nothing. A contact on the
+    /// support is no object contact: the finger missed the object, its tip is free space.
+    /// Returns true when the model changed.
     pub fn on_hand_state(&mut self, state: &HandState) -> Result<bool, TrackError> {
         let attempt = state.header.attempt;
         if self.trial != Some(state.header.trial)
@@ -262,22 +296,28 @@ impl Tracker {
         {
             return Ok(false);
         }
-        let (contacts, free_space) =
-            state
-                .contacts
-                .iter()
-                .fold((Vec::new(), Vec::new()), |(mut c, mut f), finger| {
-                    if finger.valid == 1 {
-                        c.push(finger.point);
-                    } else {
-                        f.push(finger.fingertip);
-                    }
-                    (c, f)
-                });
+        let support = self.model.as_ref().and_then(Gpis::support);
+        let contact_m = self.config.support.contact_m;
+        let on_support = |point: &[f64; 3]| {
+            support.is_some_and(|plane| touches_support(&plane, contact_m, point))
+        };
+        let (mut contacts, mut free_space, mut touched_support) =
+            (Vec::new(), Vec::new(), Vec::new());
+        for finger in &state.contacts {
+            if finger.valid == 1 && on_support(&finger.point) {
+                touched_support.push(finger.point);
+                free_space.push(finger.fingertip);
+            } else if finger.valid == 1 {
+                contacts.push(finger.point);
+            } else {
+                free_space.push(finger.fingertip);
+            }
+        }
         self.record(Entry::Attempt {
             attempt,
             contacts,
             free_space,
+            support: touched_support,
         })?;
         Ok(true)
     }
@@ -330,7 +370,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let mut t = Tracker::new(GpisConfig::default(), Some(dir.path().to_owned()));
         assert!(!t.on_control(&control(4)).unwrap());
-        assert!(t.on_cloud(4, &cloud()).unwrap());
+        assert!(t.on_cloud(4, &cloud(), None).unwrap());
         let base = t.model().unwrap().len();
         let state = attempt(4, 1);
         assert!(t.on_hand_state(&state).unwrap());
@@ -371,7 +411,7 @@ mod tests {
     fn a_cloud_before_its_start_waits_and_repeats_are_ignored() {
         let mut t = Tracker::new(GpisConfig::default(), None);
         assert!(
-            !t.on_cloud(6, &cloud()).unwrap(),
+            !t.on_cloud(6, &cloud(), None).unwrap(),
             "no trial has started yet"
         );
         assert!(
@@ -379,7 +419,7 @@ mod tests {
             "the early cloud builds the model at the start"
         );
         let n = t.model().unwrap().len();
-        assert!(!t.on_cloud(6, &cloud()).unwrap());
+        assert!(!t.on_cloud(6, &cloud(), None).unwrap());
         assert_eq!(t.model().unwrap().len(), n);
     }
 
@@ -389,8 +429,11 @@ mod tests {
         // still serves trial 1.
         let mut t = Tracker::new(GpisConfig::default(), None);
         t.on_control(&control(1)).unwrap();
-        assert!(t.on_cloud(1, &cloud()).unwrap());
-        assert!(!t.on_cloud(2, &cloud()).unwrap(), "trial 2 has not started");
+        assert!(t.on_cloud(1, &cloud(), None).unwrap());
+        assert!(
+            !t.on_cloud(2, &cloud(), None).unwrap(),
+            "trial 2 has not started"
+        );
         assert_eq!(t.trial(), Some(1));
         assert!(
             t.on_control(&control(2)).unwrap(),
@@ -403,10 +446,10 @@ mod tests {
     fn a_new_trial_starts_from_nothing() {
         let mut t = Tracker::new(GpisConfig::default(), None);
         t.on_control(&control(1)).unwrap();
-        t.on_cloud(1, &cloud()).unwrap();
+        t.on_cloud(1, &cloud(), None).unwrap();
         t.on_control(&control(2)).unwrap();
         assert!(t.model().is_none());
-        assert!(t.on_cloud(2, &[[f32::NAN, 0.0, 0.0]]).is_err());
+        assert!(t.on_cloud(2, &[[f32::NAN, 0.0, 0.0]], None).is_err());
         assert!(t.model().is_none(), "a bad cloud builds nothing");
     }
 }

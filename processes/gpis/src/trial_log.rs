@@ -6,23 +6,33 @@ use std::path::{Path, PathBuf};
 use glance_runtime::json_lines::{self, JsonLines, JsonLinesError};
 use serde::{Deserialize, Serialize};
 
+use crate::support::CameraView;
+
 /// One line of the log.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Entry {
-    /// The camera cloud the model was built from.
+    /// The camera cloud the model was built from, as the driver sent it (the support is
+    /// found in it and the object segmented from it on every replay).
     Camera {
         /// Its points, world frame, metres.
         points: Vec<[f64; 3]>,
+        /// Where the camera looked from (absent in logs from before it: no free space).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        camera: Option<CameraView>,
     },
     /// The touches of one attempt: surface contacts and free-space fingertips.
     Attempt {
         /// The attempt.
         attempt: u32,
-        /// Points on the surface (fingers that touched).
+        /// Points on the surface (fingers that touched the object).
         contacts: Vec<[f64; 3]>,
-        /// Points in free space (fingertips that closed without touching).
+        /// Points in free space (fingertips that closed without touching the object).
         free_space: Vec<[f64; 3]>,
+        /// Touches of the support, kept out of the model: their fingertips are in
+        /// `free_space` (absent in logs from before it).
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        support: Vec<[f64; 3]>,
     },
 }
 
@@ -60,14 +70,28 @@ mod tests {
         let mut log = TrialLog::open(&path).unwrap();
         let a = Entry::Camera {
             points: vec![[0.0, 1.0, 2.0]],
+            camera: Some(CameraView {
+                eye: [0.5, 0.0, 0.3],
+                forward: [-1.0, 0.0, 0.0],
+            }),
         };
         let b = Entry::Attempt {
             attempt: 1,
             contacts: vec![[0.1, 0.0, 0.0]],
-            free_space: vec![],
+            free_space: vec![[0.0, 0.1, 0.0]],
+            support: vec![[0.0, 0.1, 0.001]],
         };
         log.append(&a).unwrap();
         log.append(&b).unwrap();
         assert_eq!(TrialLog::read(&path).unwrap(), vec![a, b]);
+        // A log from before the camera and the support were logged still reads.
+        let old: Entry = serde_json::from_str(r#"{"camera":{"points":[[0,0,0]]}}"#).unwrap();
+        assert_eq!(
+            old,
+            Entry::Camera {
+                points: vec![[0.0; 3]],
+                camera: None
+            }
+        );
     }
 }

@@ -16,8 +16,11 @@ use crate::trial::Progress;
 /// A finger's contact as logged.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LoggedContact {
-    /// Whether the finger touched.
+    /// Whether the finger touched the object.
     pub valid: bool,
+    /// Whether it touched the support instead (absent in journals from before it).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub support: bool,
     /// Contact point, metres.
     pub point: [f64; 3],
     /// Contact normal (unit).
@@ -32,6 +35,7 @@ impl From<&FingerContact> for LoggedContact {
     fn from(c: &FingerContact) -> Self {
         Self {
             valid: c.valid == 1,
+            support: c.support == 1,
             point: c.point,
             normal: c.normal,
             force: c.force,
@@ -44,11 +48,11 @@ impl From<&LoggedContact> for FingerContact {
     fn from(c: &LoggedContact) -> Self {
         FingerContact {
             valid: u32::from(c.valid),
+            support: u32::from(c.support),
             point: c.point,
             normal: c.normal,
             force: c.force,
             fingertip: c.fingertip,
-            ..FingerContact::default()
         }
     }
 }

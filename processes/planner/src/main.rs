@@ -165,9 +165,10 @@ fn main() -> Result<()> {
             send(p, out)
         })
         .on(&clouds, |p, m| {
+            let view = glance_gpis::CameraView::from_pose(&m.payload.camera_pose);
             let out = p
                 .session
-                .on_cloud(m.payload.header.trial, m.payload.points());
+                .on_cloud(m.payload.header.trial, m.payload.points(), Some(view));
             send(p, out)
         })
         .on(&models, |p, m| {

@@ -34,7 +34,7 @@ fn inputs_with_centre(s: &mut Session, trial: u32, centre: [f64; 3]) -> Outbox {
     let mut model: Box<GpisModel> = bytemuck::zeroed_box();
     model.header.trial = trial;
     model.com_mean = centre;
-    s.on_cloud(trial, &cloud);
+    s.on_cloud(trial, &cloud, None);
     s.on_model(&model)
 }
 

@@ -187,7 +187,13 @@ impl Visualize for TrialControl {
 
 impl Visualize for shared_types::PointCloud {
     fn views(&self, scene: &mut Scene, log_time: u64, out: &mut Views) -> Result<(), String> {
-        scene.feed(|t| t.on_cloud(self.header.trial, self.points()));
+        scene.feed(|t| {
+            t.on_cloud(
+                self.header.trial,
+                self.points(),
+                Some(glance_gpis::CameraView::from_pose(&self.camera_pose)),
+            )
+        });
         let points = self.points().iter().map(|p| p.map(f64::from));
         out.push("/camera/cloud", &cloud(points, log_time))
     }

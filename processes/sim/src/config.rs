@@ -91,6 +91,21 @@ pub struct CameraConfig {
     pub fov_deg: f32,
     /// Standard deviation of the depth noise along each ray, metres.
     pub noise_sd: f32,
+    /// The depth range: rays that hit nothing nearer return no point, metres.
+    pub max_range_m: f32,
+    /// What the cloud holds: `scene`, every hit (the table too, as a real camera gives it;
+    /// the pipeline segments the object), or `object`, the object's hits alone.
+    pub keep: CameraKeep,
+}
+
+/// Which of the camera's hits the cloud holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CameraKeep {
+    /// Every hit within range: the object and the table.
+    Scene,
+    /// The object's hits alone (a segmented depth image).
+    Object,
 }
 
 /// How contact forces become taxel readings.
@@ -283,6 +298,8 @@ impl Default for CameraConfig {
             height: 120,
             fov_deg: 45.0,
             noise_sd: 0.002,
+            max_range_m: 1.5,
+            keep: CameraKeep::Scene,
         }
     }
 }
@@ -389,6 +406,7 @@ impl SimConfig {
         positive("camera.height", f64::from(c.height))?;
         positive("camera.fov_deg", f64::from(c.fov_deg))?;
         non_negative("camera.noise_sd", f64::from(c.noise_sd))?;
+        positive("camera.max_range_m", f64::from(c.max_range_m))?;
         if c.fov_deg >= 170.0 {
             return Err(SimError::Config {
                 field: "camera.fov_deg",

@@ -12,9 +12,9 @@ use crate::mesh::Mesh;
 const SEGMENTS: u32 = 64;
 
 /// An open bowl, 150 mm across the rim and 55 mm tall: a 70 mm foot, walls 5 mm thick flaring
-/// out along a quarter ellipse, the floor of the cavity 6 mm above the table.
+/// out along a quarter ellipse, the floor of the cavity 10 mm above the table (the foot and the base).
 pub fn bowl() -> Mesh {
-    let (foot, rim, height, wall, floor) = (0.035f32, 0.075f32, 0.055f32, 0.005f32, 0.006f32);
+    let (foot, rim, height, wall, floor) = (0.035f32, 0.075f32, 0.055f32, 0.005f32, 0.010f32);
     let steps = 12;
     // Outer wall from the foot to the rim along a quarter ellipse, and the inner wall inside it.
     let wall_at = |i: u32, inset: f32, lift: f32| {
@@ -115,7 +115,7 @@ mod tests {
             hi.x > 0.065 && lo.x > -0.041,
             "the handle on +x: {lo:?} {hi:?}"
         );
-        // The bowl's cavity: a ray down its axis meets the floor, 6 mm up, not a dome.
+        // The bowl's cavity: a ray down its axis meets the floor, 10 mm up, not a dome.
         let b = bowl();
         let top_on_axis = b
             .vertices
@@ -123,6 +123,6 @@ mod tests {
             .filter(|v| v.x.hypot(v.y) < 1e-6)
             .map(|v| v.z)
             .fold(f32::MIN, f32::max);
-        assert!((top_on_axis - 0.006).abs() < 1e-6, "{top_on_axis}");
+        assert!((top_on_axis - 0.010).abs() < 1e-6, "{top_on_axis}");
     }
 }

@@ -21,8 +21,39 @@ fn can_distance(p: [f32; 3]) -> f64 {
 }
 
 #[test]
+fn the_camera_sees_the_table_too_unless_told_to_keep_the_object_alone() {
+    let mut world = world("chips_can", 3);
+    let (scene, _) = world.capture();
+    let sd = world.config.camera.noise_sd;
+    let on_table = |p: &&[f32; 3]| p[2].abs() <= 4.0 * sd && can_distance(**p) > 0.01;
+    let table = scene.iter().filter(on_table).count();
+    assert!(
+        table > 5000,
+        "{table} of {} points on the table",
+        scene.len()
+    );
+    assert!(
+        scene
+            .iter()
+            .all(|p| on_table(&p) || can_distance(*p) < 0.01),
+        "every point is the table's or the can's"
+    );
+    world.config.camera.keep = glance_sim::config::CameraKeep::Object;
+    let (object, _) = world.capture();
+    assert!(object.iter().all(|p| can_distance(*p) < 0.01));
+    // The same rays less the table's (the table's within 1 cm of the can counted as the can's).
+    let rest = scene.len() - table;
+    assert!(
+        object.len() <= rest && object.len() * 10 >= rest * 9,
+        "{} of {rest}",
+        object.len()
+    );
+}
+
+#[test]
 fn the_camera_cloud_lies_on_the_near_side_of_the_can_within_the_noise() {
     let mut world = world("chips_can", 3);
+    world.config.camera.keep = glance_sim::config::CameraKeep::Object;
     let sd = f64::from(world.config.camera.noise_sd);
     let camera = Vector3::from(world.config.camera.position.map(f64::from));
     let (points, _) = world.capture();

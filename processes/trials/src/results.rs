@@ -48,6 +48,10 @@ pub struct ResultLine {
     pub touched: [bool; 3],
     /// Each finger's contact point (world frame, metres).
     pub contacts: [[f64; 3]; 3],
+    /// Per finger: whether it touched the support instead of the object (`touched` is then
+    /// false and the contact point is the support's touch); absent when none did.
+    #[serde(default, skip_serializing_if = "none_on_support")]
+    pub support: [bool; 3],
     /// Hold records: the grasp was drawn at random for calibration, not one of the best.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub sampled: bool,
@@ -57,6 +61,10 @@ pub struct ResultLine {
     /// A failed trial: why (the message of the process that could not go on).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reason: Option<String>,
+}
+
+fn none_on_support(support: &[bool; 3]) -> bool {
+    !support.iter().any(|&s| s)
 }
 
 impl ResultLine {
@@ -82,6 +90,7 @@ impl ResultLine {
             shake_displacement: 0.0,
             touched: [false; 3],
             contacts: [[0.0; 3]; 3],
+            support: [false; 3],
             sampled: false,
             hold: None,
             reason: None,
@@ -104,6 +113,7 @@ impl ResultLine {
             shake_displacement: r.shake_displacement,
             touched: r.contacts.map(|c| c.valid == 1),
             contacts: r.contacts.map(|c| c.point),
+            support: r.contacts.map(|c| c.support == 1),
             hold: (kind == ResultKind::Hold).then_some(r.hold),
             sampled: r.hold_sampled == 1,
             ..Self::empty(spec, kind, r.header.attempt)

@@ -30,7 +30,7 @@ pub struct Session {
     journal_dir: Option<PathBuf>,
     /// The latest cloud and model whatever the trial: after a restart the topics' histories
     /// may arrive before the trial's start does.
-    early_cloud: Option<(u32, Vec<[f64; 3]>)>,
+    early_cloud: Option<(u32, state::CameraCloud)>,
     early_model: Option<Box<GpisModel>>,
 }
 
@@ -124,12 +124,18 @@ impl Session {
         }
     }
 
-    /// The trial's camera cloud (kept when it comes before the start).
-    pub fn on_cloud(&mut self, trial: u32, points: &[[f32; 3]]) -> Outbox {
+    /// The trial's raw camera cloud, taken from `view` when known (kept when it comes before
+    /// the start). The object is segmented from it with the support of the first model.
+    pub fn on_cloud(
+        &mut self,
+        trial: u32,
+        points: &[[f32; 3]],
+        view: Option<glance_gpis::CameraView>,
+    ) -> Outbox {
         let cloud: Vec<[f64; 3]> = points.iter().map(|p| p.map(f64::from)).collect();
         match self.current(trial) {
-            Some(t) => t.camera = Some(cloud),
-            None => self.early_cloud = Some((trial, cloud)),
+            Some(t) => t.camera = Some((cloud, view)),
+            None => self.early_cloud = Some((trial, (cloud, view))),
         }
         self.act(search::advance)
     }

@@ -2,9 +2,11 @@
 //! close per query it asks, each attempt scored from the contacts the close ended on and the
 //! model that includes it, and told back to the search.
 
+use glance_gpis::snapshot;
+use glance_gpis::support::{segment, touches_support};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use shared_types::{FINGERS, FingerContact};
+use shared_types::{FINGERS, FingerContact, GpisModel};
 use tracing::info;
 
 use super::commands::{EXPLORING_STEP, close_command};
@@ -79,9 +81,16 @@ pub(crate) fn advance(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
 /// Builds the trial's search; false while the model or the cloud is missing, or when the
 /// trial cannot be planned (the fault is in `out`).
 fn build_search(t: &mut Trial, ctx: &Context, out: &mut Outbox) -> bool {
-    let (Some(model), Some(camera)) = (t.model.as_ref(), t.camera.as_ref()) else {
+    let (Some(model), Some((cloud, view))) = (t.model.as_ref(), t.camera.as_ref()) else {
         return false;
     };
+    // The object as the shape model segmented it: above the model's support, the cluster
+    // the camera centres on.
+    let camera = match snapshot::payload_support(model) {
+        Some((plane, inlier_m, _)) => segment(cloud, Some(plane), inlier_m, view.as_ref()).object,
+        None => cloud.clone(),
+    };
+    let camera = &camera;
     let Some(domain) = grasp_domain(camera) else {
         let reason = "the planner has nothing to grasp: the camera cloud is empty";
         out.fail(t.number(), reason.to_owned());
@@ -119,6 +128,24 @@ fn build_search(t: &mut Trial, ctx: &Context, out: &mut Outbox) -> bool {
     true
 }
 
+/// The contacts with each touch of the model's support marked as such (`support` 1, `valid`
+/// 0): the finger missed the object, so no touch of the table is scored as an object contact.
+pub(crate) fn without_support(
+    contacts: &[FingerContact; FINGERS],
+    model: &GpisModel,
+) -> [FingerContact; FINGERS] {
+    let Some((plane, _, contact_m)) = snapshot::payload_support(model) else {
+        return *contacts;
+    };
+    contacts.map(|mut c| {
+        if c.valid == 1 && touches_support(&plane, contact_m, &c.point) {
+            c.valid = 0;
+            c.support = 1;
+        }
+        c
+    })
+}
+
 /// Scores the attempt in flight, tells the search, records it and goes on.
 pub(crate) fn finish_attempt(t: &mut Trial, ctx: &Context, scoring: Scoring, out: &mut Outbox) {
     let config = &ctx.config;
@@ -128,6 +155,8 @@ pub(crate) fn finish_attempt(t: &mut Trial, ctx: &Context, scoring: Scoring, out
         return;
     };
     let seed = t.control.seed ^ (u64::from(p.attempt) << 20) ^ 0x5F0C;
+    let mut p = p;
+    p.contacts = without_support(&p.contacts, model);
     let scoring_started = std::time::Instant::now();
     let (evaluation, confirmed_pfc) = match scoring {
         Scoring::Refused => (score_refused(&p.tips, model, config), None),
@@ -170,4 +199,39 @@ pub(crate) fn finish_attempt(t: &mut Trial, ctx: &Context, scoring: Scoring, out
     );
     out.attempts.push(record);
     advance(t, ctx, out);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bytemuck::Zeroable;
+
+    #[test]
+    fn a_touch_of_the_support_is_no_object_contact() {
+        let mut model: Box<GpisModel> = bytemuck::zeroed_box();
+        let mut contacts = [FingerContact::zeroed(); FINGERS];
+        for (c, z) in contacts.iter_mut().zip([-0.001, 0.004, 0.05]) {
+            c.valid = 1;
+            c.point = [0.1, 0.0, z];
+            c.normal = [0.0, 0.0, 1.0];
+        }
+        assert_eq!(
+            without_support(&contacts, &model),
+            contacts,
+            "no support known"
+        );
+        model.support = [0.0, 0.0, 1.0, 0.0];
+        model.support_inlier_m = 0.005;
+        model.support_contact_m = 0.005;
+        model.support_known = 1;
+        let marked = without_support(&contacts, &model);
+        assert_eq!(
+            marked.map(|c| (c.valid, c.support)),
+            [(0, 1), (0, 1), (1, 0)]
+        );
+        assert_eq!(
+            marked[0].point, contacts[0].point,
+            "where it touched is kept"
+        );
+    }
 }

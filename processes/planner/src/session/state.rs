@@ -1,5 +1,6 @@
 //! What the planner holds of the running trial, and what every part of it needs to act.
 
+use glance_gpis::CameraView;
 use glance_kinematics::HandModel;
 use shared_types::{FINGERS, FingerContact, GpisModel, HoldSteps, Method, TrialControl};
 use tracing::warn;
@@ -57,10 +58,14 @@ pub(crate) struct Pending {
     pub done: bool,
 }
 
+/// A raw camera cloud and where it was taken from, when known.
+pub(crate) type CameraCloud = (Vec<[f64; 3]>, Option<CameraView>);
+
 pub(crate) struct Trial {
     pub control: TrialControl,
     pub method: Method,
-    pub camera: Option<Vec<[f64; 3]>>,
+    /// The trial's raw camera cloud and where it was taken from.
+    pub camera: Option<CameraCloud>,
     pub model: Option<Box<GpisModel>>,
     pub planner: Option<TrialPlanner>,
     pub pending: Option<Pending>,

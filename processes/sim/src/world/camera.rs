@@ -1,6 +1,8 @@
 //! The fixed depth camera: a pinhole ray grid cast through the scene (rapier's query
-//! pipeline, so the hand or table occlude), keeping hits on the object's exact mesh (a depth
-//! image with its segmentation), with Gaussian depth noise along each ray.
+//! pipeline, so the hand or table occlude), with Gaussian depth noise along each ray. Like a
+//! real depth camera it returns every hit within its range, the table's too (`keep =
+//! "scene"`); `keep = "object"` keeps the hits on the object's exact mesh alone, a depth image
+//! with its segmentation, as the simulator did before the pipeline segmented the cloud.
 
 use rand_distr::{Distribution, Normal};
 use rapier3d::math::{Pose, Vector};
@@ -8,6 +10,7 @@ use rapier3d::prelude::*;
 use shared_types::point_cloud::CLOUD_CAPACITY;
 
 use super::SimWorld;
+use crate::config::CameraKeep;
 
 /// Camera pose looking from `eye` at `target` (z up), in the payload convention: x right,
 /// y down, z along the view.
@@ -27,8 +30,7 @@ pub fn camera_pose(eye: Vector, target: Vector) -> Pose {
 }
 
 impl SimWorld {
-    /// The camera's points on the object (at most the cloud capacity, evenly thinned) and
-    /// its pose.
+    /// The camera's points (at most the cloud capacity, evenly thinned) and its pose.
     pub fn capture(&mut self) -> (Vec<[f32; 3]>, nalgebra::Isometry3<f64>) {
         let c = self.config.camera;
         let eye = Vector::from(c.position);
@@ -48,8 +50,9 @@ impl SimWorld {
                 )
                 .normalize();
                 let ray = Ray::new(eye, pose.rotation * dir);
-                if let Some((h, toi)) = query.cast_ray(&ray, 5.0, true)
-                    && h == self.object_mesh_collider
+                if let Some((h, toi)) = query.cast_ray(&ray, c.max_range_m, true)
+                    && (h == self.object_mesh_collider
+                        || (c.keep == CameraKeep::Scene && h == self.table_collider))
                 {
                     hits.push((ray, toi));
                 }

@@ -69,7 +69,8 @@ pub struct SimWorld {
     pub object_collider: ColliderHandle,
     /// Its exact mesh collider (camera rays).
     pub object_mesh_collider: ColliderHandle,
-    table_collider: ColliderHandle,
+    /// The table's collider (the camera sees it too).
+    pub table_collider: ColliderHandle,
     object_home: Pose,
     /// Sensor noise of the trial.
     pub rng: ChaCha8Rng,
