@@ -1,13 +1,17 @@
 //! The shape model's costs: adding one touch (incremental, O(n^2)) against refitting from
 //! scratch at the same size, a 64^3 mean/variance grid, mesh extraction, and the published
 //! centre of mass (16^3 cells): built for a trial's first model, and brought up to date after
-//! an attempt's three touches (what the process does per attempt).
+//! an attempt's three touches (what the process does per attempt); and a trial's first model
+//! from the camera's raw cloud (the support found, the object segmented, the camera's free
+//! space with and without).
 
 use std::time::Duration;
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
+use glance_gpis::tracker::scan_model;
 use glance_gpis::{
-    CentreOfMassGrid, Gpis, GpisConfig, Kind, Observation, SceneBox, centre_of_mass, extract,
+    CameraView, CentreOfMassGrid, Gpis, GpisConfig, Kind, Observation, RaysConfig, SceneBox,
+    centre_of_mass, extract, segment, support_plane,
 };
 
 /// n support points on and around a 5 cm sphere, deterministic.
@@ -154,10 +158,74 @@ fn centre_of_mass_grid(c: &mut Criterion) {
     group.finish();
 }
 
+/// A raw depth image of 160 x 120 rays from (0.55, 0, 0.35): the chips can's cylinder where
+/// a ray meets it first, else the table (every ray below the horizon does).
+fn raw_cloud() -> Vec<[f64; 3]> {
+    let eye = [0.55, 0.0, 0.35];
+    let mut out = Vec::new();
+    for u in 0..160 {
+        for v in 0..120 {
+            let (a, b) = (
+                (f64::from(u) - 79.5) * 0.0049,
+                (f64::from(v) - 59.5) * 0.0049,
+            );
+            let d = [-0.91, a, -0.41 - b];
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let d = d.map(|x| x / n);
+            // Ray against the cylinder r = 37.5 mm, 0 <= z <= 0.242.
+            let (qa, qb) = (d[0] * d[0] + d[1] * d[1], eye[0] * d[0] + eye[1] * d[1]);
+            let qc = eye[0] * eye[0] + eye[1] * eye[1] - 0.0375f64.powi(2);
+            let side = (qb * qb - qa * qc >= 0.0).then(|| (-qb - (qb * qb - qa * qc).sqrt()) / qa);
+            let t = match side.filter(|t| (0.0..=0.242).contains(&(eye[2] + d[2] * t))) {
+                Some(t) => t,
+                None if d[2] < 0.0 => -eye[2] / d[2],
+                None => continue,
+            };
+            out.push([0, 1, 2].map(|k| eye[k] + d[k] * t));
+        }
+    }
+    out
+}
+
+/// A trial's first model from the camera's raw cloud: the support found and the object
+/// segmented, then the model with and without the camera's free space.
+fn scan(c: &mut Criterion) {
+    let raw = raw_cloud();
+    let view = CameraView {
+        eye: [0.55, 0.0, 0.35],
+        forward: [-0.91, 0.0, -0.41],
+    };
+    let config = GpisConfig::default();
+    let mut group = c.benchmark_group(format!("gpis_scan_{}_points", raw.len()));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(3));
+    group.bench_function("support_and_segment", |b| {
+        b.iter(|| {
+            let plane = support_plane(&raw, &config.support);
+            segment(&raw, plane, config.support.inlier_m, Some(&view))
+        })
+    });
+    for budget in [0, 96] {
+        let with = GpisConfig {
+            rays: RaysConfig {
+                budget,
+                ..RaysConfig::default()
+            },
+            ..config
+        };
+        group.bench_function(BenchmarkId::new("first_model_rays_budget", budget), |b| {
+            b.iter(|| scan_model(&raw, Some(&view), with).expect("a model"))
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     add_versus_refit,
     grid_and_mesh,
-    centre_of_mass_grid
+    centre_of_mass_grid,
+    scan
 );
 criterion_main!(benches);
