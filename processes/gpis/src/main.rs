@@ -121,13 +121,20 @@ fn export(
     Ok(())
 }
 
-/// Publishes the current model with the header of the input that changed it.
+/// What a published model's time is recorded as: a trial's first model (the camera's cloud,
+/// or the log replayed after a restart) is built from scratch; an attempt's touches update it.
+const BUILD: &str = "stage/gpis/build";
+/// See [`BUILD`].
+const UPDATE: &str = "stage/gpis/update";
+
+/// Publishes the current model with the header of the input that changed it, recording the
+/// time since that input came under `stage`.
 fn publish(
     ctx: &ProcessContext,
     models: &Publisher<GpisModel>,
     tracker: &mut Tracker,
-    header: Header,
-    received_ns: u64,
+    (header, received_ns): (Header, u64),
+    stage: &'static str,
 ) -> Result<(), RuntimeError> {
     // A stopping process publishes nothing: the input is in the log, a restart publishes it.
     let Some(Ok(com)) = tracker.centre_of_mass(glance_runtime::termination_requested) else {
@@ -149,10 +156,8 @@ fn publish(
         out.header
             .push_stamp(Stage::Gpis, StageEvent::Done, monotonic_ns());
     })?;
-    ctx.metrics().record(
-        "stage/gpis/update",
-        monotonic_ns().saturating_sub(received_ns),
-    );
+    ctx.metrics()
+        .record(stage, monotonic_ns().saturating_sub(received_ns));
     info!(
         trial = header.trial,
         attempt = header.attempt,
@@ -196,7 +201,7 @@ fn run(config: GpisConfig) -> Result<()> {
             attempt: resumed.applied().last().copied().unwrap_or_default(),
             ..Header::default()
         };
-        publish(&ctx, &models, &mut resumed, header, monotonic_ns())?;
+        publish(&ctx, &models, &mut resumed, (header, monotonic_ns()), BUILD)?;
     }
     // Bad input is logged and skipped; only IPC failures stop the process. A trial whose
     // cloud builds no model cannot go on: the supervisor is told why.
@@ -209,10 +214,10 @@ fn run(config: GpisConfig) -> Result<()> {
     };
     let changed = |tracker: &mut Tracker,
                    result: Result<bool, glance_gpis::TrackError>,
-                   header: Header,
-                   received_ns: u64| {
+                   (header, received_ns): (Header, u64),
+                   stage: &'static str| {
         match result {
-            Ok(true) => publish(&ctx, &models, tracker, header, received_ns)?,
+            Ok(true) => publish(&ctx, &models, tracker, (header, received_ns), stage)?,
             Ok(false) => {}
             Err(e) => warn!(
                 trial = header.trial,
@@ -226,20 +231,20 @@ fn run(config: GpisConfig) -> Result<()> {
         .on(&control, |tracker: &mut Tracker, m| {
             let result = tracker.on_control(m.payload);
             refused(&result, m.payload.header.trial)?;
-            changed(tracker, result, m.payload.header, m.received_ns)
+            changed(tracker, result, (m.payload.header, m.received_ns), BUILD)
         })
         .on(&clouds, |tracker, m| {
             let camera = glance_gpis::CameraView::from_pose(&m.payload.camera_pose);
             let result = tracker.on_cloud(m.payload.header.trial, m.payload.points(), Some(camera));
             refused(&result, m.payload.header.trial)?;
-            changed(tracker, result, m.payload.header, m.received_ns)
+            changed(tracker, result, (m.payload.header, m.received_ns), BUILD)
         })
         .on(&states, |tracker, m| {
             // The same reply wakes the planner, which only files it: when both woke on one
             // vCPU, the planner goes first instead of waiting out this update's slice.
             std::thread::yield_now();
             let result = tracker.on_hand_state(m.payload);
-            changed(tracker, result, m.payload.header, m.received_ns)
+            changed(tracker, result, (m.payload.header, m.received_ns), UPDATE)
         })
         // A restarted planner gets the latest model from the history.
         .on_tick(|_| {
