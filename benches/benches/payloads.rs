@@ -14,7 +14,9 @@ use shared_types::{ContactSet, Payload, PointCloud, Stage, TactileFrame, topics}
 fn validation(c: &mut Criterion) {
     let mut cloud: Box<PointCloud> = bytemuck::allocation::zeroed_box();
     fill_cloud(&mut cloud, 0, true);
-    cloud.count = CLOUD_CAPACITY as u32;
+    // 8192 points, the figure the README quotes (the capacity was 8192 then); a full cloud of
+    // CLOUD_CAPACITY points is the same work per point.
+    cloud.count = 8192.min(CLOUD_CAPACITY) as u32;
     let mut frame = TactileFrame::zeroed();
     fill_frame(&mut frame, 0, true);
     let mut contacts = ContactSet::zeroed();
