@@ -92,14 +92,19 @@ impl RaysConfig {
     }
 }
 
+/// The vector from `from` to `to` and its length: each ray's direction and reach.
+fn span(from: &[f64; 3], to: &[f64; 3]) -> ([f64; 3], f64) {
+    let d = [0, 1, 2].map(|a| to[a] - from[a]);
+    (d, d.iter().map(|x| x * x).sum::<f64>().sqrt())
+}
+
 /// Whether a ray from `camera` to one of `hits` passed within `clearance` of `q` before
 /// reaching its hit (the last `clearance` before the hit does not count: the surface may be
 /// there within the noise).
 pub fn seen_free(q: &[f64; 3], hits: &[[f64; 3]], camera: &CameraView, clearance: f64) -> bool {
     let e = camera.eye;
     hits.iter().any(|h| {
-        let d: [f64; 3] = [0, 1, 2].map(|a| h[a] - e[a]);
-        let length = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let (d, length) = span(&e, h);
         if length <= clearance {
             return false;
         }
@@ -122,8 +127,7 @@ pub fn inside_anchors(
     let behind: Vec<[f64; 3]> = hits
         .iter()
         .filter_map(|h| {
-            let d: [f64; 3] = [0, 1, 2].map(|a| h[a] - camera.eye[a]);
-            let length = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let (d, length) = span(&camera.eye, h);
             (length > 0.0).then(|| [0, 1, 2].map(|a| h[a] + d[a] * config.inside_m / length))
         })
         .filter(|p| !seen_free(p, hits, camera, config.inside_m))
@@ -151,8 +155,7 @@ pub fn free_space(
     let clear2 = config.clearance_m * config.clearance_m;
     let mut candidates: Vec<(f64, [f64; 3], f64)> = Vec::new();
     for hit in hits {
-        let to_eye: [f64; 3] = [0, 1, 2].map(|a| camera.eye[a] - hit[a]);
-        let length = to_eye.iter().map(|d| d * d).sum::<f64>().sqrt();
+        let (to_eye, length) = span(hit, &camera.eye);
         if length <= 0.0 {
             continue;
         }
