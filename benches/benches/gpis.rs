@@ -1,9 +1,9 @@
-//! The shape model's costs: adding one touch (incremental, O(n^2)) against refitting from
-//! scratch at the same size, a 64^3 mean/variance grid, mesh extraction, and the published
-//! centre of mass (16^3 cells): built for a trial's first model, and brought up to date after
-//! an attempt's three touches (what the process does per attempt); and a trial's first model
-//! from the camera's raw cloud (the support found, the object segmented, the camera's free
-//! space with and without).
+//! The shape model's costs: adding one touch (incremental, O(n^2)), with and without its
+//! normal, against refitting from scratch at the same size, a 64^3 mean/variance grid, mesh
+//! extraction, and the published centre of mass (16^3 cells): built for a trial's first
+//! model, and brought up to date after an attempt's three touches with their normals (what
+//! the process does per attempt); and a trial's first model from the camera's raw cloud (the
+//! support found, the object segmented, the camera's free space with and without).
 
 use std::time::Duration;
 
@@ -65,6 +65,21 @@ fn add_versus_refit(c: &mut Criterion) {
                 BatchSize::LargeInput,
             )
         });
+        // The same touch with its normal: the point and two tangent slopes, three rows.
+        group.bench_with_input(
+            BenchmarkId::new("add_one_touch_with_normal", n),
+            &n,
+            |b, _| {
+                b.iter_batched(
+                    || base.clone(),
+                    |mut m| {
+                        m.add_touch([0.0, 0.0, -0.05], Some([0.0, 0.0, -1.0]))
+                            .expect("in the scene")
+                    },
+                    BatchSize::LargeInput,
+                )
+            },
+        );
         let obs = observations(n + 1);
         group.bench_with_input(BenchmarkId::new("refit", n), &n, |b, _| {
             b.iter(|| {
@@ -145,8 +160,11 @@ fn centre_of_mass_grid(c: &mut Criterion) {
                     let angle = 0.3 * f64::from(a);
                     for (t, z) in [0.02, 0.05, 0.08].into_iter().enumerate() {
                         let u = angle + 2.0 * t as f64;
-                        m.add_contact([0.04 * u.cos(), 0.04 * u.sin(), z])
-                            .expect("in the scene");
+                        m.add_touch(
+                            [0.04 * u.cos(), 0.04 * u.sin(), z],
+                            Some([u.cos(), u.sin(), 0.0]),
+                        )
+                        .expect("in the scene");
                     }
                     grid.update(&m, || false).expect("never stopped");
                 }

@@ -41,6 +41,10 @@ pub struct GpisModel {
     pub points: [[f64; 3]; GPIS_CAPACITY],
     /// GP weights alpha = K^-1 (y - prior), one per support point.
     pub weights: [f64; GPIS_CAPACITY],
+    /// Per support point: zero for an observation of the field's value (its basis function is
+    /// k(|p - x|)), or the unit direction u of an observed derivative (its basis function is
+    /// u . grad_x k(|p - x|) = 6 (R - r) u . (p - x)).
+    pub directions: [[f64; 3]; GPIS_CAPACITY],
     /// Uncertain surface points in use.
     pub uncertain_count: u32,
     /// Padding (keeps the layout 8-byte aligned).
@@ -111,6 +115,11 @@ impl Payload for GpisModel {
             check.finite(Field::at("points", i), p)?;
         }
         check.finite(Field::new("weights"), &self.weights[..n])?;
+        for (i, u) in self.directions[..n].iter().enumerate() {
+            if *u != [0.0; 3] {
+                check.unit(Field::at("directions", i), u)?;
+            }
+        }
         let u = check.count(
             Field::new("uncertain_count"),
             u64::from(self.uncertain_count),

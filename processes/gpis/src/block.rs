@@ -66,9 +66,9 @@ impl Block {
             let count = GROUP.min(len - first);
             let mut group = [[0.0; BLOCK]; GROUP];
             for (m, row) in group[..count].iter_mut().enumerate() {
-                let point = &observations[first + m].point;
+                let observation = &observations[first + m];
                 for (r, q) in row.iter_mut().zip(&self.queries) {
-                    *r = kernel.between(point, q);
+                    *r = observation.covariance_at(kernel, q);
                 }
             }
             let pivots: [&[f64]; GROUP] =

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::GpisError;
+use crate::normals::NormalsConfig;
 use crate::rays::RaysConfig;
 use crate::support::SupportConfig;
 
@@ -18,6 +19,11 @@ pub struct Noise {
     pub free_space: f64,
     /// The +1 points on the scene box and the -1 centroid point.
     pub anchor: f64,
+    /// Derivative observations from a touch's normal, relative to the square of the field's
+    /// slope (one target unit per scene margin): 1e-4 is a slope sd of 1 % of it. Tighter than
+    /// the simulated pads' normals (a median 2-4 degrees off the truth), and as good as 1e-3
+    /// on the built-in objects, but the model's normal at a touch then follows the touch's.
+    pub slope: f64,
 }
 
 /// How the model is built. A settings file may give any part of it: what it leaves out keeps
@@ -50,6 +56,8 @@ pub struct GpisConfig {
     pub support: SupportConfig,
     /// Free space along the camera's rays.
     pub rays: RaysConfig,
+    /// A touch's normal as derivative observations.
+    pub normals: NormalsConfig,
 }
 
 impl Default for Noise {
@@ -59,6 +67,7 @@ impl Default for Noise {
             tactile: 1e-6,
             free_space: 1e-4,
             anchor: 1e-3,
+            slope: 1e-4,
         }
     }
 }
@@ -77,6 +86,7 @@ impl Default for GpisConfig {
             capacity: shared_types::gpis::GPIS_CAPACITY,
             support: SupportConfig::default(),
             rays: RaysConfig::default(),
+            normals: NormalsConfig::default(),
         }
     }
 }
@@ -90,6 +100,7 @@ impl GpisConfig {
             ("noise.tactile", self.noise.tactile),
             ("noise.free_space", self.noise.free_space),
             ("noise.anchor", self.noise.anchor),
+            ("noise.slope", self.noise.slope),
         ] {
             if v.is_nan() || v <= 0.0 || v.is_infinite() {
                 return bad(field, format!("{v} must be a positive variance"));

@@ -23,7 +23,7 @@ use tracing::{info, warn};
     about = "Glance shape-model process (GPIS)",
     long_about = "Glance shape-model process. Without a subcommand it joins the pipeline: it \
         builds a Gaussian-process implicit surface from camera/cloud, adds every attempt's \
-        contacts (surface) and empty fingertips (free space) from the contact set hand/state \
+        contacts (surface points, and their normals as the surface's slope) and empty fingertips (free space) from the contact set hand/state \
         reports the close done with, publishes gpis/model, and keeps a trial log in $GLANCE_RUN_DIR/gpis/ from which \
         it rebuilds its model after a restart."
 )]

@@ -6,6 +6,7 @@ use crate::cholesky::IncrementalCholesky;
 use crate::config::GpisConfig;
 use crate::error::GpisError;
 use crate::kernel::ThinPlate;
+use crate::normals::{camera_normals, checked_normal, slope_observations};
 use crate::observation::{Kind, Observation, voxel_downsample};
 use crate::scene::SceneBox;
 use crate::support::{CameraView, Plane};
@@ -33,6 +34,9 @@ pub struct Gpis {
     weights: Vec<f64>,
     /// The support the object stands on: nothing below it is the object.
     support: Option<Plane>,
+    /// The scene box's margin around the camera cloud, metres: the field rises one target unit
+    /// over about this distance, the slope a touch's normal is fitted to.
+    margin: f64,
 }
 
 /// What a trial's camera gave the model: the object's points, the support they stand on and
@@ -83,6 +87,7 @@ impl Gpis {
             whitened: Vec::new(),
             weights: Vec::new(),
             support: None,
+            margin: config.margin_min_m,
         })
     }
 
@@ -171,6 +176,14 @@ impl Gpis {
         );
         let mut model = Self::empty(scene, config)?;
         model.support = scan.support;
+        model.margin = margin;
+        if let Some(camera) = &scan.camera {
+            let budget = config.normals.camera_budget;
+            for (p, n) in camera_normals(cloud, &surface, &camera.eye, budget) {
+                let rows = slope_observations(p, n, model.slope(), None, &config.normals);
+                observations.extend(rows);
+            }
+        }
         model.add_all(&observations)?;
         if let Some(camera) = &scan.camera {
             let free = crate::rays::free_space(&model, &surface, camera, &config.rays, margin);
@@ -233,8 +246,22 @@ impl Gpis {
     fn covariances(&self, p: &[f64; 3]) -> Vec<f64> {
         self.observations
             .iter()
-            .map(|o| self.kernel.between(p, &o.point))
+            .map(|o| o.covariance_at(&self.kernel, p))
             .collect()
+    }
+
+    /// The field's slope across the surface, target units per metre: one unit per margin.
+    pub fn slope(&self) -> f64 {
+        1.0 / self.margin
+    }
+
+    /// The noise variance of `obs`: its kind's, and for a slope relative to [`Gpis::slope`].
+    fn noise_of(&self, obs: &Observation) -> f64 {
+        let noise = obs.kind.noise(&self.config.noise);
+        match obs.kind {
+            Kind::Slope => noise * self.slope().powi(2),
+            _ => noise,
+        }
     }
 
     /// Extends the factor by one observation without refreshing the weights.
@@ -258,8 +285,12 @@ impl Gpis {
                 max: self.scene.max,
             });
         }
-        let k = self.covariances(&obs.point);
-        let diag = self.kernel.prior_variance() + obs.kind.noise(&self.config.noise);
+        let k: Vec<f64> = self
+            .observations
+            .iter()
+            .map(|o| o.covariance(&self.kernel, &obs))
+            .collect();
+        let diag = obs.prior_variance(&self.kernel) + self.noise_of(&obs);
         let row = self.factor.push(&k, diag)?;
         let (last, rest) = row.split_last().expect("a pushed row is never empty");
         let s: f64 = rest.iter().zip(&self.whitened).map(|(l, z)| l * z).sum();
@@ -290,7 +321,33 @@ impl Gpis {
 
     /// A touch on the surface.
     pub fn add_contact(&mut self, point: [f64; 3]) -> Result<(), GpisError> {
-        self.add(Observation::new(point, Kind::Tactile))
+        self.add_touch(point, None)
+    }
+
+    /// A touch on the surface, with the outward normal there when the touch gave one and
+    /// `normals.tactile` takes it: the point and the slopes of [`crate::normals`], one refresh.
+    pub fn add_touch(
+        &mut self,
+        point: [f64; 3],
+        normal: Option<[f64; 3]>,
+    ) -> Result<(), GpisError> {
+        let mut rows = vec![Observation::new(point, Kind::Tactile)];
+        let normals = self.config.normals;
+        if let Some(n) = normal
+            .filter(|_| normals.tactile)
+            .as_ref()
+            .and_then(checked_normal)
+        {
+            let gradient = self.gradient(&point);
+            rows.extend(slope_observations(
+                point,
+                n,
+                self.slope(),
+                Some(gradient),
+                &normals,
+            ));
+        }
+        self.add_all(&rows)
     }
 
     /// A touch on the surface, taken in even when it lies outside the scene box: the box then
@@ -299,12 +356,16 @@ impl Gpis {
     /// follows the new diagonal). A touch beyond the box the camera cloud set is rare, and
     /// skipping it lost the one observation of the far side it was. Returns whether the box
     /// grew.
-    pub fn add_contact_growing(&mut self, point: [f64; 3]) -> Result<bool, GpisError> {
+    pub fn add_contact_growing(
+        &mut self,
+        point: [f64; 3],
+        normal: Option<[f64; 3]>,
+    ) -> Result<bool, GpisError> {
         let grow = point.iter().all(|v| v.is_finite()) && !self.scene.contains(&point);
         if grow {
             *self = self.grown_to(&point)?;
         }
-        self.add_contact(point)?;
+        self.add_touch(point, normal)?;
         Ok(grow)
     }
 
@@ -338,6 +399,7 @@ impl Gpis {
             .collect();
         let mut grown = Self::empty(scene, self.config)?;
         grown.support = self.support;
+        grown.margin = self.margin;
         grown.add_all(&observations)?;
         Ok(grown)
     }
@@ -349,8 +411,11 @@ impl Gpis {
 
     /// Mean of the implicit function: negative inside, zero on the surface.
     pub fn mean(&self, p: &[f64; 3]) -> f64 {
-        self.kernel
-            .weighted_sum(p, self.observations.iter().map(|o| &o.point), &self.weights)
+        self.observations
+            .iter()
+            .zip(&self.weights)
+            .map(|(o, w)| w * o.covariance_at(&self.kernel, p))
+            .sum()
     }
 
     /// Mean and variance at `p`: O(n^2) for the variance.
@@ -414,7 +479,7 @@ impl Gpis {
     pub fn gradient(&self, p: &[f64; 3]) -> [f64; 3] {
         let mut g = [0.0; 3];
         for (o, w) in self.observations.iter().zip(&self.weights) {
-            let d = self.kernel.gradient(p, &o.point);
+            let d = o.covariance_gradient_at(&self.kernel, p);
             for a in 0..3 {
                 g[a] += w * d[a];
             }

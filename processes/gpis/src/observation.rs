@@ -1,9 +1,11 @@
 //! What the model learns from: camera points and touches on the surface (target 0), fingertips
-//! that closed on nothing (free space, +1), and the anchors that close the surface.
+//! that closed on nothing (free space, +1), the anchors that close the surface, and the slope
+//! of the field at a touch along the directions its normal gives (derivative observations).
 
 use std::collections::BTreeMap;
 
 use crate::config::Noise;
+use crate::kernel::ThinPlate;
 
 /// Where an observation came from; sets its target and noise.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -22,13 +24,16 @@ pub enum Kind {
     /// An inside anchor: the centroid of the camera data, or (where the camera saw through
     /// the centroid) points just behind the seen surface.
     Centroid,
+    /// The field's derivative at a touch along one direction of the contact's frame: zero
+    /// along the tangents, the field's slope along the outward normal.
+    Slope,
 }
 
 impl Kind {
     /// The implicit-surface target: -1 inside, 0 on the surface, +1 outside.
     pub fn target(self) -> f64 {
         match self {
-            Kind::Camera | Kind::Tactile => 0.0,
+            Kind::Camera | Kind::Tactile | Kind::Slope => 0.0,
             Kind::FreeSpace | Kind::CameraFreeSpace | Kind::Boundary => 1.0,
             Kind::Centroid => -1.0,
         }
@@ -41,6 +46,7 @@ impl Kind {
             Kind::Tactile => noise.tactile,
             Kind::FreeSpace | Kind::CameraFreeSpace => noise.free_space,
             Kind::Boundary | Kind::Centroid => noise.anchor,
+            Kind::Slope => noise.slope,
         }
     }
 }
@@ -56,6 +62,10 @@ pub struct Observation {
     /// point known to lie at some distance from the surface, that distance in the field's
     /// units ([`Observation::at_distance`]).
     pub target: f64,
+    /// For a derivative observation ([`Kind::Slope`]), the unit direction of the derivative;
+    /// none for an observation of the field's value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub along: Option<[f64; 3]>,
 }
 
 impl Observation {
@@ -65,6 +75,49 @@ impl Observation {
             point,
             kind,
             target: kind.target(),
+            along: None,
+        }
+    }
+
+    /// The field's derivative at `point` along the unit `direction`, fitted to `target`
+    /// (target units per metre).
+    pub fn slope(point: [f64; 3], direction: [f64; 3], target: f64) -> Self {
+        Self {
+            point,
+            kind: Kind::Slope,
+            target,
+            along: Some(direction),
+        }
+    }
+
+    /// The covariance of this observation with the field's value at `q`: the basis function
+    /// the mean is a weighted sum of.
+    pub fn covariance_at(&self, kernel: &ThinPlate, q: &[f64; 3]) -> f64 {
+        kernel.basis(q, &self.point, self.along.as_ref())
+    }
+
+    /// The gradient in `q` of [`Observation::covariance_at`].
+    pub fn covariance_gradient_at(&self, kernel: &ThinPlate, q: &[f64; 3]) -> [f64; 3] {
+        match &self.along {
+            None => kernel.gradient(q, &self.point),
+            Some(u) => kernel.value_slope_gradient(q, &self.point, u),
+        }
+    }
+
+    /// The covariance of two observations under `kernel`.
+    pub fn covariance(&self, kernel: &ThinPlate, other: &Observation) -> f64 {
+        match (&self.along, &other.along) {
+            (None, _) => other.covariance_at(kernel, &self.point),
+            (Some(_), None) => self.covariance_at(kernel, &other.point),
+            (Some(u), Some(v)) => kernel.slope_slope(&self.point, u, &other.point, v),
+        }
+    }
+
+    /// The prior variance of this observation under `kernel`.
+    pub fn prior_variance(&self, kernel: &ThinPlate) -> f64 {
+        match self.along {
+            None => kernel.prior_variance(),
+            Some(_) => kernel.prior_slope_variance(),
         }
     }
 
@@ -78,6 +131,7 @@ impl Observation {
             point,
             kind,
             target: full * (distance / unit).min(1.0),
+            along: None,
         }
     }
 }

@@ -12,8 +12,14 @@ pub fn write_payload(model: &Gpis, com: Option<&CentreOfMass>, out: &mut GpisMod
     let n = model.len().min(out.points.len());
     out.count = n as u32;
     out.kernel_radius = model.kernel().radius();
-    for (dst, o) in out.points.iter_mut().zip(model.observations()) {
-        *dst = o.point;
+    for ((point, direction), o) in out
+        .points
+        .iter_mut()
+        .zip(out.directions.iter_mut())
+        .zip(model.observations())
+    {
+        *point = o.point;
+        *direction = o.along.unwrap_or([0.0; 3]);
     }
     out.weights[..n].copy_from_slice(&model.weights()[..n]);
     out.bounds_min = model.scene().min;
@@ -64,5 +70,46 @@ pub fn payload_support(model: &GpisModel) -> Option<(Plane, f64, f64)> {
 pub fn payload_mean(model: &GpisModel, p: &[f64; 3]) -> f64 {
     let kernel = crate::kernel::ThinPlate::new(model.kernel_radius);
     let n = (model.count as usize).min(model.points.len());
-    kernel.weighted_sum(p, model.points[..n].iter(), &model.weights[..n])
+    model.points[..n]
+        .iter()
+        .zip(&model.directions[..n])
+        .zip(&model.weights[..n])
+        .map(|((x, u), w)| w * kernel.basis(p, x, (*u != [0.0; 3]).then_some(u)))
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::GpisConfig;
+    use shared_types::Payload;
+
+    #[test]
+    fn the_payload_evaluates_the_models_mean_slopes_included() {
+        let cloud: Vec<[f64; 3]> = (0..300)
+            .map(|i| {
+                let (a, z) = (i as f64 * 2.4, (i as f64 + 0.5) / 300.0);
+                let r = (1.0 - z * z).sqrt();
+                [0.05 * r * a.cos(), 0.05 * r * a.sin(), 0.05 * z]
+            })
+            .collect();
+        let mut config = GpisConfig::default();
+        config.normals.tactile = true;
+        config.normals.along_normal = true;
+        let mut model = Gpis::from_camera(&cloud, config).unwrap();
+        model
+            .add_touch([0.0, 0.0, -0.005], Some([0.0, 0.0, -1.0]))
+            .unwrap();
+        let mut out: Box<GpisModel> = bytemuck::allocation::zeroed_box();
+        write_payload(&model, None, &mut out);
+        assert_eq!(out.directions[model.len() - 1], [0.0, 0.0, -1.0]);
+        out.validate().unwrap();
+        for p in [[0.0, 0.0, -0.005], [0.02, -0.01, 0.04], [0.0, 0.06, 0.0]] {
+            let (a, b) = (payload_mean(&out, &p), model.mean(&p));
+            assert!((a - b).abs() < 1e-9 * b.abs().max(1.0), "{a} vs {b}");
+        }
+        out.directions[3] = [0.0, 0.5, 0.0];
+        let e = out.validate().unwrap_err().to_string();
+        assert!(e.contains("directions[3]"), "{e}");
+    }
 }

@@ -216,14 +216,15 @@ impl Tracker {
             Entry::Attempt {
                 attempt,
                 contacts,
+                normals,
                 free_space,
                 ..
             } => {
                 if let Some(model) = &mut self.model {
                     // A touch outside the scene box grows the box; one the model cannot take
                     // (the model is full) is skipped, so one bad point never blocks a replay.
-                    for &point in contacts {
-                        match model.add_contact_growing(point) {
+                    for (i, &point) in contacts.iter().enumerate() {
+                        match model.add_contact_growing(point, normals.get(i).copied()) {
                             Ok(true) => tracing::info!(
                                 attempt,
                                 "grew the scene box to {:?} .. {:?} for a touch at {point:?}",
@@ -301,14 +302,15 @@ impl Tracker {
         let on_support = |point: &[f64; 3]| {
             support.is_some_and(|plane| touches_support(&plane, contact_m, point))
         };
-        let (mut contacts, mut free_space, mut touched_support) =
-            (Vec::new(), Vec::new(), Vec::new());
+        let (mut contacts, mut normals, mut free_space, mut touched_support) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for finger in &state.contacts {
             if finger.valid == 1 && on_support(&finger.point) {
                 touched_support.push(finger.point);
                 free_space.push(finger.fingertip);
             } else if finger.valid == 1 {
                 contacts.push(finger.point);
+                normals.push(finger.normal);
             } else {
                 free_space.push(finger.fingertip);
             }
@@ -316,6 +318,7 @@ impl Tracker {
         self.record(Entry::Attempt {
             attempt,
             contacts,
+            normals,
             free_space,
             support: touched_support,
         })?;
@@ -377,8 +380,12 @@ mod tests {
         assert!(!t.on_hand_state(&state).unwrap(), "an attempt enters once");
         assert_eq!(
             t.model().unwrap().len(),
-            base + 3,
-            "one contact and two free-space fingertips"
+            base + 4,
+            "one contact, the slope its normal gives and two free-space fingertips"
+        );
+        assert_eq!(
+            t.model().unwrap().observations()[base + 1].kind,
+            Kind::Slope
         );
         let other_state = attempt(5, 2);
         assert!(

@@ -27,6 +27,10 @@ pub enum Entry {
         attempt: u32,
         /// Points on the surface (fingers that touched the object).
         contacts: Vec<[f64; 3]>,
+        /// The outward surface normal at each contact, in the same order (absent in logs from
+        /// before it: the contacts come without normals).
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        normals: Vec<[f64; 3]>,
         /// Points in free space (fingertips that closed without touching the object).
         free_space: Vec<[f64; 3]>,
         /// Touches of the support, kept out of the model: their fingertips are in
@@ -78,6 +82,7 @@ mod tests {
         let b = Entry::Attempt {
             attempt: 1,
             contacts: vec![[0.1, 0.0, 0.0]],
+            normals: vec![[1.0, 0.0, 0.0]],
             free_space: vec![[0.0, 0.1, 0.0]],
             support: vec![[0.0, 0.1, 0.001]],
         };

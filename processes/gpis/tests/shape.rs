@@ -1,6 +1,7 @@
 //! The shape model against known shapes: a sphere seen from one side and then touched on the
 //! far side, a cylinder's centre of mass, incremental equal to batch, and bad input.
 
+use glance_gpis::normals::Tangents;
 use glance_gpis::{
     Gpis, GpisConfig, GpisError, Kind, Observation, centre_of_mass, checked_cloud, extract,
     surface_distance,
@@ -113,39 +114,74 @@ fn surface_normals_point_outwards() {
     assert!(model.mean(&[0.0; 3]) < 0.0, "the centre is inside");
 }
 
-#[test]
-fn incremental_model_equals_a_batch_fit() {
-    let mut rng = Lcg(11);
-    // Seen from +x, touched on the far side (the box ends just below the lowest seen point).
-    let near = sphere_points(600, 0.001, &mut rng, |u| u[0] > 0.0);
-    let mut model = Gpis::from_camera(&near, GpisConfig::default()).unwrap();
-    for (i, p) in sphere_points(30, 0.0, &mut rng, |u| u[0] < 0.0)
+/// Settings that take a touch's normal as all three slopes.
+fn with_normals() -> GpisConfig {
+    let mut config = GpisConfig::default();
+    config.normals.tactile = true;
+    config.normals.along_normal = true;
+    config.normals.tangents = Tangents::Both;
+    config
+}
+
+/// The sphere seen from +x and touched on the far side: every third fingertip in free space,
+/// the other touches with their normals (taken in when `config` says so).
+fn touched_sphere(rng: &mut Lcg, config: GpisConfig) -> Gpis {
+    let near = sphere_points(600, 0.001, rng, |u| u[0] > 0.0);
+    let mut model = Gpis::from_camera(&near, config).unwrap();
+    for (i, p) in sphere_points(30, 0.0, rng, |u| u[0] < 0.0)
         .into_iter()
         .enumerate()
     {
         if i % 3 == 0 {
             model.add_free_space(p.map(|v| v * 1.15)).unwrap();
         } else {
-            model.add_contact(p).unwrap();
+            model.add_touch(p, Some(p.map(|v| v / R))).unwrap();
         }
     }
+    model
+}
+
+#[test]
+fn incremental_model_equals_a_batch_fit() {
+    let mut points_only = GpisConfig::default();
+    points_only.normals.tactile = false;
+    // 20 touches: no slopes, at most one each (the leaning tangent), three each.
+    for (config, most) in [
+        (points_only, 0),
+        (GpisConfig::default(), 20),
+        (with_normals(), 60),
+    ] {
+        let mut rng = Lcg(11);
+        let model = touched_sphere(&mut rng, config);
+        let slopes = model
+            .observations()
+            .iter()
+            .filter(|o| o.kind == Kind::Slope)
+            .count();
+        assert!(slopes <= most && slopes >= most / 2, "{slopes} slopes");
+        matches_a_batch_fit(&model, &mut rng);
+    }
+}
+
+/// The model's predictions equal a dense Cholesky solve over all its observations (values
+/// and slopes alike).
+fn matches_a_batch_fit(model: &Gpis, rng: &mut Lcg) {
     let obs: &[Observation] = model.observations();
     let n = obs.len();
     let kernel = *model.kernel();
     let noise = model.config().noise;
+    let noise_of = |o: &Observation| match o.kind {
+        Kind::Slope => o.kind.noise(&noise) * model.slope().powi(2),
+        _ => o.kind.noise(&noise),
+    };
     let k = DMatrix::from_fn(n, n, |i, j| {
-        kernel.between(&obs[i].point, &obs[j].point)
-            + if i == j {
-                obs[i].kind.noise(&noise)
-            } else {
-                0.0
-            }
+        obs[i].covariance(&kernel, &obs[j]) + if i == j { noise_of(&obs[i]) } else { 0.0 }
     });
-    let y = DVector::from_iterator(n, obs.iter().map(|o| o.kind.target()));
+    let y = DVector::from_iterator(n, obs.iter().map(|o| o.target));
     let chol = k.cholesky().expect("batch factor");
     let alpha = chol.solve(&y);
-    for q in sphere_points(25, 0.01, &mut rng, |_| true) {
-        let ks = DVector::from_iterator(n, obs.iter().map(|o| kernel.between(&q, &o.point)));
+    for q in sphere_points(25, 0.01, rng, |_| true) {
+        let ks = DVector::from_iterator(n, obs.iter().map(|o| o.covariance_at(&kernel, &q)));
         let mean = ks.dot(&alpha);
         let var = kernel.prior_variance() - ks.dot(&chol.solve(&ks));
         let p = model.predict(&q);
@@ -164,6 +200,17 @@ fn incremental_model_equals_a_batch_fit() {
     }
 }
 
+/// `model`'s batch predictions at `queries` equal its single ones, the mean within `tolerance`.
+fn batch_matches_single(model: &Gpis, queries: &[[f64; 3]], tolerance: f64) {
+    for (q, b) in queries.iter().zip(model.predict_batch(queries)) {
+        let p = model.predict(q);
+        assert!(
+            (p.mean - b.mean).abs() < tolerance && (p.variance - b.variance).abs() < 1e-12,
+            "{p:?} vs {b:?}"
+        );
+    }
+}
+
 #[test]
 fn batch_predictions_equal_single_ones() {
     let mut rng = Lcg(13);
@@ -172,15 +219,11 @@ fn batch_predictions_equal_single_ones() {
         GpisConfig::default(),
     )
     .unwrap();
-    let queries = sphere_points(300, 0.02, &mut rng, |_| true);
-    for (q, b) in queries.iter().zip(model.predict_batch(&queries)) {
-        let p = model.predict(q);
-        assert!(
-            (p.mean - b.mean).abs() < 1e-12 && (p.variance - b.variance).abs() < 1e-12,
-            "{p:?} vs {b:?}"
-        );
-    }
+    batch_matches_single(&model, &sphere_points(300, 0.02, &mut rng, |_| true), 1e-12);
     assert!(model.predict_batch(&[]).is_empty());
+    // Slopes among the observations: the blocks follow their basis functions too.
+    let model = touched_sphere(&mut rng, with_normals());
+    batch_matches_single(&model, &sphere_points(100, 0.02, &mut rng, |_| true), 1e-9);
 }
 
 #[test]
@@ -347,7 +390,10 @@ fn a_touch_beyond_the_scene_box_grows_the_box_and_counts() {
         model.add_free_space([-0.2, 0.0, 0.1]).is_err(),
         "a fingertip beyond the box is no news and grows nothing"
     );
-    assert!(model.add_contact_growing(far).unwrap(), "the box grew");
+    assert!(
+        model.add_contact_growing(far, None).unwrap(),
+        "the box grew"
+    );
     assert!(model.scene().contains(&far));
     assert!(model.scene().min[0] <= -0.05 - GpisConfig::default().margin_min_m + 1e-12);
     assert_eq!(model.len(), n + 1, "the touch is in, nothing else was lost");
@@ -366,7 +412,11 @@ fn a_touch_beyond_the_scene_box_grows_the_box_and_counts() {
         "the seen face stays on the surface"
     );
     // A touch inside the grown box is taken without growing it again.
-    assert!(!model.add_contact_growing([-0.05, 0.01, 0.12]).unwrap());
+    assert!(
+        !model
+            .add_contact_growing([-0.05, 0.01, 0.12], None)
+            .unwrap()
+    );
     assert_eq!(model.len(), n + 2);
 }
 
