@@ -4,8 +4,16 @@
 
 use crate::cholesky::IncrementalCholesky;
 use crate::kernel::ThinPlate;
-use crate::model::Prediction;
 use crate::observation::Observation;
+
+/// Mean and variance of the implicit function at a point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prediction {
+    /// Posterior mean of the implicit function (negative inside).
+    pub mean: f64,
+    /// Posterior variance.
+    pub variance: f64,
+}
 
 /// What a block needs of the model it follows: the factor, L^-1 y, the kernel and the
 /// support points, borrowed from one [`crate::Gpis`].

@@ -18,6 +18,7 @@ pub mod normals;
 pub mod observation;
 pub mod ply;
 pub mod rays;
+pub mod scan;
 pub mod scene;
 pub mod snapshot;
 pub mod support;
@@ -25,15 +26,15 @@ pub mod tracked;
 pub mod tracker;
 pub mod trial_log;
 
+pub use block::Prediction;
 pub use com::{CentreOfMass, CentreOfMassGrid, centre_of_mass, centre_of_mass_or_stop};
-pub use config::{GpisConfig, Noise};
+pub use config::{GpisConfig, Noise, NormalsConfig, RaysConfig, Tangents};
 pub use error::GpisError;
 pub use mesh::{SurfaceMesh, extract, level_set};
 pub use metrics::{SurfaceDistance, surface_distance, trimesh};
-pub use model::{Gpis, Prediction, Scan, checked_cloud};
-pub use normals::NormalsConfig;
+pub use model::Gpis;
 pub use observation::{Kind, Observation, voxel_downsample};
-pub use rays::RaysConfig;
+pub use scan::{Scan, checked_cloud};
 pub use scene::SceneBox;
 pub use support::{
     CameraView, Plane, Segmented, SupportConfig, SupportMode, segment, support_plane,

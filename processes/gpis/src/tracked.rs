@@ -3,8 +3,8 @@
 //! gain rows, so an added observation extends v by one entry in O(n) per point where a fresh
 //! prediction costs O(n^2). The centre-of-mass grid follows the model this way.
 
-use crate::block::{BLOCK, Block};
-use crate::model::{Gpis, Prediction};
+use crate::block::{BLOCK, Block, Prediction};
+use crate::model::Gpis;
 use crate::observation::Observation;
 use crate::{GpisConfig, SceneBox};
 

@@ -1,7 +1,7 @@
 //! The shape model against known shapes: a sphere seen from one side and then touched on the
 //! far side, a cylinder's centre of mass, incremental equal to batch, and bad input.
 
-use glance_gpis::normals::Tangents;
+use glance_gpis::Tangents;
 use glance_gpis::{
     Gpis, GpisConfig, GpisError, Kind, Observation, centre_of_mass, checked_cloud, extract,
     surface_distance,

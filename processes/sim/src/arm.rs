@@ -12,8 +12,8 @@ use rapier3d::prelude::*;
 
 use crate::config::ArmConfig;
 use crate::convert::{to_isometry, to_pose};
+use crate::groups::{OBJECT_GROUP, TABLE_GROUP};
 use crate::hand::revolute_joint;
-use crate::world::{OBJECT_GROUP, TABLE_GROUP};
 
 /// Collision group of the arm's links: they meet the table and the object, not the hand they
 /// carry nor each other (neighbours overlap at the joints).

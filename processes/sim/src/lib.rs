@@ -11,6 +11,7 @@ pub mod convert;
 pub mod driver;
 pub mod error;
 pub mod generated;
+pub mod groups;
 pub mod hand;
 pub mod mesh;
 pub mod objects;

@@ -22,15 +22,9 @@ use crate::arm::SimArm;
 use crate::config::{Mount, SimConfig};
 use crate::convert::{to_isometry, to_pose};
 use crate::error::SimError;
+use crate::groups::{OBJECT_GROUP, RAY_GROUP, TABLE_GROUP};
 use crate::hand::{Carrier, SimHand};
 use crate::objects::ObjectModel;
-
-/// Collision group of the table.
-pub const TABLE_GROUP: Group = Group::GROUP_2;
-/// Collision group of the object's body.
-pub const OBJECT_GROUP: Group = Group::GROUP_3;
-/// Group of the object's exact mesh: seen by camera rays only, never by contacts.
-pub const RAY_GROUP: Group = Group::GROUP_4;
 
 /// Where the hand waits between attempts: far above the table, out of the camera's view.
 pub fn park_pose() -> Isometry3<f64> {

@@ -2,9 +2,13 @@
 
 use serde::{Deserialize, Serialize};
 
+mod normals;
+mod rays;
+
+pub use normals::{NormalsConfig, Tangents};
+pub use rays::RaysConfig;
+
 use crate::error::GpisError;
-use crate::normals::NormalsConfig;
-use crate::rays::RaysConfig;
 use crate::support::SupportConfig;
 
 /// Observation noise variances, in squared target units (targets are -1, 0, +1).
@@ -182,7 +186,7 @@ mod tests {
 
     #[test]
     fn the_shipped_config_is_the_default() {
-        let text = include_str!("../../../configs/gpis.toml");
+        let text = include_str!("../../../../configs/gpis.toml");
         let parsed: GpisConfig = toml::from_str(text).unwrap();
         assert_eq!(parsed, GpisConfig::default());
         parsed.check().unwrap();
