@@ -22,8 +22,10 @@ pub struct FingerLoad {
     pub normal_force: f64,
     /// Mean friction force over the pad while it touched, newtons.
     pub tangential_force: f64,
-    /// How far the object slid over the pad while it touched, metres: the fastest sliding
-    /// point's speed summed over the step's time (0 in results written before it existed).
+    /// How far the object slid over the pad while it touched, metres: the largest distance,
+    /// in the pad's frame, of the object's point that was under the pad when the contact
+    /// began from where it was then (a contact lost and made again starts afresh; 0 in
+    /// results written before it existed).
     #[serde(default)]
     pub slip_distance: f64,
     /// Deepest overlap of finger and object, metres (a simulator's; 0 from hardware).

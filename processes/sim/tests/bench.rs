@@ -64,6 +64,23 @@ fn a_pinch_that_coulomb_says_holds_survives_lift_and_shake_with_the_force_delive
         (out.lift.loads.friction_capacity / expected - 1.0).abs() < 0.4,
         "{out:?}"
     );
+    slid_no_more_than_the_object_moved(&out);
+}
+
+/// A held grasp's slip reads about what the object moved in the hand, not the hand's travel
+/// (it once summed the bodies' speed difference and read 100-400 mm in held shakes; a finger
+/// that never touched reads 0).
+fn slid_no_more_than_the_object_moved(out: &CaseOutcome) {
+    for hold in [&out.lift, &out.shake] {
+        for finger in &hold.loads.fingers {
+            assert!(
+                finger.slip_distance < hold.displacement + 0.002,
+                "slid {:.1} mm, the object moved {:.1} mm: {out:?}",
+                finger.slip_distance * 1e3,
+                hold.displacement * 1e3
+            );
+        }
+    }
 }
 
 #[test]
@@ -74,6 +91,10 @@ fn a_pinch_that_coulomb_says_slips_drops_and_says_why() {
     let reason = out.lift.loads.failure_reason(&out.squeeze);
     println!("why: {reason}");
     assert!(reason.contains("lost contact"), "{reason}");
+    // It slid out between the pads: centimetres of slip before the contact was lost.
+    for finger in &out.lift.loads.fingers[1..] {
+        assert!(finger.slip_distance > 0.02, "{out:?}");
+    }
 }
 
 #[test]
@@ -83,6 +104,7 @@ fn a_tripod_that_coulomb_says_holds_survives_lift_and_shake_without_creeping() {
     assert_eq!(case.verdict(), Verdict::Holds);
     assert!(out.held(), "{out:?}");
     assert!(out.shake.displacement < 0.005, "{out:?}");
+    slid_no_more_than_the_object_moved(&out);
 }
 
 /// The shake's time with the wrist still: what friction alone does to a held object.

@@ -1,15 +1,15 @@
 //! What the physics actually does at each finger: the contact forces the solver applied, how
-//! fast (and so how far) the object slides over the pad, how deep the shapes overlap. Read from the narrow
-//! phase after a step, so a hold that fails can say whether the force was missing or the
-//! contact slipped.
+//! far the object slides over the pad, how deep the shapes overlap. Read from the narrow phase
+//! after a step, so a hold that fails can say whether the force was missing or the contact
+//! slipped.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d::prelude::*;
 use rapier3d::utils::OrthonormalBasis;
 use shared_types::{FINGERS, FingerLoad, HoldLoads};
 
 use super::SimWorld;
-use crate::convert::to_point;
+use crate::convert::{to_isometry, to_point};
 
 /// One finger's contacts with the object after one step, summed over its two links.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -20,14 +20,26 @@ pub struct StepLoad {
     pub normal: f64,
     /// Friction force over the pad (magnitude of the summed tangential forces), newtons.
     pub tangential: f64,
-    /// Fastest sliding of the object over the pad at a loaded point, m/s.
-    pub slip_speed: f64,
+    /// The object's pose and the pose of the finger's link that carries most of the force
+    /// (its collider), world frame: where the object sits on the pad (none without contact).
+    pub poses: Option<StepPoses>,
     /// Deepest overlap of finger and object, metres.
     pub penetration: f64,
     /// Force-weighted contact point, world frame (the origin when there is no contact).
     pub point: Point3<f64>,
     /// Force-weighted contact normal into the object, world frame (zero without contact).
     pub normal_dir: Vector3<f64>,
+}
+
+/// The object's pose against a finger link's after a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepPoses {
+    /// The object body's pose.
+    pub object: Isometry3<f64>,
+    /// The loaded link's collider.
+    pub link: ColliderHandle,
+    /// That link body's pose.
+    pub link_pose: Isometry3<f64>,
 }
 
 impl StepLoad {
@@ -60,6 +72,7 @@ impl SimWorld {
         let mut tangential = Vector3::zeros();
         let mut weighted_point = Vector3::zeros();
         let object = &self.physics.bodies[self.object_body];
+        let mut heaviest: Option<(f64, ColliderHandle, Isometry3<f64>)> = None;
         for &link in links {
             let Some(pair) = self
                 .physics
@@ -73,6 +86,7 @@ impl SimWorld {
             let Some(link_body) = link_collider.parent().map(|h| &self.physics.bodies[h]) else {
                 continue;
             };
+            let before = load.normal;
             for manifold in pair.manifolds() {
                 // Manifold normals point from collider 1 into collider 2; the load's normal
                 // points from the finger into the object.
@@ -99,18 +113,25 @@ impl SimWorld {
                     let t = point.data.tangent_impulse;
                     let t = basis[0] * t.x + basis[1] * t.y;
                     tangential += Vector3::new(f64::from(t.x), f64::from(t.y), f64::from(t.z)) / dt;
-                    let relative =
-                        object.velocity_at_point(world) - link_body.velocity_at_point(world);
-                    let slip = relative - n * relative.dot(n);
-                    load.slip_speed = load.slip_speed.max(f64::from(slip.length()));
                     load.points += 1;
                     load.normal += force;
                     weighted_point += to_point(world).coords * force;
                     load.normal_dir += into_object * force;
                 }
             }
+            let carried = load.normal - before;
+            if carried > 0.0 && heaviest.is_none_or(|(most, _, _)| carried > most) {
+                heaviest = Some((carried, link, to_isometry(link_body.position())));
+            }
         }
         load.tangential = tangential.norm();
+        if let Some((_, link, link_pose)) = heaviest {
+            load.poses = Some(StepPoses {
+                object: to_isometry(object.position()),
+                link,
+                link_pose,
+            });
+        }
         if load.normal > 0.0 {
             load.point = Point3::from(weighted_point / load.normal);
             load.normal_dir = load.normal_dir.normalize();
@@ -120,34 +141,60 @@ impl SimWorld {
 }
 
 /// Accumulates the steps of a squeeze, lift or shake into its [`HoldLoads`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct LoadMeter {
-    /// The physics step, seconds.
-    dt: f64,
     steps: u32,
     touched: [u32; FINGERS],
     sums: [FingerLoad; FINGERS],
+    /// Per finger, since its contact began: the object's point under the pad then, in the
+    /// object's frame and in the link's.
+    under_pad: [Option<UnderPad>; FINGERS],
+}
+
+/// Where a contact began: which link, and the object's point under it then, in the object's
+/// frame and in the link's.
+#[derive(Debug, Clone, Copy)]
+struct UnderPad {
+    link: ColliderHandle,
+    on_object: Point3<f64>,
+    on_link: Point3<f64>,
 }
 
 impl LoadMeter {
-    /// A meter for steps of `dt` seconds.
-    pub fn new(dt: f64) -> Self {
-        Self {
-            dt,
-            steps: 0,
-            touched: [0; FINGERS],
-            sums: [FingerLoad::default(); FINGERS],
-        }
+    /// A meter before its first step.
+    pub fn new() -> Self {
+        Self::default()
     }
 
-    /// Adds one step's loads.
+    /// Adds one step's loads. The slip is measured from poses, not from the bodies'
+    /// velocities: how far the object's point that was under the pad when the contact began
+    /// has moved over the pad since (the largest such distance of the step), so a contact the
+    /// solver holds still reads 0 and a slide reads its length.
     pub fn add(&mut self, loads: &[StepLoad; FINGERS]) {
         self.steps += 1;
-        for ((load, sum), touched) in loads.iter().zip(&mut self.sums).zip(&mut self.touched) {
-            sum.slip_distance += load.slip_speed * self.dt;
+        for (((load, sum), touched), under) in loads
+            .iter()
+            .zip(&mut self.sums)
+            .zip(&mut self.touched)
+            .zip(&mut self.under_pad)
+        {
             sum.penetration = sum.penetration.max(load.penetration);
-            if !load.touches() {
+            let (true, Some(poses)) = (load.touches(), load.poses) else {
+                *under = None;
                 continue;
+            };
+            match under {
+                Some(start) if start.link == poses.link => {
+                    let now = poses.link_pose.inverse() * (poses.object * start.on_object);
+                    sum.slip_distance = sum.slip_distance.max((now - start.on_link).norm());
+                }
+                _ => {
+                    *under = Some(UnderPad {
+                        link: poses.link,
+                        on_object: poses.object.inverse() * load.point,
+                        on_link: poses.link_pose.inverse() * load.point,
+                    });
+                }
             }
             *touched += 1;
             sum.normal_force += load.normal;

@@ -281,7 +281,7 @@ impl SimWorld {
         self.set_object_held(false);
         self.hand
             .hold_at_pads(&mut self.physics, holding_force, self.config.hold.stiffness);
-        let mut meter = self.meter();
+        let mut meter = LoadMeter::new();
         for _ in 0..self.steps_for(self.config.hold.squeeze_s) {
             if self.stopping() {
                 break;
@@ -290,10 +290,6 @@ impl SimWorld {
             meter.add(&self.finger_loads());
         }
         self.finish_loads(&meter)
-    }
-
-    fn meter(&self) -> LoadMeter {
-        LoadMeter::new(f64::from(self.config.physics.dt))
     }
 
     fn finish_loads(&self, meter: &LoadMeter) -> HoldLoads {
@@ -314,7 +310,7 @@ impl SimWorld {
         motion: impl FnOnce(&mut Self, &mut LoadMeter) -> Option<String>,
     ) -> HoldOutcome {
         let before = self.object_in_hand();
-        let mut meter = self.meter();
+        let mut meter = LoadMeter::new();
         self.take_tracking();
         let cut_short = motion(self, &mut meter);
         let settle = self.config.hold.settle_s;
@@ -336,7 +332,7 @@ impl SimWorld {
         self.set_object_held(false);
         let h = self.config.hold;
         // The object settles into the hand before the test's reference pose is taken.
-        let mut settling = self.meter();
+        let mut settling = LoadMeter::new();
         self.drive_wrist(h.settle_s, &mut settling, |_| (Vector::ZERO, Vector::ZERO));
         self.hold_test(|world, meter| {
             world.drive_wrist(h.lift_height / h.lift_speed, meter, |_| {
