@@ -3,7 +3,7 @@
 
 use crate::block::{BLOCK, Block, Factored, Prediction};
 use crate::cholesky::IncrementalCholesky;
-use crate::config::GpisConfig;
+use crate::config::{GpisConfig, Tangents};
 use crate::error::GpisError;
 use crate::kernel::ThinPlate;
 use crate::normals::{checked_normal, slope_observations};
@@ -208,12 +208,13 @@ impl Gpis {
             .as_ref()
             .and_then(checked_normal)
         {
-            let gradient = self.gradient(&point);
+            // The leaning tangent is read off the model as it stands before the touch.
+            let gradient = (normals.tangents == Tangents::Leaning).then(|| self.gradient(&point));
             rows.extend(slope_observations(
                 point,
                 n,
                 self.slope(),
-                Some(gradient),
+                gradient,
                 &normals,
             ));
         }

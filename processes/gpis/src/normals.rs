@@ -3,6 +3,8 @@
 //! and, optionally, one target unit per scene margin along the outward normal (the slope the
 //! +1 box and the -1 inside give the field).
 
+use nalgebra::{Matrix3, Vector3};
+
 use crate::config::{NormalsConfig, Tangents};
 use crate::observation::Observation;
 
@@ -82,7 +84,6 @@ pub fn camera_normals(
 }
 
 fn fitted_normal(cloud: &[[f64; 3]], p: &[f64; 3], eye: &[f64; 3]) -> Option<[f64; 3]> {
-    use nalgebra::{Matrix3, Vector3};
     let d2 = |q: &[f64; 3]| (0..3).map(|a| (q[a] - p[a]).powi(2)).sum::<f64>();
     let mut near: Vec<(f64, usize)> = cloud.iter().enumerate().map(|(i, q)| (d2(q), i)).collect();
     near.select_nth_unstable_by(NEIGHBOURS - 1, |a, b| {
