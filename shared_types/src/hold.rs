@@ -20,6 +20,16 @@ pub struct FingerLoad {
     pub contact_time: f64,
     /// Mean normal force while it touched, newtons.
     pub normal_force: f64,
+    /// The largest normal force over 10 ms (a simulator's: over 10 of its steps) during the
+    /// step, newtons: what the finger held, without a collision's instant (0 in results
+    /// written before it existed).
+    #[serde(default)]
+    pub peak_normal_force: f64,
+    /// The largest torques its contact forces put on its proximal and distal joints (J^T f),
+    /// over 10 ms as `peak_normal_force`, N m: within the joints' efforts when the hand makes
+    /// the force (0 unknown).
+    #[serde(default)]
+    pub joint_torques: [f64; 2],
     /// Mean friction force over the pad while it touched, newtons.
     pub tangential_force: f64,
     /// How far the object slid over the pad while it touched, metres: the largest distance,
@@ -120,6 +130,9 @@ impl HoldLoads {
             check.range(Field::at(names.contact_time, i), f.contact_time, 0.0, 1.0)?;
             for v in [
                 f.normal_force,
+                f.peak_normal_force,
+                f.joint_torques[0],
+                f.joint_torques[1],
                 f.tangential_force,
                 f.slip_distance,
                 f.penetration,
@@ -208,11 +221,13 @@ mod tests {
     }
 
     #[test]
-    fn results_written_before_the_slip_distance_read_it_as_unknown() {
+    fn results_written_before_the_slip_distance_and_joint_torques_read_them_as_unknown() {
         let old = r#"{"contact_time":1.0,"normal_force":15.0,"tangential_force":2.0,
             "slip_speed":0.19,"penetration":0.001,"point":[0,0,0],"normal":[1,0,0]}"#;
         let load: FingerLoad = serde_json::from_str(old).unwrap();
         assert_eq!(load.slip_distance, 0.0);
+        assert_eq!(load.peak_normal_force, 0.0);
+        assert_eq!(load.joint_torques, [0.0, 0.0]);
         assert_eq!(load.normal_force, 15.0);
     }
 }

@@ -61,9 +61,12 @@ fn loads_line(name: &str, loads: &HoldLoads) -> String {
         .iter()
         .map(|f| {
             format!(
-                "{:4.1}/{:4.1} N {:3.0}% slid {:5.1} mm pen {:3.1} mm",
+                "{:4.1}/{:4.1} N (peak {:5.1} N, {:3.2}/{:3.2} N m) {:3.0}% slid {:5.1} mm pen {:3.1} mm",
                 f.normal_force,
                 f.tangential_force,
+                f.peak_normal_force,
+                f.joint_torques[0],
+                f.joint_torques[1],
                 f.contact_time * 100.0,
                 f.slip_distance * 1e3,
                 f.penetration * 1e3

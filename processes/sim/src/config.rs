@@ -197,6 +197,9 @@ pub struct HoldConfig {
     pub lift_height: f32,
     /// Lift speed, m/s.
     pub lift_speed: f32,
+    /// The lift's acceleration up to its speed, m/s^2 (what the arm can give a load: a
+    /// speed reached in one step would jerk the object out of the fingers).
+    pub lift_acceleration: f32,
     /// Settling time after a lift, seconds.
     pub settle_s: f32,
     /// Shake frequency, hertz.
@@ -347,6 +350,7 @@ impl Default for HoldConfig {
             squeeze_s: 0.3,
             lift_height: 0.2,
             lift_speed: 0.2,
+            lift_acceleration: 2.0,
             settle_s: 0.3,
             shake_frequency: 0.4,
             shake_peak: 0.59,
@@ -437,6 +441,7 @@ impl SimConfig {
         non_negative("hold.squeeze_s", f64::from(h.squeeze_s))?;
         non_negative("hold.lift_height", f64::from(h.lift_height))?;
         positive("hold.lift_speed", f64::from(h.lift_speed))?;
+        positive("hold.lift_acceleration", f64::from(h.lift_acceleration))?;
         non_negative("hold.settle_s", f64::from(h.settle_s))?;
         positive("hold.shake_frequency", f64::from(h.shake_frequency))?;
         non_negative("hold.shake_peak", f64::from(h.shake_peak))?;

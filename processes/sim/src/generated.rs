@@ -1,7 +1,8 @@
 //! The generated stand-ins for the shapes the camera cannot close by itself (not scans of any
-//! product): an open bowl, a mug with a handle and a thin curved bar lying flat. Each is one
-//! closed surface of revolution (or several, for the mug), so the camera and the ground truth
-//! see no faces inside the object; the dynamic body is a convex decomposition of it.
+//! product): an open bowl, a mug with a handle, a thin curved bar lying flat, each one closed
+//! surface of revolution (or several, for the mug) so the camera and the ground truth see no
+//! faces inside the object, its dynamic body a convex decomposition of it; and a heavy tool
+//! whose weight sits off its handle, made of convex parts.
 
 use std::f32::consts::{FRAC_PI_2, PI, TAU};
 
@@ -86,6 +87,30 @@ pub fn curved_bar() -> Mesh {
         [inner + bevel, 0.0],
     ];
     Mesh::lathe(&section, 110f32.to_radians(), SEGMENTS)
+}
+
+/// A tool shaped like a cordless drill, 220 mm long and 210 mm tall: a 100 x 60 x 30 mm foot,
+/// a 40 x 35 mm handle 110 mm tall on its back half, and on top a barrel 70 mm across and
+/// 180 mm long cantilevered forward with a 36 mm chuck. Its convex parts, abutting: of uniform
+/// density, most of the volume is the barrel, so the centre of mass sits 45 mm ahead of the
+/// handle's axis and 35 mm below the barrel's (see the tests).
+pub fn drill_parts() -> Vec<Mesh> {
+    let along_x = |radius: f32, x0: f32, x1: f32, z: f32| {
+        let mut m = Mesh::cylinder(0.0, 0.0, radius, radius, x0, x1, SEGMENTS);
+        let quarter = std::f64::consts::FRAC_PI_2;
+        m.transform(&Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, f64::from(z)),
+            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), quarter),
+        ));
+        m
+    };
+    let v = rapier3d::math::Vector::new;
+    vec![
+        Mesh::cuboid(v(-0.11, -0.03, 0.0), v(-0.01, 0.03, 0.03)),
+        Mesh::cuboid(v(-0.095, -0.0175, 0.03), v(-0.055, 0.0175, 0.14)),
+        along_x(0.035, -0.11, 0.07, 0.175),
+        along_x(0.018, 0.07, 0.11, 0.175),
+    ]
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 
 use glance_kinematics::pad::LINK_RADIUS;
 use glance_kinematics::{Finger, HandModel, JointAngles};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
@@ -15,8 +15,9 @@ use crate::convert::{to_isometry, to_pose};
 pub const HAND_GROUP: Group = Group::GROUP_1;
 
 /// Torque limits (N m) of the proximal and distal joints, from the URDF efforts.
-const PROXIMAL_EFFORT: f32 = 2.1;
-const DISTAL_EFFORT: f32 = 1.4;
+pub const PROXIMAL_EFFORT: f32 = 2.1;
+/// See [`PROXIMAL_EFFORT`].
+pub const DISTAL_EFFORT: f32 = 1.4;
 const KNUCKLE_EFFORT: f32 = 2.1;
 const PALM_MASS: f32 = 1.03;
 const PROXIMAL_MASS: f32 = 0.167;
@@ -400,6 +401,24 @@ impl SimHand {
             let (p, d) = self.links[pad / 2];
             let body = if pad.is_multiple_of(2) { p } else { d };
             to_isometry(world.bodies[body].position()) * self.model.pad_in_link(pad)
+        })
+    }
+
+    /// Finger `f`'s proximal and distal flexion joints in the world: a point on each axis and
+    /// its unit direction (a link body's origin is its joint, the axis in the link's frame).
+    pub fn flexion_axes(
+        &self,
+        world: &PhysicsWorld,
+        f: Finger,
+    ) -> [(Point3<f64>, Vector3<f64>); 2] {
+        let chain = self.model.chain(f);
+        let (p, d) = self.links[f as usize];
+        [(p, chain.proximal.axis), (d, chain.distal.axis)].map(|(body, axis)| {
+            let pose = to_isometry(world.bodies[body].position());
+            (
+                Point3::from(pose.translation.vector),
+                pose.rotation * axis.into_inner(),
+            )
         })
     }
 

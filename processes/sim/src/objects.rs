@@ -1,7 +1,8 @@
 //! The test objects (docs/design.md, section 4) as triangle meshes with masses, standing on the
 //! table at the origin (base at z = 0): the four with YCB scans from those scans (built into
-//! the program, `configs/objects/ycb/`), the other six generated (three of them the stand-ins
-//! of `generated`: a bowl, a mug and a curved bar), plus any OBJ mesh loaded from a file.
+//! the program, `configs/objects/ycb/`), the other seven generated (four of them the stand-ins
+//! of `generated`: a bowl, a mug, a curved bar and a heavy drill-like tool), plus any OBJ mesh
+//! loaded from a file.
 
 use std::path::Path;
 
@@ -13,7 +14,7 @@ use crate::error::SimError;
 use crate::mesh::Mesh;
 
 /// Names of the built-in objects.
-pub const BUILTIN: [&str; 10] = [
+pub const BUILTIN: [&str; 11] = [
     "chips_can",
     "pitcher",
     "bleach_cleanser",
@@ -24,6 +25,7 @@ pub const BUILTIN: [&str; 10] = [
     "bowl",
     "mug",
     "curved_bar",
+    "drill",
 ];
 
 /// Builds a generated object's surface.
@@ -144,6 +146,7 @@ impl ObjectModel {
                 Mesh::cuboid(v(-0.06, -0.015, 0.09), v(-0.04, 0.015, 0.15)),
                 Mesh::cuboid(v(0.04, -0.015, 0.09), v(0.06, 0.015, 0.15)),
             ],
+            "drill" => crate::generated::drill_parts(),
             other => {
                 return Err(SimError::UnknownObject {
                     name: other.to_owned(),
@@ -154,6 +157,7 @@ impl ObjectModel {
         let mass = match name {
             "chips_can" => 0.205,
             "book" => 0.45,
+            "drill" => 0.9,
             _ => 0.3,
         };
         Ok(Self::from_parts(name, parts, mass))
@@ -247,6 +251,7 @@ mod tests {
         assert_eq!(size("bowl"), [150.0, 150.0, 55.0]);
         assert_eq!(size("mug"), [111.0, 80.0, 95.0]);
         assert_eq!(size("curved_bar")[2], 34.0);
+        assert_eq!(size("drill"), [220.0, 70.0, 210.0]);
         for name in BUILTIN {
             let object = ObjectModel::builtin(name).unwrap();
             assert!(
@@ -256,5 +261,15 @@ mod tests {
         }
         let err = ObjectModel::builtin("teapot").unwrap_err().to_string();
         assert!(err.contains("teapot") && err.contains("chips_can"), "{err}");
+    }
+
+    #[test]
+    fn the_drills_weight_sits_ahead_of_its_handle_and_over_its_foot() {
+        let drill = ObjectModel::builtin("drill").unwrap();
+        let com = drill.body_shape().unwrap().mass_properties(1.0).local_com;
+        // The handle's axis is at x = -75 mm, the foot runs from -110 to -10 mm.
+        assert!((com.x + 0.075) > 0.04, "{com:?}");
+        assert!(com.x > -0.11 && com.x < -0.01, "stands: {com:?}");
+        assert!(com.z > 0.13 && com.z < 0.15, "{com:?}");
     }
 }

@@ -8,6 +8,7 @@ mod common;
 use glance_kinematics::HandModel;
 use glance_sim::SimConfig;
 use glance_sim::bench::{Case, CaseOutcome, Grip, Verdict};
+use glance_sim::hand::{DISTAL_EFFORT, PROXIMAL_EFFORT};
 
 fn run(grip: Grip, mass_kg: f64, friction: f32) -> (Case, CaseOutcome) {
     run_with(&SimConfig::default(), grip, mass_kg, friction)
@@ -65,6 +66,33 @@ fn a_pinch_that_coulomb_says_holds_survives_lift_and_shake_with_the_force_delive
         "{out:?}"
     );
     slid_no_more_than_the_object_moved(&out);
+    within_the_hands_torques(&out);
+}
+
+/// The joint torques a hold's contact forces need stay within the SDH2's efforts (with a
+/// fifth for the links' own weight and acceleration, which the contacts do not see), and no
+/// pad sinks 2 mm into the object: the forces the hand could make.
+fn within_the_hands_torques(out: &CaseOutcome) {
+    let limits = [PROXIMAL_EFFORT, DISTAL_EFFORT].map(|e| 1.2 * f64::from(e));
+    for (step, loads) in [
+        ("squeeze", &out.squeeze),
+        ("lift", &out.lift.loads),
+        ("shake", &out.shake.loads),
+    ] {
+        for (f, finger) in loads.fingers.iter().enumerate() {
+            for (torque, limit) in finger.joint_torques.iter().zip(limits) {
+                assert!(
+                    *torque <= limit,
+                    "{step}, finger {f}: {torque:.2} N m over {limit:.2}: {out:?}"
+                );
+            }
+            assert!(
+                finger.peak_normal_force < 40.0,
+                "{step}, finger {f}: {out:?}"
+            );
+            assert!(finger.penetration < 0.002, "{step}, finger {f}: {out:?}");
+        }
+    }
 }
 
 /// A held grasp's slip reads about what the object moved in the hand, not the hand's travel
@@ -91,9 +119,10 @@ fn a_pinch_that_coulomb_says_slips_drops_and_says_why() {
     let reason = out.lift.loads.failure_reason(&out.squeeze);
     println!("why: {reason}");
     assert!(reason.contains("lost contact"), "{reason}");
-    // It slid out between the pads: centimetres of slip before the contact was lost.
+    // It slid out between the pads early in the lift: the pads lost it for most of the lift.
+    assert!(out.lift.displacement > 0.1, "{out:?}");
     for finger in &out.lift.loads.fingers[1..] {
-        assert!(finger.slip_distance > 0.02, "{out:?}");
+        assert!(finger.contact_time < 0.5, "{out:?}");
     }
 }
 
@@ -105,6 +134,7 @@ fn a_tripod_that_coulomb_says_holds_survives_lift_and_shake_without_creeping() {
     assert!(out.held(), "{out:?}");
     assert!(out.shake.displacement < 0.005, "{out:?}");
     slid_no_more_than_the_object_moved(&out);
+    within_the_hands_torques(&out);
 }
 
 /// The shake's time with the wrist still: what friction alone does to a held object.

@@ -3,6 +3,7 @@
 //! after a step, so a hold that fails can say whether the force was missing or the contact
 //! slipped.
 
+use glance_kinematics::Finger;
 use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d::prelude::*;
 use rapier3d::utils::OrthonormalBasis;
@@ -29,6 +30,9 @@ pub struct StepLoad {
     pub point: Point3<f64>,
     /// Force-weighted contact normal into the object, world frame (zero without contact).
     pub normal_dir: Vector3<f64>,
+    /// The torques about the finger's proximal and distal joints that its contact forces
+    /// need (J^T f, magnitudes), N m: what its motors hold against (zero for a pad's load).
+    pub torques: [f64; 2],
 }
 
 /// The object's pose against a finger link's after a step.
@@ -49,31 +53,59 @@ impl StepLoad {
     }
 }
 
+/// Whether a manifold point of two colliders at `pose1` and `pose2` is a touch: at most
+/// `eps` apart, and close on both shapes (which drops manifolds left over from before a
+/// teleport of the hand, whose two sides no longer meet). The solver's impulses on the
+/// other points, speculative ones a few millimetres apart, are not forces that act: on an
+/// object at rest they reach 120 N where its touching points carry 12 N, and the forces on
+/// it no longer balance.
+pub(super) fn touching(
+    point: &TrackedContact<ContactData>,
+    pose1: &rapier3d::math::Pose,
+    pose2: &rapier3d::math::Pose,
+    eps: f32,
+) -> bool {
+    let gap = pose1
+        .transform_point(point.local_p1)
+        .distance(pose2.transform_point(point.local_p2));
+    point.dist <= eps && gap <= eps + point.dist.abs()
+}
+
 impl SimWorld {
     /// The load of each finger on the object after the last step.
     pub fn finger_loads(&self) -> [StepLoad; FINGERS] {
-        std::array::from_fn(|f| {
+        Finger::ALL.map(|f| {
+            let f_index = f as usize;
             let colliders = [
-                self.hand.link_colliders[2 * f],
-                self.hand.link_colliders[2 * f + 1],
+                self.hand.link_colliders[2 * f_index],
+                self.hand.link_colliders[2 * f_index + 1],
             ];
-            self.link_load(&colliders)
+            self.link_load(&colliders, &self.hand.flexion_axes(&self.physics, f))
         })
     }
 
     /// The load of each pad (link) on the object after the last step.
     pub(super) fn pad_loads(&self) -> [StepLoad; 6] {
-        std::array::from_fn(|pad| self.link_load(&[self.hand.link_colliders[pad]]))
+        std::array::from_fn(|pad| self.link_load(&[self.hand.link_colliders[pad]], &[]))
     }
 
-    pub(super) fn link_load(&self, links: &[ColliderHandle]) -> StepLoad {
+    /// The load of `links` (a chain's links, base first) on the object; `joints[j]` (a point
+    /// on its axis and the axis) carries link j and every link after it, and gets the torque
+    /// their contact forces need.
+    pub(super) fn link_load(
+        &self,
+        links: &[ColliderHandle],
+        joints: &[(Point3<f64>, Vector3<f64>)],
+    ) -> StepLoad {
         let dt = f64::from(self.physics.integration_parameters.dt);
+        let eps = self.config.physics.touch_distance;
         let mut load = StepLoad::default();
         let mut tangential = Vector3::zeros();
         let mut weighted_point = Vector3::zeros();
         let object = &self.physics.bodies[self.object_body];
         let mut heaviest: Option<(f64, ColliderHandle, Isometry3<f64>)> = None;
-        for &link in links {
+        let mut torques = [0.0f64; 2];
+        for (link_index, &link) in links.iter().enumerate() {
             let Some(pair) = self
                 .physics
                 .narrow_phase
@@ -101,7 +133,11 @@ impl SimWorld {
                 let tangent1 = dir1.orthonormal_vector();
                 let basis = [tangent1, dir1.cross(tangent1)];
                 let first_pose = self.physics.colliders[pair.collider1].position();
+                let second_pose = self.physics.colliders[pair.collider2].position();
                 for point in &manifold.points {
+                    if !touching(point, first_pose, second_pose, eps) {
+                        continue;
+                    }
                     load.penetration = load.penetration.max(f64::from(-point.dist));
                     let impulse = f64::from(point.data.impulse);
                     if impulse <= 0.0 {
@@ -112,10 +148,23 @@ impl SimWorld {
                     // The solver's friction basis (rapier's generic contact constraint).
                     let t = point.data.tangent_impulse;
                     let t = basis[0] * t.x + basis[1] * t.y;
-                    tangential += Vector3::new(f64::from(t.x), f64::from(t.y), f64::from(t.z)) / dt;
+                    let t = Vector3::new(f64::from(t.x), f64::from(t.y), f64::from(t.z)) / dt;
+                    tangential += t;
+                    // The solver pushes collider 1 along dir1 = -n with the normal impulse,
+                    // and along its tangents with the friction impulse; collider 2 the
+                    // other way. The finger's share, as the force the object puts on it.
+                    let on_first =
+                        t - Vector3::new(f64::from(n.x), f64::from(n.y), f64::from(n.z)) * force;
+                    let on_finger = if object_first { -on_first } else { on_first };
+                    let at = to_point(world);
+                    for (torque, (origin, axis)) in
+                        torques.iter_mut().zip(joints).take(link_index + 1)
+                    {
+                        *torque += axis.dot(&(at - origin).cross(&on_finger));
+                    }
                     load.points += 1;
                     load.normal += force;
-                    weighted_point += to_point(world).coords * force;
+                    weighted_point += at.coords * force;
                     load.normal_dir += into_object * force;
                 }
             }
@@ -125,6 +174,7 @@ impl SimWorld {
             }
         }
         load.tangential = tangential.norm();
+        load.torques = torques.map(f64::abs);
         if let Some((_, link, link_pose)) = heaviest {
             load.poses = Some(StepPoses {
                 object: to_isometry(object.position()),
@@ -149,7 +199,15 @@ pub struct LoadMeter {
     /// Per finger, since its contact began: the object's point under the pad then, in the
     /// object's frame and in the link's.
     under_pad: [Option<UnderPad>; FINGERS],
+    /// Per finger, the last [`PEAK_WINDOW`] steps' normal force and joint torques (zero where
+    /// it did not touch), oldest first.
+    recent: [std::collections::VecDeque<[f64; 3]>; FINGERS],
 }
+
+/// Steps a peak force or torque is averaged over: 10 ms at the 1 kHz step, the bandwidth of
+/// a joint's current reading. A single step's impulse, where a falling object strikes a
+/// pad, is a collision's, not a force a joint holds.
+pub const PEAK_WINDOW: usize = 10;
 
 /// Where a contact began: which link, and the object's point under it then, in the object's
 /// frame and in the link's.
@@ -172,13 +230,30 @@ impl LoadMeter {
     /// solver holds still reads 0 and a slide reads its length.
     pub fn add(&mut self, loads: &[StepLoad; FINGERS]) {
         self.steps += 1;
-        for (((load, sum), touched), under) in loads
+        for ((((load, sum), touched), under), recent) in loads
             .iter()
             .zip(&mut self.sums)
             .zip(&mut self.touched)
             .zip(&mut self.under_pad)
+            .zip(&mut self.recent)
         {
             sum.penetration = sum.penetration.max(load.penetration);
+            let sample = if load.touches() {
+                [load.normal, load.torques[0], load.torques[1]]
+            } else {
+                [0.0; 3]
+            };
+            recent.push_back(sample);
+            if recent.len() > PEAK_WINDOW {
+                recent.pop_front();
+            }
+            if recent.len() == PEAK_WINDOW {
+                let mean = |k: usize| recent.iter().map(|s| s[k]).sum::<f64>() / PEAK_WINDOW as f64;
+                sum.peak_normal_force = sum.peak_normal_force.max(mean(0));
+                for (k, peak) in sum.joint_torques.iter_mut().enumerate() {
+                    *peak = peak.max(mean(k + 1));
+                }
+            }
             let (true, Some(poses)) = (load.touches(), load.poses) else {
                 *under = None;
                 continue;
@@ -213,6 +288,8 @@ impl LoadMeter {
         for ((out, sum), &touched) in fingers.iter_mut().zip(&self.sums).zip(&self.touched) {
             out.slip_distance = sum.slip_distance;
             out.penetration = sum.penetration;
+            out.peak_normal_force = sum.peak_normal_force;
+            out.joint_torques = sum.joint_torques;
             if touched == 0 {
                 continue;
             }

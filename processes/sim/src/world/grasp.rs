@@ -327,7 +327,9 @@ impl SimWorld {
         }
     }
 
-    /// Frees the object and raises the wrist by the lift height.
+    /// Frees the object and raises the wrist by the lift height, accelerating to the lift
+    /// speed at `hold.lift_acceleration` (a speed reached in one step would need a force no
+    /// grasp carries: 1.1 kg to 0.2 m/s in 1 ms is 226 N).
     pub fn lift(&mut self) -> HoldOutcome {
         self.set_object_held(false);
         let h = self.config.hold;
@@ -335,8 +337,11 @@ impl SimWorld {
         let mut settling = LoadMeter::new();
         self.drive_wrist(h.settle_s, &mut settling, |_| (Vector::ZERO, Vector::ZERO));
         self.hold_test(|world, meter| {
-            world.drive_wrist(h.lift_height / h.lift_speed, meter, |_| {
-                (Vector::new(0.0, 0.0, h.lift_speed), Vector::ZERO)
+            // Up to speed at the lift's acceleration, then at speed: the same height.
+            let ramp = h.lift_speed / h.lift_acceleration;
+            world.drive_wrist(h.lift_height / h.lift_speed + ramp / 2.0, meter, move |t| {
+                let up = h.lift_speed * (t / ramp).min(1.0);
+                (Vector::new(0.0, 0.0, up), Vector::ZERO)
             })
         })
     }

@@ -8,7 +8,10 @@ use nalgebra::Isometry3;
 use rand_distr::{Distribution, Normal};
 use shared_types::{PAD_COLS, TAXEL_MAX, TactileFrame, TactilePad};
 
+use rapier3d::prelude::{ContactData, TrackedContact};
+
 use super::SimWorld;
+use super::contacts::touching;
 use crate::convert::to_point;
 
 /// Samples along a line contact.
@@ -53,19 +56,12 @@ impl SimWorld {
                 pair.collider1
             };
             let other_pose = *self.physics.colliders[other].position();
-            // A point is a touch when it is close on both shapes: this also drops manifolds
-            // left over from before a teleport of the hand, whose two sides no longer meet.
-            let touch = |p: &&rapier3d::prelude::TrackedContact<rapier3d::prelude::ContactData>| {
-                let (on_link, on_other) = if first {
-                    (p.local_p1, p.local_p2)
-                } else {
-                    (p.local_p2, p.local_p1)
-                };
-                let gap = link_pose
-                    .transform_point(on_link)
-                    .distance(other_pose.transform_point(on_other));
-                p.dist <= eps && gap <= eps + p.dist.abs()
+            let (pose1, pose2) = if first {
+                (link_pose, other_pose)
+            } else {
+                (other_pose, link_pose)
             };
+            let touch = |p: &&TrackedContact<ContactData>| touching(p, &pose1, &pose2, eps);
             for manifold in pair.manifolds() {
                 let touching: Vec<_> = manifold
                     .points

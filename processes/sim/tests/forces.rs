@@ -1,0 +1,115 @@
+//! Forces the hand can make, on grasps of a scanned 1.1 kg bottle that BO found (their queries
+//! from a run's results): each finger's load is what its joints can hold, and a lift that
+//! starts at the arm's acceleration keeps the grasp that a speed reached in one step lost.
+//! Once a finger read 132-198 N here: the solver's impulses on speculative points of another
+//! convex piece, millimetres away, that do not act (the forces on the object at rest did not
+//! balance by 110-190 N).
+
+mod common;
+
+use glance_kinematics::HandModel;
+use glance_sim::hand::{DISTAL_EFFORT, PROXIMAL_EFFORT};
+use glance_sim::{ObjectModel, SimConfig, SimWorld};
+use shared_types::TactileFrame;
+
+/// Grasps of `bleach_cleanser` from a BO run (seed 2, attempts 69, 72 and 74).
+const QUERIES: [[f64; 12]; 3] = [
+    [
+        0.022958829521490587,
+        -0.002648605760935563,
+        0.20877117841446727,
+        0.04435853730700848,
+        0.010343733753873402,
+        0.2113634176035287,
+        0.00012336866077658493,
+        -0.003768281374511684,
+        -0.02914129340484667,
+        -0.0723526225786717,
+        -0.29378726631280727,
+        0.021494676539539816,
+    ],
+    [
+        0.0313286286772394,
+        0.0018004355684680673,
+        0.2072983728622156,
+        0.04576010688981638,
+        0.011785341657056803,
+        0.207809951970066,
+        0.0005348590633955999,
+        -0.003580246966317084,
+        0.005838331071015057,
+        -0.13449302008709574,
+        -0.2651933650222876,
+        0.02084046998644389,
+    ],
+    [
+        0.018600348975809367,
+        -0.0038707575722826404,
+        0.21066882241474286,
+        0.03947661006453329,
+        0.007788691437661199,
+        0.20866855642588628,
+        -0.0007520154969317197,
+        -0.004241589577184485,
+        -0.007682111555432747,
+        -0.21215343855875668,
+        -0.28752800783447874,
+        0.021128690473419896,
+    ],
+];
+
+/// Closes on `query` and squeezes with the default holding force.
+fn squeezed(config: &SimConfig, query: &[f64; 12]) -> SimWorld {
+    let model = HandModel::sdh2().unwrap();
+    let object = ObjectModel::builtin("bleach_cleanser").unwrap();
+    let mut world = SimWorld::new(config.clone(), model.clone(), object, 1).unwrap();
+    let target = model.target_for(query);
+    let ex = common::extractor();
+    let mut reflex = common::answer_with(&ex);
+    let mut frame: Box<TactileFrame> = bytemuck::zeroed_box();
+    world
+        .close_guarded(
+            &target.wrist,
+            &target.solution.joints,
+            &mut frame,
+            &mut reflex,
+        )
+        .unwrap();
+    world
+}
+
+#[test]
+fn a_squeeze_on_a_scanned_bottle_needs_no_more_torque_than_the_joints_have() {
+    let config = SimConfig::default();
+    let limits = [PROXIMAL_EFFORT, DISTAL_EFFORT].map(|e| 1.5 * f64::from(e));
+    for query in &QUERIES {
+        let mut world = squeezed(&config, query);
+        let loads = world.squeeze(config.hold.holding_force);
+        for (f, finger) in loads.fingers.iter().enumerate() {
+            // About the holding force (15 N) and the servo's resistance, not 130-200 N.
+            assert!(finger.normal_force < 40.0, "finger {f}: {loads:?}");
+            assert!(finger.peak_normal_force < 40.0, "finger {f}: {loads:?}");
+            for (torque, limit) in finger.joint_torques.iter().zip(limits) {
+                assert!(*torque <= limit, "finger {f}: {torque:.2} N m: {loads:?}");
+            }
+            assert!(finger.penetration < 0.002, "finger {f}: {loads:?}");
+        }
+    }
+}
+
+#[test]
+fn a_lift_at_the_arms_acceleration_keeps_a_grasp_a_one_step_start_lost() {
+    let mut config = SimConfig::default();
+    let query = &QUERIES[2];
+    let lift = |config: &SimConfig| {
+        let mut world = squeezed(config, query);
+        world.squeeze(config.hold.holding_force);
+        world.lift()
+    };
+    let smooth = lift(&config);
+    assert!(smooth.held, "{smooth:?}");
+    // Up to speed in one 1 ms step: every finger let go at once and the object stayed behind.
+    config.hold.lift_acceleration = config.hold.lift_speed / config.physics.dt;
+    let jerked = lift(&config);
+    assert!(!jerked.held && jerked.displacement > 0.1, "{jerked:?}");
+}
