@@ -1,4 +1,5 @@
-//! Grasp quality and search costs: PFC with N_S = 10 and 100 for three contacts, one BO ask() in
+//! Grasp quality and search costs: PFC with N_S = 10 and 100 for three contacts (and at 10
+//! carrying a 1 kg load through the lift and shake), one BO ask() in
 //! 12-D at 10, 60 and 300 observations, and the surrogate's refit at 60 and 300.
 
 use std::time::Duration;
@@ -33,12 +34,15 @@ fn pfc(c: &mut Criterion) {
     };
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     // 10: the search's N_S; 100: the confirmed PFC of every attempt on which all fingers touched.
-    for samples in [10, 100] {
-        let config = PfcConfig {
+    // With a 1 kg load to carry, each closed sample also solves five cone programs.
+    for (samples, mass_kg) in [(10, 0.0), (100, 0.0), (10, 1.0)] {
+        let mut config = PfcConfig {
             samples,
             ..PfcConfig::physical()
         };
-        c.bench_function(&format!("pfc_ns{samples}_3_contacts"), |b| {
+        config.load.mass_kg = mass_kg;
+        let load = if mass_kg > 0.0 { "_carrying_1kg" } else { "" };
+        c.bench_function(&format!("pfc_ns{samples}_3_contacts{load}"), |b| {
             b.iter(|| {
                 probability_of_force_closure(&contacts, &com, r, Some(&sphere), &config, &mut rng)
             })

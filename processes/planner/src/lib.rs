@@ -11,6 +11,7 @@ pub mod config;
 pub mod domain;
 pub mod ei;
 pub mod journal;
+pub mod load;
 pub mod pfc;
 pub mod pinch;
 /// The 12-D query layout, owned by the kinematics that turns a query into a hand command.

@@ -5,6 +5,7 @@
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
+use crate::load::{ContactLimits, Wrench, load_margin, task_wrenches};
 use crate::quality::{HullView, ferrari_canny, hull_view};
 use crate::surface::Surface;
 use crate::wrench::{ConeModel, Contact, grasp_wrenches, tangents};
@@ -44,6 +45,90 @@ pub struct PfcConfig {
     pub cone_edges: usize,
     /// Soft-finger torsion (friction x patch radius), metres; 0: point contacts.
     pub torsion_m: f64,
+    /// The load a sample must also carry to count (off with `mass_kg = 0`: the paper's PFC).
+    pub load: LoadConfig,
+}
+
+/// The task a grasp must carry for a PFC sample to count as a success: the object's weight
+/// (an estimate: its mass is not known before the first lift) accelerated by the lift and
+/// tilted by the shake, against normal forces no larger than the hand can press.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LoadConfig {
+    /// The mass the grasp must carry, kilograms: a worst case for the objects in hand (0:
+    /// force closure alone, the paper's PFC).
+    pub mass_kg: f64,
+    /// The largest normal force of a contact, newtons: what a joint's torque gives at a pad.
+    pub max_normal_n: f64,
+    /// The lift's acceleration, m/s^2 (the simulator's `hold.lift_acceleration`).
+    pub lift_acceleration: f64,
+    /// The shake's amplitude, radians: the weight tilts by this about both horizontal axes.
+    pub shake_angle_rad: f64,
+}
+
+impl Default for LoadConfig {
+    fn default() -> Self {
+        Self::off()
+    }
+}
+
+impl LoadConfig {
+    /// Off; when on, the SDH2's 2.1 N m proximal effort at a distal pad's centre
+    /// (0.0865 + 0.034 m out) gives 17 N, and the simulator's lift and shake (2 m/s^2;
+    /// 0.59 rad/s peak at 0.4 Hz is 0.235 rad).
+    pub const fn off() -> Self {
+        Self {
+            mass_kg: 0.0,
+            max_normal_n: 17.0,
+            lift_acceleration: 2.0,
+            shake_angle_rad: 0.235,
+        }
+    }
+
+    /// The wrenches a grasp must resist (none when off).
+    pub fn tasks(&self) -> Vec<Wrench> {
+        if self.mass_kg <= 0.0 {
+            return Vec::new();
+        }
+        let g = 9.81;
+        let mut out = task_wrenches(
+            self.mass_kg,
+            g,
+            self.lift_acceleration,
+            &[1.0, 0.0, 0.0],
+            self.shake_angle_rad,
+        );
+        out.extend(
+            task_wrenches(self.mass_kg, g, 0.0, &[0.0, 1.0, 0.0], self.shake_angle_rad)
+                .into_iter()
+                .skip(1),
+        );
+        out
+    }
+
+    /// Whether `contacts` with these frictions carry every task about `com` (a solver that
+    /// reaches no verdict counts as not carrying).
+    fn carries(
+        &self,
+        tasks: &[Wrench],
+        contacts: &[Contact],
+        friction: &[f64],
+        torsion_m: f64,
+        com: &[f64; 3],
+    ) -> bool {
+        let limits: Vec<ContactLimits> = friction
+            .iter()
+            .map(|&mu| ContactLimits {
+                friction: mu,
+                torsion_m,
+                max_normal: self.max_normal_n,
+                joints: Vec::new(),
+            })
+            .collect();
+        tasks
+            .iter()
+            .all(|task| load_margin(contacts, &limits, com, task).is_ok_and(|s| s >= 1.0))
+    }
 }
 
 impl PfcConfig {
@@ -60,6 +145,7 @@ impl PfcConfig {
             contact_sd_m: 0.005,
             cone_edges: 8,
             torsion_m: 0.005,
+            load: LoadConfig::off(),
         }
     }
 
@@ -310,38 +396,57 @@ pub fn probability_of_force_closure(
     // Draw every sample first (one RNG, fixed order: deterministic); the reference settles
     // most, and the rest get their own hulls on all cores (each thread builds its own: Qh is
     // not Send). Either way a sample's verdict is its hull's, so the count does not depend on
-    // which settled it.
-    let mut closed = 0;
+    // which settled it. A sample in force closure then counts when it also carries the load.
+    let mut verdicts = vec![false; config.samples];
+    let mut drawn = Vec::with_capacity(config.samples);
     let mut undecided = Vec::new();
-    for _ in 0..config.samples {
+    for (k, verdict) in verdicts.iter_mut().enumerate() {
         let (sampled, friction) = perturb(contacts, &anchors, config, surface, rng);
         let centre = com.sample(rng);
         let wrenches = grasp_wrenches(&sampled, &friction, &centre, length, &cone);
         match reference.decide(&wrenches, threshold) {
-            Some(true) => closed += 1,
-            Some(false) => {}
-            None => undecided.push(wrenches),
+            Some(decided) => *verdict = decided,
+            None => undecided.push((k, wrenches)),
         }
+        drawn.push((sampled, friction, centre));
     }
     if !undecided.is_empty() {
         let threads = std::thread::available_parallelism()
             .map_or(1, |n| n.get())
             .min(undecided.len());
         let chunk = undecided.len().div_ceil(threads);
-        closed += std::thread::scope(|scope| {
+        let settled: Vec<(usize, bool)> = std::thread::scope(|scope| {
             let handles: Vec<_> = undecided
                 .chunks(chunk)
                 .map(|sets| {
-                    scope
-                        .spawn(move || sets.iter().filter(|w| ferrari_canny(w) > threshold).count())
+                    scope.spawn(move || {
+                        sets.iter()
+                            .map(|(k, w)| (*k, ferrari_canny(w) > threshold))
+                            .collect::<Vec<_>>()
+                    })
                 })
                 .collect();
             handles
                 .into_iter()
-                .map(|h| h.join().expect("a hull thread never panics"))
-                .sum::<usize>()
+                .flat_map(|h| h.join().expect("a hull thread never panics"))
+                .collect()
         });
+        for (k, verdict) in settled {
+            verdicts[k] = verdict;
+        }
     }
+    let tasks = config.load.tasks();
+    let closed = verdicts
+        .iter()
+        .zip(&drawn)
+        .filter(|(closure, (sampled, friction, centre))| {
+            **closure
+                && (tasks.is_empty()
+                    || config
+                        .load
+                        .carries(&tasks, sampled, friction, config.torsion_m, centre))
+        })
+        .count();
     closed as f64 / config.samples as f64
 }
 
@@ -419,5 +524,26 @@ mod tests {
                 assert!(settled * 4 > total * 3, "{spread}: {settled} of {total}");
             }
         }
+    }
+
+    #[test]
+    fn a_sample_counts_only_when_it_carries_the_load_and_no_load_changes_no_draw() {
+        let sphere = Sphere {
+            centre: [0.0; 3],
+            radius: 0.05,
+        };
+        let com = ComEstimate::certain([0.0; 3]);
+        let pfc = |mass_kg: f64| {
+            let mut config = PfcConfig::physical();
+            config.samples = 40;
+            config.load.mass_kg = mass_kg;
+            let mut rng = ChaCha8Rng::seed_from_u64(3);
+            probability_of_force_closure(&grasp(0.0), &com, 0.05, Some(&sphere), &config, &mut rng)
+        };
+        let closure = pfc(0.0);
+        assert!(closure > 0.9, "{closure}");
+        // Three 17 N fingers at friction 1 on the equator carry a 0.5 kg ball, not a 10 kg one.
+        assert_eq!(pfc(0.5), closure);
+        assert_eq!(pfc(10.0), 0.0);
     }
 }
