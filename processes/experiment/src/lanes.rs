@@ -10,10 +10,12 @@ use std::path::{Path, PathBuf};
 use tracing::{info, warn};
 
 use glance_report::ReportError;
+use glance_report::calibration;
 use glance_runtime::RunFolder;
 use glance_supervisor::run::choose_instance;
 use glance_supervisor::supervise::Ending;
 use glance_trials::{ResultLine, TrialQueue, TrialSpec, TrialSummary, progress_bar, results};
+use shared_types::ResultKind;
 
 use crate::config::Config;
 use crate::plan::{ExperimentPlan, PlanError};
@@ -247,6 +249,28 @@ pub fn run_experiment(
     write_tables(plan, dir, &finished(&[dir], plan)?, stopped, &files)
 }
 
+/// The experiment's calibration over every lane's hold tests (`calibration.csv` and
+/// `plots/calibration.*` in `dir`) and its report section; none without hold tests.
+fn calibration_section(
+    dir: &Path,
+    holds: &[ResultLine],
+) -> Result<Option<String>, ExperimentError> {
+    if holds.is_empty() {
+        return Ok(None);
+    }
+    let classes = calibration::classes(holds);
+    calibration::write(dir, &classes)?;
+    let refs: Vec<&ResultLine> = holds.iter().collect();
+    Ok(Some(format!(
+        "\n## Does the quality predict holding?\n\nEvery hold test of the experiment binned by \
+         the tested grasp's confirmed PFC ([calibration.csv](calibration.csv)):\n\n{}\n\
+         By the object's mass (the weight the squeeze measured: light under 0.2 kg, heavy over \
+         0.6 kg):\n\n{}\n![hold success against PFC](plots/calibration.png)\n",
+        calibration::markdown(&classes[0].1),
+        calibration::class_markdown(&refs, &classes)
+    )))
+}
+
 /// Writes Table I, the study and `report.md` into `dir` from the recorded trials of `plan`
 /// (of its shard, if it has one); `files` is the report's list of where the runs are.
 pub(crate) fn write_tables(
@@ -317,6 +341,16 @@ pub(crate) fn write_tables(
         }
         None => None,
     };
+    let holds: Vec<ResultLine> = plan
+        .mine()
+        .filter_map(|t| Some((t.trial, &lines[&done.get(&t.trial)?.run_dir])))
+        .flat_map(|(trial, of)| {
+            of.iter()
+                .filter(move |l| l.trial == trial && l.kind == ResultKind::Hold)
+                .cloned()
+        })
+        .collect();
+    let calibration = calibration_section(dir, &holds)?;
     let missing: Vec<String> = plan
         .mine()
         .filter(|t| !done.contains_key(&t.trial))
@@ -348,6 +382,9 @@ pub(crate) fn write_tables(
         report.push_str(&format!(
             "\n## Attempts to grasps\n\n{md}Per run: [ten-grasps.csv](ten-grasps.csv).\n"
         ));
+    }
+    if let Some(md) = &calibration {
+        report.push_str(md);
     }
     if !missing.is_empty() {
         report.push_str(&format!(

@@ -16,6 +16,9 @@ use shared_types::ResultKind;
 use crate::ReportError;
 use crate::plots::Figure;
 
+/// Standard gravity, m/s^2: a driver reports the object's weight in newtons.
+const GRAVITY: f64 = 9.81;
+
 /// Edges of the PFC bins: [0, 0.2), [0.2, 0.4), ... [0.8, 1].
 const EDGES: [f64; 6] = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
 
@@ -72,6 +75,95 @@ impl Bin {
     }
 }
 
+/// The objects a calibration is split by, from the weight a hold's squeeze measured: a PFC
+/// calibrated on light objects says little about heavy ones.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MassClass {
+    /// Every hold test, weighed or not.
+    All,
+    /// Under 0.2 kg.
+    Light,
+    /// 0.2 to 0.6 kg.
+    Medium,
+    /// Over 0.6 kg.
+    Heavy,
+}
+
+impl MassClass {
+    /// Every class, `All` first.
+    pub const ALL: [MassClass; 4] = [Self::All, Self::Light, Self::Medium, Self::Heavy];
+
+    /// Its name in the CSV and the report.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::All => "all",
+            Self::Light => "light",
+            Self::Medium => "medium",
+            Self::Heavy => "heavy",
+        }
+    }
+
+    /// Whether a hold test belongs to the class (one whose weight is unknown only to `All`).
+    pub fn holds(self, line: &ResultLine) -> bool {
+        let kg = line.hold.map_or(0.0, |h| h.squeeze.weight / GRAVITY);
+        match self {
+            Self::All => true,
+            _ if kg <= 0.0 => false,
+            Self::Light => kg < 0.2,
+            Self::Medium => (0.2..=0.6).contains(&kg),
+            Self::Heavy => kg > 0.6,
+        }
+    }
+}
+
+/// Each mass class with hold tests, with its bins (`All` first).
+pub fn classes(lines: &[ResultLine]) -> Vec<(MassClass, Vec<Bin>)> {
+    MassClass::ALL
+        .iter()
+        .filter_map(|&class| {
+            let of: Vec<ResultLine> = lines
+                .iter()
+                .filter(|l| l.kind == ResultKind::Hold && class.holds(l))
+                .cloned()
+                .collect();
+            (!of.is_empty() || class == MassClass::All).then(|| (class, bins(&of)))
+        })
+        .collect()
+}
+
+/// What a quality that predicts holding must show, per mass class: the grasps it rates at
+/// 0.8 or more that held, and the drops it rated under 0.5.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Verdicts {
+    /// Hold tests of grasps rated >= 0.8, and those that held lift and shake.
+    pub confident: (u32, u32),
+    /// Hold tests that dropped, and those rated < 0.5.
+    pub drops: (u32, u32),
+}
+
+/// The [`Verdicts`] of a class's hold tests.
+pub fn verdicts(lines: &[&ResultLine], class: MassClass) -> Verdicts {
+    let mut v = Verdicts {
+        confident: (0, 0),
+        drops: (0, 0),
+    };
+    for line in lines
+        .iter()
+        .filter(|l| l.kind == ResultKind::Hold && class.holds(l))
+    {
+        let held = line.lift_passed > 0 && line.shake_passed > 0;
+        if line.pfc >= 0.8 {
+            v.confident.0 += 1;
+            v.confident.1 += u32::from(held);
+        }
+        if !held {
+            v.drops.0 += 1;
+            v.drops.1 += u32::from(line.pfc < 0.5);
+        }
+    }
+    v
+}
+
 /// Every hold test of `lines` in its PFC bin.
 pub fn bins(lines: &[ResultLine]) -> Vec<Bin> {
     let mut bins: Vec<Bin> = EDGES
@@ -101,17 +193,21 @@ fn rate(r: Option<f64>) -> String {
     r.map_or_else(String::new, |r| format!("{r:.3}"))
 }
 
-/// `calibration.csv`: one row per bin.
-pub fn csv(bins: &[Bin]) -> String {
+/// `calibration.csv`: one row per mass class and bin.
+pub fn csv(classes: &[(MassClass, Vec<Bin>)]) -> String {
     let mut out = String::from(
-        "pfc_lo,pfc_hi,grasps,lift_passed,lift_shake_passed,lift_rate,lift_shake_rate,\
-         mean_pfc,lift_shake_lo95,lift_shake_hi95\n",
+        "mass_class,pfc_lo,pfc_hi,grasps,lift_passed,lift_shake_passed,lift_rate,\
+         lift_shake_rate,mean_pfc,lift_shake_lo95,lift_shake_hi95\n",
     );
-    for b in bins {
+    for (class, b) in classes
+        .iter()
+        .flat_map(|(c, bins)| bins.iter().map(move |b| (c, b)))
+    {
         let (lo, hi) = b.shake_interval().unzip();
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            class.name(),
             b.lo,
             b.hi,
             b.grasps,
@@ -122,6 +218,32 @@ pub fn csv(bins: &[Bin]) -> String {
             rate(b.mean_pfc()),
             rate(lo),
             rate(hi)
+        );
+    }
+    out
+}
+
+/// The report's table of the verdicts by mass class.
+pub fn class_markdown(lines: &[&ResultLine], classes: &[(MassClass, Vec<Bin>)]) -> String {
+    let pct = |(n, k): (u32, u32)| {
+        if n == 0 {
+            "–".to_owned()
+        } else {
+            format!("{k} of {n} ({:.0} %)", 100.0 * f64::from(k) / f64::from(n))
+        }
+    };
+    let mut out = String::from(
+        "| mass | grasps tested | rated >= 0.8 that held | drops rated < 0.5 |\n|---|---:|---:|---:|\n",
+    );
+    for (class, bins) in classes {
+        let v = verdicts(lines, *class);
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} |",
+            class.name(),
+            bins.iter().map(|b| b.grasps).sum::<u32>(),
+            pct(v.confident),
+            pct(v.drops)
         );
     }
     out
@@ -154,8 +276,8 @@ pub fn markdown(bins: &[Bin]) -> String {
     out
 }
 
-/// The reliability plot of the bins.
-pub struct Reliability<'a>(pub &'a [Bin]);
+/// The reliability plot of the bins (all hold tests), with each mass class's lift + shake.
+pub struct Reliability<'a>(pub &'a [(MassClass, Vec<Bin>)]);
 
 impl Figure for Reliability<'_> {
     const SIZE: (u32, u32) = (700, 600);
@@ -177,12 +299,23 @@ impl Figure for Reliability<'_> {
             .y_desc("share of the bin's grasps that held")
             .draw()?;
         chart.draw_series(LineSeries::new([(0.0, 0.0), (1.0, 1.0)], BLACK.mix(0.4)))?;
+        let all = &self.0[0].1;
+        for ((class, bins), colour) in self.0[1..].iter().zip([GREEN, MAGENTA, CYAN]) {
+            let points: Vec<(f64, f64)> = bins
+                .iter()
+                .filter_map(|b| Some((b.mean_pfc()?, b.shake_rate()?)))
+                .collect();
+            let label = format!("lift + shake, {}", class.name());
+            chart
+                .draw_series(LineSeries::new(points, colour.mix(0.7).stroke_width(1)))?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour));
+        }
         for (colour, label, rate) in [
             (BLUE, "lift", Bin::lift_rate as fn(&Bin) -> Option<f64>),
             (RED, "lift + shake", Bin::shake_rate),
         ] {
-            let points: Vec<(f64, f64)> = self
-                .0
+            let points: Vec<(f64, f64)> = all
                 .iter()
                 .filter_map(|b| Some((b.mean_pfc()?, rate(b)?)))
                 .collect();
@@ -192,7 +325,7 @@ impl Figure for Reliability<'_> {
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour));
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
         }
-        chart.draw_series(self.0.iter().filter_map(|b| {
+        chart.draw_series(all.iter().filter_map(|b| {
             let (lo, hi) = b.shake_interval()?;
             let rate = b.shake_rate()?;
             Some(ErrorBar::new_vertical(
@@ -210,10 +343,13 @@ impl Figure for Reliability<'_> {
 }
 
 /// Writes `calibration.csv` and the plot (`plots/calibration.png`, `.svg`) into `dir`.
-pub fn write(dir: &Path, bins: &[Bin]) -> Result<(), ReportError> {
+pub fn write(dir: &Path, classes: &[(MassClass, Vec<Bin>)]) -> Result<(), ReportError> {
     let path = dir.join("calibration.csv");
-    std::fs::write(&path, csv(bins)).map_err(crate::io(&path))?;
-    crate::plots::write_png_and_svg(&dir.join("plots").join("calibration"), &Reliability(bins))
+    std::fs::write(&path, csv(classes)).map_err(crate::io(&path))?;
+    crate::plots::write_png_and_svg(
+        &dir.join("plots").join("calibration"),
+        &Reliability(classes),
+    )
 }
 
 #[cfg(test)]
@@ -254,11 +390,50 @@ mod tests {
         assert_eq!(b[1].lift_rate(), None);
         assert_eq!(b[4].mean_pfc(), Some(0.925));
         assert!(
-            csv(&b)
+            csv(&[(MassClass::All, b)])
                 .lines()
                 .nth(5)
                 .unwrap()
-                .starts_with("0.8,1,2,2,1,1.000,0.500,0.925,")
+                .starts_with("all,0.8,1,2,2,1,1.000,0.500,0.925,")
+        );
+    }
+
+    fn weighing(pfc: f64, held: bool, kg: f64) -> ResultLine {
+        let mut line = hold(pfc, u32::from(held), u32::from(held));
+        let mut steps = shared_types::HoldSteps::default();
+        steps.squeeze.weight = kg * GRAVITY;
+        line.hold = Some(steps);
+        line
+    }
+
+    #[test]
+    fn holds_are_split_by_the_mass_the_squeeze_weighed() {
+        let lines = [
+            weighing(0.9, true, 0.1),
+            weighing(0.3, false, 0.1),
+            weighing(0.9, false, 0.9),
+            weighing(0.6, false, 0.9),
+            hold(0.9, 1, 1),
+        ];
+        let classes = classes(&lines);
+        let names: Vec<&str> = classes.iter().map(|(c, _)| c.name()).collect();
+        // No medium object: no medium rows; the unweighed hold only in "all".
+        assert_eq!(names, ["all", "light", "heavy"]);
+        let count = |i: usize| classes[i].1.iter().map(|b| b.grasps).sum::<u32>();
+        assert_eq!((count(0), count(1), count(2)), (5, 2, 2));
+        let refs: Vec<&ResultLine> = lines.iter().collect();
+        let heavy = verdicts(&refs, MassClass::Heavy);
+        assert_eq!(heavy.confident, (1, 0));
+        assert_eq!(heavy.drops, (2, 0));
+        let light = verdicts(&refs, MassClass::Light);
+        assert_eq!((light.confident, light.drops), ((1, 1), (1, 1)));
+        assert!(
+            csv(&classes)
+                .lines()
+                .any(|l| l.starts_with("heavy,0.8,1,1,0,0,"))
+        );
+        assert!(
+            class_markdown(&refs, &classes).contains("| heavy | 2 | 0 of 1 (0 %) | 0 of 2 (0 %) |")
         );
     }
 

@@ -236,16 +236,18 @@ pub fn write_run_report(
         .iter()
         .filter(|l| l.kind == shared_types::ResultKind::Hold)
         .collect();
-    let bins = calibration::bins(&lines);
+    let classes = calibration::classes(&lines);
     if !holds.is_empty() {
-        calibration::write(folder.dir(), &bins)?;
+        calibration::write(folder.dir(), &classes)?;
     }
     let path = folder.report();
     let driver = markdown::DriverLogs {
         reflex: reflex::read(folder)?,
         refusals: refusals::read(folder, summaries)?,
     };
-    let text = markdown::render(pipeline, summaries, &files, &holds, &bins, &driver, latency);
+    let text = markdown::render(
+        pipeline, summaries, &files, &holds, &classes, &driver, latency,
+    );
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(path)
 }

@@ -182,7 +182,7 @@ pub fn render(
     summaries: &[TrialSummary],
     files: &[TrialFiles],
     holds: &[&ResultLine],
-    calibration: &[crate::calibration::Bin],
+    calibration: &[(crate::calibration::MassClass, Vec<crate::calibration::Bin>)],
     driver: &DriverLogs,
     latency: &[StageRow],
 ) -> String {
@@ -202,7 +202,12 @@ pub fn render(
             "\n## Does PFC predict holding?\n\n\
              Every hold test binned by the PFC of the tested grasp ([calibration.csv](calibration.csv)).\n\n",
         );
-        out.push_str(&crate::calibration::markdown(calibration));
+        out.push_str(&crate::calibration::markdown(&calibration[0].1));
+        out.push_str(
+            "\nBy the object's mass (the weight the squeeze measured: light under 0.2 kg, \
+             heavy over 0.6 kg):\n\n",
+        );
+        out.push_str(&crate::calibration::class_markdown(holds, calibration));
         out.push_str("\n![hold success against PFC](plots/calibration.png)\n");
     }
     for (summary, f) in summaries.iter().zip(files) {

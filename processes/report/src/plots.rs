@@ -144,6 +144,10 @@ pub fn write_png_and_svg<F: Figure>(stem: &Path, figure: &F) -> Result<(), Repor
         path: path.to_owned(),
         detail,
     };
+    // A figure may be the first file of its folder (an experiment's plots/).
+    if let Some(parent) = stem.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| failed(parent, e.to_string()))?;
+    }
     let png = stem.with_extension("png");
     figure
         .draw(&BitMapBackend::new(&png, F::SIZE).into_drawing_area())
