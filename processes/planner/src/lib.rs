@@ -34,6 +34,7 @@ pub use cloud::{CloudSurface, NoCameraPoints};
 pub use config::PlannerConfig;
 pub use domain::{Domain, DomainError};
 pub use ei::{expected_improvement, log_expected_improvement};
+pub use load::{LoadConfig, load_margin};
 pub use pfc::{ComEstimate, NoiseModel, PfcConfig, nominal_epsilon, probability_of_force_closure};
 pub use pinch::{PinchSampler, Spread};
 pub use prior::{Evaluation, Prior, PriorConfig, pre_explore};

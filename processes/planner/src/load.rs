@@ -13,6 +13,88 @@ use nalgebra::Vector3;
 
 use crate::wrench::{Contact, tangents};
 
+/// The task a grasp must carry for a PFC sample to count as a success: the object's weight
+/// (an estimate: its mass is not known before the first lift) accelerated by the lift and
+/// tilted by the shake, against normal forces no larger than the hand can press.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LoadConfig {
+    /// The mass the grasp must carry, kilograms: a worst case for the objects in hand (0:
+    /// force closure alone, the paper's PFC).
+    pub mass_kg: f64,
+    /// The largest normal force of a contact, newtons: what a joint's torque gives at a pad.
+    pub max_normal_n: f64,
+    /// The lift's acceleration, m/s^2 (the simulator's `hold.lift_acceleration`).
+    pub lift_acceleration: f64,
+    /// The shake's amplitude, radians: the weight tilts by this about both horizontal axes.
+    pub shake_angle_rad: f64,
+}
+
+impl Default for LoadConfig {
+    fn default() -> Self {
+        Self::off()
+    }
+}
+
+impl LoadConfig {
+    /// Off; when on, the SDH2's 2.1 N m proximal effort at a distal pad's centre
+    /// (0.0865 + 0.034 m out) gives 17 N, and the simulator's lift and shake (2 m/s^2;
+    /// 0.59 rad/s peak at 0.4 Hz is 0.235 rad).
+    pub const fn off() -> Self {
+        Self {
+            mass_kg: 0.0,
+            max_normal_n: 17.0,
+            lift_acceleration: 2.0,
+            shake_angle_rad: 0.235,
+        }
+    }
+
+    /// The wrenches a grasp must resist (none when off).
+    pub fn tasks(&self) -> Vec<Wrench> {
+        if self.mass_kg <= 0.0 {
+            return Vec::new();
+        }
+        let g = 9.81;
+        let mut out = task_wrenches(
+            self.mass_kg,
+            g,
+            self.lift_acceleration,
+            &[1.0, 0.0, 0.0],
+            self.shake_angle_rad,
+        );
+        out.extend(
+            task_wrenches(self.mass_kg, g, 0.0, &[0.0, 1.0, 0.0], self.shake_angle_rad)
+                .into_iter()
+                .skip(1),
+        );
+        out
+    }
+
+    /// Whether `contacts` with these frictions carry every task about `com` (a solver that
+    /// reaches no verdict counts as not carrying).
+    pub(crate) fn carries(
+        &self,
+        tasks: &[Wrench],
+        contacts: &[Contact],
+        friction: &[f64],
+        torsion_m: f64,
+        com: &[f64; 3],
+    ) -> bool {
+        let limits: Vec<ContactLimits> = friction
+            .iter()
+            .map(|&mu| ContactLimits {
+                friction: mu,
+                torsion_m,
+                max_normal: self.max_normal_n,
+                joints: Vec::new(),
+            })
+            .collect();
+        tasks
+            .iter()
+            .all(|task| load_margin(contacts, &limits, com, task).is_ok_and(|s| s >= 1.0))
+    }
+}
+
 /// Unknowns per contact: normal force, two friction components, torsional friction torque.
 const PER_CONTACT: usize = 4;
 
