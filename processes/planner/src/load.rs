@@ -54,20 +54,13 @@ impl LoadConfig {
         if self.mass_kg <= 0.0 {
             return Vec::new();
         }
-        let g = 9.81;
-        let mut out = task_wrenches(
+        task_wrenches(
             self.mass_kg,
-            g,
+            9.81,
             self.lift_acceleration,
-            &[1.0, 0.0, 0.0],
+            &[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
             self.shake_angle_rad,
-        );
-        out.extend(
-            task_wrenches(self.mass_kg, g, 0.0, &[0.0, 1.0, 0.0], self.shake_angle_rad)
-                .into_iter()
-                .skip(1),
-        );
-        out
+        )
     }
 
     /// Whether `contacts` with these frictions carry every task about `com` (a solver that
@@ -156,18 +149,22 @@ pub type Wrench = [f64; 6];
 
 /// The task wrenches of a lift and shake for an object of `mass_kg`: its weight accelerated
 /// by the lift (`lift_acceleration`, m/s^2, upward) and the weight tilted both ways about
-/// `shake_axis` by `shake_angle` radians (the shake's amplitude), all at the centre of mass.
+/// each of `shake_axes` by `shake_angle` radians (the shake's amplitude), all at the centre
+/// of mass.
 pub fn task_wrenches(
     mass_kg: f64,
     gravity: f64,
     lift_acceleration: f64,
-    shake_axis: &[f64; 3],
+    shake_axes: &[[f64; 3]],
     shake_angle: f64,
 ) -> Vec<Wrench> {
     let down = Vector3::new(0.0, 0.0, -mass_kg * gravity);
     let lifted = down * ((gravity + lift_acceleration) / gravity);
     let mut out = vec![weight(&lifted)];
-    if let Some(axis) = nalgebra::Unit::try_new(Vector3::from(*shake_axis), 1e-12) {
+    for shake_axis in shake_axes {
+        let Some(axis) = nalgebra::Unit::try_new(Vector3::from(*shake_axis), 1e-12) else {
+            continue;
+        };
         for sign in [1.0, -1.0] {
             let turn = nalgebra::UnitQuaternion::from_axis_angle(&axis, sign * shake_angle);
             out.push(weight(&(turn * down)));
@@ -218,8 +215,12 @@ pub fn load_margin(
     // Rows of A x + z = b, z in the cones below, in order.
     let mut rows: Vec<(Vec<(usize, f64)>, f64)> = Vec::new();
     // Balance: the contact wrenches plus s x load sum to zero.
-    let columns: Vec<[Wrench; PER_CONTACT]> =
-        contacts.iter().map(|c| contact_wrenches(c, com)).collect();
+    let units: Vec<[Vector3<f64>; 3]> = contacts.iter().map(force_units).collect();
+    let columns: Vec<[Wrench; PER_CONTACT]> = contacts
+        .iter()
+        .zip(&units)
+        .map(|(c, u)| contact_wrenches(c, u, com))
+        .collect();
     for k in 0..6 {
         let mut row: Vec<(usize, f64)> = Vec::new();
         for (i, w) in columns.iter().enumerate() {
@@ -234,22 +235,20 @@ pub fn load_margin(
     // Non-negative rows: s <= MAX_MARGIN, and per contact 0 <= normal <= max, the torsion
     // within +-torsion_m x normal, each joint's torque within +-effort.
     let mut nonneg: Vec<(Vec<(usize, f64)>, f64)> = vec![(vec![(margin, 1.0)], MAX_MARGIN)];
-    for (i, (c, l)) in contacts.iter().zip(limits).enumerate() {
+    for (i, ((c, l), units)) in contacts.iter().zip(limits).zip(&units).enumerate() {
         let (a, b, t, tau) = (4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3);
         nonneg.push((vec![(a, -1.0)], 0.0));
         nonneg.push((vec![(a, 1.0)], l.max_normal));
         nonneg.push((vec![(tau, 1.0), (a, -l.torsion_m)], 0.0));
         nonneg.push((vec![(tau, -1.0), (a, -l.torsion_m)], 0.0));
-        let (t1, t2) = tangents(&c.normal.map(|v| -v));
-        let inward = Vector3::from(c.normal.map(|v| -v));
-        let units = [inward, Vector3::from(t1), Vector3::from(t2)];
+        let inward = units[0];
         for j in &l.joints {
             let arm = Vector3::from(c.point) - Vector3::from(j.origin);
             let axis = Vector3::from(j.axis);
             // The torque about the axis of each unit's force (and of the torsion about n).
             let mut torque: Vec<(usize, f64)> = [a, b, t]
                 .iter()
-                .zip(&units)
+                .zip(units)
                 .map(|(&var, u)| (var, axis.dot(&arm.cross(u))))
                 .collect();
             torque.push((tau, axis.dot(&inward)));
@@ -272,11 +271,21 @@ pub fn load_margin(
     solve(n, margin, &rows, &cones)
 }
 
+/// A contact's unit forces: the inward normal and its two tangents.
+fn force_units(c: &Contact) -> [Vector3<f64>; 3] {
+    let inward = c.normal.map(|v| -v);
+    let (t1, t2) = tangents(&inward);
+    [inward, t1, t2].map(Vector3::from)
+}
+
 /// The object-frame wrenches of one contact's unknowns: unit inward normal force, unit
-/// friction along each tangent, unit torsion about the inward normal.
-fn contact_wrenches(c: &Contact, com: &[f64; 3]) -> [Wrench; PER_CONTACT] {
-    let inward = Vector3::from(c.normal.map(|v| -v));
-    let (t1, t2) = tangents(&inward.into());
+/// friction along each tangent (`units`), unit torsion about the inward normal.
+fn contact_wrenches(
+    c: &Contact,
+    units: &[Vector3<f64>; 3],
+    com: &[f64; 3],
+) -> [Wrench; PER_CONTACT] {
+    let [inward, t1, t2] = *units;
     let arm = Vector3::from(c.point) - Vector3::from(*com);
     let force = |f: Vector3<f64>| {
         let m = arm.cross(&f);
@@ -284,8 +293,8 @@ fn contact_wrenches(c: &Contact, com: &[f64; 3]) -> [Wrench; PER_CONTACT] {
     };
     [
         force(inward),
-        force(Vector3::from(t1)),
-        force(Vector3::from(t2)),
+        force(t1),
+        force(t2),
         [0.0, 0.0, 0.0, inward.x, inward.y, inward.z],
     ]
 }
@@ -411,7 +420,7 @@ mod tests {
 
     #[test]
     fn the_shake_tilts_the_weight_and_the_lift_adds_to_it() {
-        let w = task_wrenches(1.0, G, 2.0, &[1.0, 0.0, 0.0], 0.2);
+        let w = task_wrenches(1.0, G, 2.0, &[[1.0, 0.0, 0.0]], 0.2);
         assert_eq!(w.len(), 3);
         assert!((w[0][2] + (G + 2.0)).abs() < 1e-12);
         assert!((w[1][1].abs() - G * 0.2f64.sin()).abs() < 1e-9);

@@ -315,8 +315,10 @@ pub fn probability_of_force_closure(
     // most, and the rest get their own hulls on all cores (each thread builds its own: Qh is
     // not Send). Either way a sample's verdict is its hull's, so the count does not depend on
     // which settled it. A sample in force closure then counts when it also carries the load.
+    let tasks = config.load.tasks();
     let mut verdicts = vec![false; config.samples];
-    let mut drawn = Vec::with_capacity(config.samples);
+    // The perturbed grasps the load check needs (none kept without a load).
+    let mut drawn = Vec::with_capacity(if tasks.is_empty() { 0 } else { config.samples });
     let mut undecided = Vec::new();
     for (k, verdict) in verdicts.iter_mut().enumerate() {
         let (sampled, friction) = perturb(contacts, &anchors, config, surface, rng);
@@ -326,7 +328,9 @@ pub fn probability_of_force_closure(
             Some(decided) => *verdict = decided,
             None => undecided.push((k, wrenches)),
         }
-        drawn.push((sampled, friction, centre));
+        if !tasks.is_empty() {
+            drawn.push((sampled, friction, centre));
+        }
     }
     if !undecided.is_empty() {
         let threads = std::thread::available_parallelism()
@@ -353,18 +357,20 @@ pub fn probability_of_force_closure(
             verdicts[k] = verdict;
         }
     }
-    let tasks = config.load.tasks();
-    let closed = verdicts
-        .iter()
-        .zip(&drawn)
-        .filter(|(closure, (sampled, friction, centre))| {
-            **closure
-                && (tasks.is_empty()
-                    || config
+    let closed = if tasks.is_empty() {
+        verdicts.iter().filter(|&&closure| closure).count()
+    } else {
+        verdicts
+            .iter()
+            .zip(&drawn)
+            .filter(|(closure, (sampled, friction, centre))| {
+                **closure
+                    && config
                         .load
-                        .carries(&tasks, sampled, friction, config.torsion_m, centre))
-        })
-        .count();
+                        .carries(&tasks, sampled, friction, config.torsion_m, centre)
+            })
+            .count()
+    };
     closed as f64 / config.samples as f64
 }
 
