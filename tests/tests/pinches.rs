@@ -33,7 +33,7 @@ fn close_queries(object: ObjectModel, spread: Spread, attempts: usize) -> Vec<Op
             f64::from(lo.y + hi.y) / 2.0,
             f64::from(lo.z + hi.z) / 2.0,
         );
-    let domain = glance_planner::trial::grasp_domain(&camera).unwrap();
+    let domain = glance_planner::trial::grasp_domain(&camera, &hand).unwrap();
     let mut sampler =
         PinchSampler::new(domain, camera, middle.coords.into(), hand, spread, 3).unwrap();
     let extractor = Extractor::new(TactileConfig::default(), &HandModel::sdh2().unwrap());
@@ -150,10 +150,26 @@ fn shapes() -> Vec<ObjectModel> {
 
 #[test]
 fn pinches_close_three_fingers_on_low_tall_wide_and_off_centre_objects() {
-    // What the cloud shows decides the approach. Measured: three fingers in 4, 13, 2 and 7 of
-    // 20; touching in 20, 18, 14 and 15.
+    // What the cloud shows decides the approach. Measured: three fingers in 9, 16, 5 and 6 of
+    // 20; touching in 19, 18, 16 and 18 (before the pinch at the support: 4, 13, 2 and 7; 20,
+    // 18, 14 and 15).
     for object in shapes() {
         check(object, Spread::ANTIPODAL, "antipodal", 20, (2, 12));
+    }
+}
+
+#[test]
+fn pinches_from_above_reach_a_bar_lying_flat() {
+    // The bar is 34 mm tall, lower than a distal pad's centre sits above its fingertip. Before
+    // the pinch at the support (the pads held above the fingertips' clearance, a level palm,
+    // the far point where the seen top ends), of 40 pinches none closed three fingers on it,
+    // 4 and 3 two (antipodal, baseline), most of the rest the thumb alone. Now 4 and 5 three,
+    // 13 and 10 two.
+    for (spread, name) in [
+        (Spread::ANTIPODAL, "antipodal"),
+        (Spread::PAPER, "baseline"),
+    ] {
+        check(builtin("curved_bar"), spread, name, 40, (2, 14));
     }
 }
 

@@ -14,6 +14,11 @@ const STEEPEST_ANCHOR_NORMAL_Z: f64 = 0.5;
 /// in, metres: about a finger's half width.
 const REACH_TUBE_M: f64 = 0.015;
 
+/// A stretch this long without camera points, seen from above along a line across an object
+/// lying flat, is free space: its seen top ends there (the inside of a ring, the gap between
+/// two legs), metres. Wider than a finger is thick.
+const GAP_M: f64 = 0.02;
+
 /// The camera cloud was empty: a sampler has nothing to be near.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("the grasp samplers need at least one camera point")]
@@ -150,13 +155,54 @@ impl CloudSurface {
     /// normal at `p`, at its own height. On a round object that is the point across the
     /// centre; on a box face it is straight through, not diagonally to an edge.
     pub fn opposite(&self, p: &[f64; 3]) -> [f64; 3] {
+        self.through(p, |_, mirrored| mirrored)
+    }
+
+    /// [`CloudSurface::opposite`] on an object lying flat, whose top the camera sees whole:
+    /// no further than the seen top runs from `p` along the pinch's line. On a curved bar
+    /// that is across the bar, where the mirror through the centre would reach across the
+    /// ring.
+    pub fn opposite_on_flat(&self, p: &[f64; 3]) -> [f64; 3] {
+        self.through(p, |into, mirrored| {
+            self.run_along(p, into).clamp(0.0, mirrored.max(0.0))
+        })
+    }
+
+    /// The point `depth(into, mirrored)` from `p` into the surface along its horizontal
+    /// normal, at `p`'s height, `mirrored` being the depth of the mirror through the centre.
+    fn through(&self, p: &[f64; 3], depth: impl Fn(&Vector3<f64>, f64) -> f64) -> [f64; 3] {
         let n = self.normal_near(p);
         let Some(h) = Vector3::new(n.x, n.y, 0.0).try_normalize(1e-3) else {
             return self.across(p);
         };
-        let depth = 2.0 * (v(p) - v(&self.centre)).dot(&h);
-        let q = v(p) - h * depth;
+        let mirrored = 2.0 * (v(p) - v(&self.centre)).dot(&h);
+        let q = v(p) - h * depth(&-h, mirrored);
         [q.x, q.y, p[2]]
+    }
+
+    /// How far the seen surface runs from `p` along the horizontal unit `dir` without a gap
+    /// of [`GAP_M`], metres, seen from above: over the camera points in a finger-wide strip
+    /// along the line, at any height.
+    pub fn run_along(&self, p: &[f64; 3], dir: &Vector3<f64>) -> f64 {
+        let mut ahead: Vec<f64> = self
+            .points
+            .iter()
+            .filter_map(|q| {
+                let d = v(q) - v(p);
+                let flat = Vector3::new(d.x, d.y, 0.0);
+                let along = flat.dot(dir);
+                (along > 0.0 && (flat - dir * along).norm() <= REACH_TUBE_M).then_some(along)
+            })
+            .collect();
+        ahead.sort_by(f64::total_cmp);
+        let mut reach = 0.0;
+        for along in ahead {
+            if along - reach > GAP_M {
+                break;
+            }
+            reach = along;
+        }
+        reach
     }
 
     /// `p` mirrored through the vertical line through the centre, at its own height: where
@@ -189,7 +235,7 @@ pub fn mirrored_normal(n: &Vector3<f64>) -> Vector3<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     #[test]
@@ -257,5 +303,46 @@ mod tests {
         // 3 cm to the face's edge one way, 13 cm the other.
         let a = surface.reach_along(&p, &Vector3::y());
         assert!((a - 0.03).abs() < 1e-9, "reach {a}");
+    }
+
+    /// What a camera on +x sees of a bar 30 mm wide and 34 mm tall lying flat, curved
+    /// through 110 degrees about the z axis at radii 75 to 105 mm: its top and its outer wall
+    /// on the camera's side, and their mean (the centre as the pipeline estimates it).
+    pub(crate) fn flat_bar() -> (Vec<[f64; 3]>, [f64; 3]) {
+        let (inner, outer, height) = (0.075, 0.105, 0.034);
+        let at = |r: f64, a: f64, z: f64| [r * a.cos(), r * a.sin(), z];
+        let arc = |k: usize| (k as f64 / 59.0 - 0.5) * 110f64.to_radians();
+        let mut cloud: Vec<[f64; 3]> = (0..60)
+            .flat_map(|k| {
+                (0..8).map(move |i| at(inner + (outer - inner) * i as f64 / 7.0, arc(k), height))
+            })
+            .collect();
+        cloud.extend(
+            (0..60).flat_map(|k| {
+                (0..8).map(move |j| at(outer, arc(k), 0.004 + 0.028 * j as f64 / 7.0))
+            }),
+        );
+        let n = cloud.len() as f64;
+        let centre = [0, 1, 2].map(|d| cloud.iter().map(|p| p[d]).sum::<f64>() / n);
+        (cloud, centre)
+    }
+
+    #[test]
+    fn across_a_bar_lying_flat_the_pinch_ends_where_its_seen_top_does() {
+        let (cloud, centre) = flat_bar();
+        let surface = CloudSurface::new(cloud, centre).unwrap();
+        // The outer wall's middle, and near one end of the bar.
+        for a in [0.0, 0.9f64] {
+            let p = surface.nearest(&[0.105 * a.cos(), 0.105 * a.sin(), 0.018]);
+            let far = surface.opposite_on_flat(&p);
+            let width = (v(&far) - v(&p)).norm();
+            assert!(
+                (0.025..0.035).contains(&width),
+                "{p:?} -> {far:?}: {width} m across"
+            );
+            // The mirror through the centre reaches past the inner wall.
+            let mirrored = (v(&surface.opposite(&p)) - v(&p)).norm();
+            assert!(mirrored > width + 0.01, "{mirrored} vs {width}");
+        }
     }
 }

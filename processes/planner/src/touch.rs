@@ -78,8 +78,8 @@ mod tests {
     #[test]
     fn it_aims_a_finger_at_the_least_known_point() {
         let camera = cloud();
-        let domain = grasp_domain(&camera).unwrap();
         let hand = HandModel::sdh2().unwrap();
+        let domain = grasp_domain(&camera, &hand).unwrap();
         let pinches =
             PinchSampler::new(domain, camera, [0.0, 0.0, 0.1], hand, Spread::ANTIPODAL, 4).unwrap();
         let mut touch = ActiveTouch::new(pinches);

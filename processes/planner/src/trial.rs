@@ -28,12 +28,13 @@ pub const FLOOR_CLEARANCE_M: f64 = 0.01;
 /// The 12-D query box for a scene seen as `camera` points: finger targets in the cloud's box
 /// widened sideways by half its largest extent (at least 2 cm; the hidden side is about as
 /// deep as the seen side is wide) and kept above the lowest point (the object stands on
-/// something the hand cannot reach through); finger 3 within 4 cm of finger 1's mirror; the wrist
+/// something the hand cannot reach through), up to at least the height of `hand`'s top-down
+/// pinch of an object lying flat (its pads above the fingertips); finger 3 within 4 cm of finger 1's mirror; the wrist
 /// within 30 degrees of the grasp frame in roll and yaw (the thumb's and finger 1's pads keep
 /// facing each other) and swung up to 90 degrees about the grasp line (from top-down to
 /// sideways, never from below); the palm from 2 cm nearer to 4 cm further than nominal.
 /// `None` for an empty cloud.
-pub fn grasp_domain(camera: &[[f64; 3]]) -> Option<Domain> {
+pub fn grasp_domain(camera: &[[f64; 3]], hand: &HandModel) -> Option<Domain> {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_6};
     if camera.is_empty() {
         return None;
@@ -42,12 +43,17 @@ pub fn grasp_domain(camera: &[[f64; 3]]) -> Option<Domain> {
     let (lo, hi) = (cloud.min, cloud.max);
     let extent = cloud.extent().into_iter().fold(0.0, f64::max);
     let widen = (0.5 * extent).max(0.02);
+    // A top-down pinch of an object lying flat holds its pads this high (crate::pinch).
+    let at_support = lo[2] + crate::pinch::TIP_CLEARANCE_M + hand.pad_above_tip();
     let mut lower = vec![0.0; DIM];
     let mut upper = vec![0.0; DIM];
     for range in [THUMB, FINGER1] {
         for (k, d) in range.enumerate() {
             (lower[d], upper[d]) = if k == 2 {
-                (lo[2] + FLOOR_CLEARANCE_M, hi[2] + FLOOR_CLEARANCE_M)
+                (
+                    lo[2] + FLOOR_CLEARANCE_M,
+                    hi[2].max(at_support) + FLOOR_CLEARANCE_M,
+                )
             } else {
                 (lo[k] - widen, hi[k] + widen)
             };

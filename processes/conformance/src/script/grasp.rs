@@ -20,7 +20,7 @@ impl Script<'_> {
         report: &mut Report,
     ) -> Result<Option<Grasp>, CheckError> {
         const CHECK: &str = "reply to close-guarded";
-        let Some(domain) = grasp_domain(cloud) else {
+        let Some(domain) = grasp_domain(cloud, self.hand) else {
             report.push(Verdict::fail(
                 CHECK,
                 "no grasp domain fits the camera cloud",

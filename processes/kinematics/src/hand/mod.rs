@@ -169,6 +169,16 @@ impl HandModel {
         Point3::new(0.0, -self.chain(finger).distal_length / 2.0, -LINK_RADIUS)
     }
 
+    /// How high a distal pad's centre sits above its fingertip with the distal link upright,
+    /// metres (the most of the three fingers): the lowest a pad can touch an object from
+    /// above without the fingertip meeting the support.
+    pub fn pad_above_tip(&self) -> f64 {
+        Finger::ALL
+            .map(|f| -self.fingertip_in_distal_pad(f).y)
+            .into_iter()
+            .fold(0.0, f64::max)
+    }
+
     /// Every joint angle clamped into its limits.
     pub fn clamp(&self, q: &JointAngles) -> JointAngles {
         let mut out = *q;

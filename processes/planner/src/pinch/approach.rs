@@ -14,6 +14,9 @@ pub const TOP_DOWN_REACH_M: f64 = glance_kinematics::query::GRASP_POINT[2] - 0.0
 /// (fingers 1 and 3 sit 33 mm either side of its middle, 14 mm thick) and a clearance.
 pub const SIDE_GRASP_MIN_HEIGHT_M: f64 = 0.07;
 
+/// How far above the support the fingertips of a top-down pinch stay, metres.
+pub const TIP_CLEARANCE_M: f64 = 0.004;
+
 impl PinchSampler {
     /// The nominal pinch from `thumb` (a seen point on surface facing sideways) through the
     /// centre, from above or from the side (a quarter turn either way, by `side`), by the
@@ -31,13 +34,9 @@ impl PinchSampler {
     ) -> Pinch {
         let depth = self.surface.top - thumb[2];
         let lowest = self.surface.floor + SIDE_GRASP_MIN_HEIGHT_M;
-        let from_above = || self.pinch(thumb, far, 0.0);
-        let from_side = || {
-            // From the side the palm stands upright: keep its lower edge off the support.
-            let raised = [thumb[0], thumb[1], thumb[2].max(lowest)];
-            let far = far.map(|f| [f[0], f[1], f[2].max(lowest)]);
-            self.pinch(raised, far, side * std::f64::consts::FRAC_PI_2)
-        };
+        let from_above = || self.pinch(thumb, far, 0.0, self.lowest_from_above());
+        // From the side the palm stands upright: keep its lower edge off the support.
+        let from_side = || self.pinch(thumb, far, side * std::f64::consts::FRAC_PI_2, lowest);
         if depth > TOP_DOWN_REACH_M {
             return from_side();
         }
@@ -58,13 +57,22 @@ impl PinchSampler {
         };
         if side_wins { beside } else { above }
     }
+
+    /// The lowest distal pad centre of a top-down pinch, metres: with the distal links
+    /// upright, the fingertips [`TIP_CLEARANCE_M`] above the support. On an object lower than
+    /// that (lying flat) the pads meet it below their centres, and a target lower still would
+    /// put the fingertips into the support or, reached for from further away, out of reach.
+    fn lowest_from_above(&self) -> f64 {
+        self.surface.floor + TIP_CLEARANCE_M + self.hand.pad_above_tip()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::Spread;
-    use crate::query::WRIST_EULER;
+    use crate::query::{THUMB, WRIST_EULER};
+    use crate::search::Optimizer;
     use crate::trial::grasp_domain;
     use glance_kinematics::HandModel;
 
@@ -86,8 +94,8 @@ mod tests {
     #[test]
     fn a_face_narrower_than_the_finger_spacing_is_pinched_from_the_side() {
         let camera = narrow_face();
-        let domain = grasp_domain(&camera).unwrap();
         let hand = HandModel::sdh2().unwrap();
+        let domain = grasp_domain(&camera, &hand).unwrap();
         let sampler = PinchSampler::new(
             domain,
             camera,
@@ -113,11 +121,49 @@ mod tests {
             .iter()
             .map(|p| [p[1] * 94.0 / 49.0, -p[0], p[2]])
             .collect();
-        let domain = grasp_domain(&wide).unwrap();
         let hand = HandModel::sdh2().unwrap();
+        let domain = grasp_domain(&wide, &hand).unwrap();
         let sampler =
             PinchSampler::new(domain, wide, [0.0, 0.0, 0.088], hand, Spread::ANTIPODAL, 1).unwrap();
         let x = sampler.nominal([0.0, -0.047, 0.12], None, 1.0, false).x;
         assert_eq!(x[WRIST_EULER.start + 1], 0.0);
+    }
+
+    #[test]
+    fn a_bar_lying_flat_is_pinched_level_from_above_with_the_fingertips_off_the_support() {
+        let (camera, centre) = crate::cloud::tests::flat_bar();
+        let floor = camera.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
+        let hand = HandModel::sdh2().unwrap();
+        for spread in [Spread::ANTIPODAL, Spread::PAPER] {
+            let domain = grasp_domain(&camera, &hand).unwrap();
+            let mut sampler =
+                PinchSampler::new(domain, camera.clone(), centre, hand.clone(), spread, 3).unwrap();
+            let mut good = 0;
+            for _ in 0..100 {
+                let x = sampler.ask();
+                sampler.tell(&x, 0.0);
+                assert_eq!(x[WRIST_EULER.start], 0.0, "rolled: {x:?}");
+                let pads = floor + TIP_CLEARANCE_M + hand.pad_above_tip();
+                assert!(
+                    x[THUMB.start + 2] >= pads - 1e-9,
+                    "the thumb's pad low: {x:?}"
+                );
+                assert!(x[WRIST_EULER.start + 1].abs() <= 0.1 + 1e-9, "swung: {x:?}");
+                let target = hand.target_for(&x.clone().try_into().unwrap());
+                let lowest_tip = hand
+                    .fingertips(&target.solution.joints)
+                    .iter()
+                    .map(|t| (target.wrist * t).z)
+                    .fold(f64::INFINITY, f64::min);
+                // Half the inset short still meets the surface.
+                let reaches = target.solution.max_distance() < 0.5 * crate::pinch::INSET_M;
+                good += usize::from(reaches && lowest_tip > floor);
+            }
+            // Out of reach, or a fingertip in the support, was every pinch's fate before.
+            assert!(
+                good >= 90,
+                "{spread:?}: {good} of 100 reach with the tips clear"
+            );
+        }
     }
 }

@@ -17,8 +17,12 @@ const SPACINGS: [f64; 4] = [1.0, 0.8, 0.6, 0.4];
 /// Swings about the grasp line the pad facing tries around the sampled one, radians.
 const FACING_SWINGS: [f64; 7] = [-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3];
 
+/// The largest swing the pad facing gives a level pinch, radians: finger 1 or 3 then sits
+/// 3 mm lower than the other.
+const LEVEL_SWING_RAD: f64 = 0.1;
+
 /// Steps of the palm distance the pad facing tries across the domain's approach range.
-const FACING_APPROACH_STEPS: usize = 13;
+const FACING_APPROACH_STEPS: usize = 25;
 
 /// A reach miss of 1 cm weighs as much as a pad turned 0.1 of the way from facing the
 /// surface to edge-on (1 - cos).
@@ -50,7 +54,10 @@ impl PinchSampler {
         let sampled = pinch.x[swing];
         let spacings: &[f64] = if pinch.straddle { &SPACINGS } else { &[1.0] };
         let mut best = (f64::INFINITY, pinch.x);
-        for turn in FACING_SWINGS {
+        let turns = FACING_SWINGS
+            .into_iter()
+            .filter(|t| !pinch.level || t.abs() <= LEVEL_SWING_RAD);
+        for turn in turns {
             for &spacing in spacings {
                 // The swing turns the palm about the thumb-finger 1 line: finger 1 moves again.
                 let mut placed = Pinch {
@@ -59,8 +66,10 @@ impl PinchSampler {
                 };
                 placed.x[swing] = (sampled + turn).clamp(swing_lo, swing_hi);
                 self.place_finger1(&mut placed);
-                let finger1 = Vector3::from_column_slice(&placed.x[FINGER1]);
-                let finger3 = placed.far * 2.0 - finger1;
+                // The normals where the pads meet the surface, below targets that were raised.
+                let lowered = Vector3::z() * placed.raised[1];
+                let finger1 = Vector3::from_column_slice(&placed.x[FINGER1]) - lowered;
+                let finger3 = (placed.far - lowered) * 2.0 - finger1;
                 let normals = [
                     *thumb_normal,
                     self.far_normal(&finger1),
@@ -81,16 +90,21 @@ impl PinchSampler {
 
     /// How badly query `x` meets the surface of normals `normals` at its three targets: per
     /// finger, 0 for a distal pad facing the surface square on to 2 for facing away, plus its
-    /// reach miss and how far its tip starts below the support, weighted.
+    /// reach miss and how far the rim of its fingertip dips below the support, weighted (the
+    /// targets of a top-down pinch leave it [`TIP_CLEARANCE_M`](super::TIP_CLEARANCE_M) of room).
     fn facing_cost(&self, x: &[f64; DIM], normals: &[Vector3<f64>; 3]) -> f64 {
         let target = self.hand.target_for(x);
         let pads = self.hand.pad_poses(&target.solution.joints);
         let tips = self.hand.fingertips(&target.solution.joints);
-        let clear = self.surface.floor + LINK_RADIUS;
+        let clear = self.surface.floor;
         (0..3)
             .map(|f| {
-                let facing = (target.wrist * pads[2 * f + 1]).rotation * Vector3::z();
-                let below = (clear - (target.wrist * tips[f]).z).max(0.0);
+                let pad = (target.wrist * pads[2 * f + 1]).rotation;
+                let facing = pad * Vector3::z();
+                // The link's end is a disc across its axis: tilted, its rim dips below the tip.
+                let along = pad * Vector3::y();
+                let rim = LINK_RADIUS * (1.0 - along.z * along.z).max(0.0).sqrt();
+                let below = (clear + rim - (target.wrist * tips[f]).z).max(0.0);
                 1.0 + facing.dot(&normals[f])
                     + MISS_WEIGHT_PER_M * target.solution.fingers[f].distance
                     + FLOOR_WEIGHT_PER_M * below

@@ -26,7 +26,7 @@ mod approach;
 mod facing;
 mod tripod;
 
-pub use approach::{SIDE_GRASP_MIN_HEIGHT_M, TOP_DOWN_REACH_M};
+pub use approach::{SIDE_GRASP_MIN_HEIGHT_M, TIP_CLEARANCE_M, TOP_DOWN_REACH_M};
 pub use tripod::INSET_M;
 use tripod::{Pinch, inset};
 
@@ -144,7 +144,12 @@ impl PinchSampler {
             None => (self.surface.nearest_anchor(&moved), None),
         };
         let nominal = self.nominal(thumb, far, side, prefer_side);
-        let x = self.search.sample_around(&nominal.x);
+        let mut x = self.search.sample_around(&nominal.x);
+        if nominal.level {
+            // Neither rolled nor swung: both would take a finger deeper than it reaches.
+            x[WRIST_EULER.start] = 0.0;
+            x[WRIST_EULER.start + 1] = 0.0;
+        }
         // Finger 1's spread moves the far point; the rest of the query's spread stays.
         let moved_by = Vector3::from_column_slice(&x[FINGER1])
             - Vector3::from_column_slice(&nominal.x[FINGER1]);
@@ -153,6 +158,7 @@ impl PinchSampler {
             far: nominal.far + moved_by,
             ..nominal
         };
+        pinch.keep_above_lowest();
         inset(&mut pinch);
         self.face(&mut pinch, &self.surface.normal_near(&thumb));
         self.domain.clamp(&pinch.x)
@@ -204,8 +210,8 @@ mod tests {
 
     pub(super) fn sampler(spread: Spread) -> PinchSampler {
         let camera = tall_cloud();
-        let domain = grasp_domain(&camera).unwrap();
         let hand = HandModel::sdh2().unwrap();
+        let domain = grasp_domain(&camera, &hand).unwrap();
         PinchSampler::new(domain, camera, [0.0, 0.0, 0.12], hand, spread, 5).unwrap()
     }
 

@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 
 use super::PinchSampler;
-use crate::query::{DIM, FINGER1, THUMB, WRIST_EULER};
+use crate::query::{DIM, FINGER1, FINGER3_PLANE, THUMB, WRIST_EULER};
 
 /// How far inside the surface the thumb's and finger 1's targets sit, metres, at most half
 /// the pinch's width each (a narrow pinch then closes on its middle).
@@ -32,21 +32,51 @@ pub(super) struct Pinch {
     pub(super) straddle: bool,
     /// How far either side of `far` they close, metres.
     pub(super) spacing: f64,
+    /// How far the thumb's target and the far point were raised above the surface points
+    /// they came from, metres (to keep the palm or the fingertips off the support): the pads
+    /// then meet the surface below their centres, where its normals are taken.
+    pub(super) raised: [f64; 2],
+    /// The lowest the thumb's target and the far point may sit, metres.
+    pub(super) lowest: f64,
+    /// Whether the palm stays level: a top-down pinch held above the support, whose fingers
+    /// reach down about as far as they go, so that a palm rolled or swung about the grasp
+    /// line would take one of them into the support or out of reach.
+    pub(super) level: bool,
 }
 
 impl PinchSampler {
     /// The pinch from `thumb` with the palm swung by `swing` about the grasp line, towards
-    /// `far` or, without it, the [`CloudSurface::opposite`] point.
-    pub(super) fn pinch(&self, thumb: [f64; 3], far: Option<[f64; 3]>, swing: f64) -> Pinch {
+    /// `far` or, without it, the [`opposite`](crate::cloud::CloudSurface::opposite) point (on an object lower than
+    /// `lowest`, [`opposite_on_flat`](crate::cloud::CloudSurface::opposite_on_flat)), both targets raised to `lowest` when
+    /// they sit below it.
+    pub(super) fn pinch(
+        &self,
+        thumb: [f64; 3],
+        far: Option<[f64; 3]>,
+        swing: f64,
+        lowest: f64,
+    ) -> Pinch {
         let mut x = [0.0; DIM];
         x[THUMB].copy_from_slice(&thumb);
         x[WRIST_EULER.start + 1] = swing;
         let mut pinch = Pinch {
             x,
-            far: Vector3::from(far.unwrap_or_else(|| self.surface.opposite(&thumb))),
+            far: Vector3::from(far.unwrap_or_else(|| {
+                // Lower than the pads sit, the object lies flat and its top is seen whole.
+                if self.surface.top < lowest {
+                    self.surface.opposite_on_flat(&thumb)
+                } else {
+                    self.surface.opposite(&thumb)
+                }
+            })),
             straddle: far.is_none(),
             spacing: self.hand.finger1_offset(),
+            raised: [0.0; 2],
+            lowest,
+            level: false,
         };
+        pinch.keep_above_lowest();
+        pinch.level = swing == 0.0 && pinch.raised[1] > 0.0;
         self.place_finger1(&mut pinch);
         pinch
     }
@@ -102,6 +132,22 @@ impl PinchSampler {
     }
 }
 
+impl Pinch {
+    /// Raises the thumb's target and the far point to the pinch's lowest height where they
+    /// sit below it, and keeps finger 3 from reaching deeper than finger 1 there.
+    pub(super) fn keep_above_lowest(&mut self) {
+        let up = [self.x[THUMB.start + 2], self.far.z].map(|z| (self.lowest - z).max(0.0));
+        self.x[THUMB.start + 2] += up[0];
+        self.far.z += up[1];
+        self.raised = [self.raised[0] + up[0], self.raised[1] + up[1]];
+        if self.raised[1] > 0.0 {
+            // The offset runs along finger 3's rest direction: positive is deeper.
+            let depth = FINGER3_PLANE.start + 1;
+            self.x[depth] = self.x[depth].min(0.0);
+        }
+    }
+}
+
 /// Moves the thumb's target and the far point towards each other by [`INSET_M`] each, at
 /// most half their distance.
 pub(super) fn inset(pinch: &mut Pinch) {
@@ -124,7 +170,7 @@ mod tests {
         let sampler = sampler(Spread::ANTIPODAL);
         let hand = HandModel::sdh2().unwrap();
         for (thumb, swing) in [([0.0375, 0.0, 0.2], 0.0), ([0.0, 0.0375, 0.12], 1.0)] {
-            let x = sampler.pinch(thumb, None, swing).x;
+            let x = sampler.pinch(thumb, None, swing, 0.0).x;
             let target = hand.target_for(&x);
             let reached = |f: usize| target.wrist * target.solution.fingers[f].reached;
             assert!(

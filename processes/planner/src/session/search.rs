@@ -91,7 +91,7 @@ fn build_search(t: &mut Trial, ctx: &Context, out: &mut Outbox) -> bool {
         None => cloud.clone(),
     };
     let camera = &camera;
-    let Some(domain) = grasp_domain(camera) else {
+    let Some(domain) = grasp_domain(camera, &ctx.hand) else {
         let reason = "the planner has nothing to grasp: the camera cloud is empty";
         out.fail(t.number(), reason.to_owned());
         return false;
