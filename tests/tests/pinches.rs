@@ -6,6 +6,7 @@
 
 use glance_kinematics::HandModel;
 use glance_planner::{Optimizer, PinchSampler, Spread};
+use glance_sim::hand::{DISTAL_EFFORT, PROXIMAL_EFFORT};
 use glance_sim::{Mesh, ObjectModel, ReflexAnswer, SimConfig, SimWorld};
 use glance_tactile::{Extractor, TactileConfig};
 use shared_types::TactileFrame;
@@ -13,6 +14,16 @@ use shared_types::TactileFrame;
 /// Per attempt: how many fingers the close ended touching with, or `None` when the hand
 /// refused the pose (a link would start inside the object or the table).
 fn close_queries(object: ObjectModel, spread: Spread, attempts: usize) -> Vec<Option<usize>> {
+    close_queries_then(object, spread, attempts, |_| {})
+}
+
+/// [`close_queries`], with `then` given the world after each close that the hand made.
+fn close_queries_then(
+    object: ObjectModel,
+    spread: Spread,
+    attempts: usize,
+    mut then: impl FnMut(&mut SimWorld),
+) -> Vec<Option<usize>> {
     let hand = HandModel::sdh2().unwrap();
     let mut world = SimWorld::new(SimConfig::default(), hand.clone(), object, 1).unwrap();
     // The object as the pipeline segments it from the camera's raw cloud.
@@ -61,6 +72,9 @@ fn close_queries(object: ObjectModel, spread: Spread, attempts: usize) -> Vec<Op
                 )
                 .ok()
                 .map(|out| out.first_contact.iter().flatten().count());
+            if outcome.is_some() {
+                then(&mut world);
+            }
             world.park();
             sampler.tell(&x, 0.0);
             outcome
@@ -171,6 +185,41 @@ fn pinches_from_above_reach_a_bar_lying_flat() {
     ] {
         check(builtin("curved_bar"), spread, name, 40, (2, 14));
     }
+}
+
+#[test]
+fn every_squeeze_of_every_built_in_object_is_within_the_joints_efforts() {
+    // A finger once read 45 N and 6.9 N m on its 2.1 N m joint, from a manifold point the
+    // solver had stopped solving; 30 % of the fingers of a run's hold tests read more torque
+    // than their joints have, up to 3.3 times.
+    let efforts = [PROXIMAL_EFFORT, DISTAL_EFFORT].map(f64::from);
+    let (mut worst, mut deep, mut squeezes) = ((0.0f64, String::new()), Vec::new(), 0);
+    for name in glance_sim::objects::BUILTIN {
+        close_queries_then(builtin(name), Spread::ANTIPODAL, 4, |world| {
+            let loads = world.squeeze(world.config.hold.holding_force);
+            squeezes += 1;
+            for finger in &loads.fingers {
+                if finger.penetration > 0.002 {
+                    deep.push((finger.penetration, format!("{name}: {finger:?}")));
+                    continue;
+                }
+                let used = (finger.joint_torques[0] / efforts[0])
+                    .max(finger.joint_torques[1] / efforts[1]);
+                if used > worst.0 {
+                    worst = (used, format!("{name}: {finger:?}"));
+                }
+            }
+        });
+    }
+    assert!(worst.0 <= 1.2, "{:.2} of an effort: {}", worst.0, worst.1);
+    // Deeper than 2 mm, measured: 3 fingers of 40 squeezes at 2-4 mm (12-21 N), and 2 at 16
+    // and 61 mm (a link's end driven into the bottle and the drill along its axis, where the
+    // palm, not the joint, carries the force: the open case of docs/design.md).
+    let deepest = deep.iter().filter(|(p, _)| *p > 0.005).count();
+    assert!(
+        deep.len() <= 6 && deepest <= 2,
+        "of {squeezes} squeezes: {deep:#?}"
+    );
 }
 
 /// The figures behind the samplers: per object (the built-in ones and [`shapes`]) and

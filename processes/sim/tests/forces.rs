@@ -3,7 +3,8 @@
 //! starts at the arm's acceleration keeps the grasp that a speed reached in one step lost.
 //! Once a finger read 132-198 N here: the solver's impulses on speculative points of another
 //! convex piece, millimetres away, that do not act (the forces on the object at rest did not
-//! balance by 110-190 N).
+//! balance by 110-190 N). And on a wood block a finger read 45 N and 6.9 N m on its 2.1 N m
+//! joint: a manifold point the solver had stopped solving kept its last impulse.
 
 mod common;
 
@@ -58,10 +59,31 @@ const QUERIES: [[f64; 12]; 3] = [
     ],
 ];
 
-/// Closes on `query` and squeezes with the default holding force.
-fn squeezed(config: &SimConfig, query: &[f64; 12]) -> SimWorld {
+/// A grasp of `wood_block` from a BO run (seed 11, attempt 67): finger 3 on a face the thumb
+/// does not oppose.
+const BLOCK_QUERY: [f64; 12] = [
+    0.004342356604995018,
+    -0.022984541364631905,
+    0.1577004245953257,
+    -0.031244557935792297,
+    0.03012899685482931,
+    0.1178514561563607,
+    0.004935258101976661,
+    0.007987612433622851,
+    0.1505997130297153,
+    -std::f64::consts::FRAC_PI_2,
+    -0.2770747792283544,
+    0.015778202869438363,
+];
+
+/// Each finger's joints carry at most this multiple of their efforts: the servo's overshoot
+/// while it settles, as the solver resolves its motor.
+const EFFORT_MARGIN: f64 = 1.2;
+
+/// Closes on `query` to `object` (built-in).
+fn closed(config: &SimConfig, object: &str, query: &[f64; 12]) -> SimWorld {
     let model = HandModel::sdh2().unwrap();
-    let object = ObjectModel::builtin("bleach_cleanser").unwrap();
+    let object = ObjectModel::builtin(object).unwrap();
     let mut world = SimWorld::new(config.clone(), model.clone(), object, 1).unwrap();
     let target = model.target_for(query);
     let ex = common::extractor();
@@ -78,10 +100,25 @@ fn squeezed(config: &SimConfig, query: &[f64; 12]) -> SimWorld {
     world
 }
 
+/// Closes on a grasp of the bottle.
+fn squeezed(config: &SimConfig, query: &[f64; 12]) -> SimWorld {
+    closed(config, "bleach_cleanser", query)
+}
+
+/// Asserts that every finger of `loads` is within its joints' efforts.
+fn within_efforts(loads: &shared_types::HoldLoads) {
+    let limits = [PROXIMAL_EFFORT, DISTAL_EFFORT].map(|e| EFFORT_MARGIN * f64::from(e));
+    for (f, finger) in loads.fingers.iter().enumerate() {
+        for (torque, limit) in finger.joint_torques.iter().zip(limits) {
+            assert!(*torque <= limit, "finger {f}: {torque:.2} N m: {loads:?}");
+        }
+        assert!(finger.penetration < 0.002, "finger {f}: {loads:?}");
+    }
+}
+
 #[test]
 fn a_squeeze_on_a_scanned_bottle_needs_no_more_torque_than_the_joints_have() {
     let config = SimConfig::default();
-    let limits = [PROXIMAL_EFFORT, DISTAL_EFFORT].map(|e| 1.5 * f64::from(e));
     for query in &QUERIES {
         let mut world = squeezed(&config, query);
         let loads = world.squeeze(config.hold.holding_force);
@@ -89,12 +126,24 @@ fn a_squeeze_on_a_scanned_bottle_needs_no_more_torque_than_the_joints_have() {
             // About the holding force (15 N) and the servo's resistance, not 130-200 N.
             assert!(finger.normal_force < 40.0, "finger {f}: {loads:?}");
             assert!(finger.peak_normal_force < 40.0, "finger {f}: {loads:?}");
-            for (torque, limit) in finger.joint_torques.iter().zip(limits) {
-                assert!(*torque <= limit, "finger {f}: {torque:.2} N m: {loads:?}");
-            }
-            assert!(finger.penetration < 0.002, "finger {f}: {loads:?}");
         }
+        within_efforts(&loads);
     }
+}
+
+#[test]
+fn a_finger_the_thumb_does_not_oppose_presses_no_harder_than_its_joints_can() {
+    let config = SimConfig::default();
+    let mut world = closed(&config, "wood_block", &BLOCK_QUERY);
+    let squeeze = world.squeeze(config.hold.holding_force);
+    // Finger 3 read 45 N (6.9 N m) against the thumb's 17.6 N at right angles to it.
+    assert!(squeeze.fingers[2].normal_force < 20.0, "{squeeze:?}");
+    within_efforts(&squeeze);
+    let lift = world.lift();
+    assert!(lift.held, "{lift:?}");
+    within_efforts(&lift.loads);
+    let shake = world.shake();
+    within_efforts(&shake.loads);
 }
 
 #[test]

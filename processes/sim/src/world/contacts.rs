@@ -55,11 +55,8 @@ impl StepLoad {
 
 /// Whether a manifold point of two colliders at `pose1` and `pose2` is a touch: at most
 /// `eps` apart, and close on both shapes (which drops manifolds left over from before a
-/// teleport of the hand, whose two sides no longer meet). The solver's impulses on the
-/// other points, speculative ones a few millimetres apart, are not forces that act: on an
-/// object at rest they reach 120 N where its touching points carry 12 N, and the forces on
-/// it no longer balance.
-pub(super) fn touching(
+/// teleport of the hand, whose two sides no longer meet).
+fn touching(
     point: &TrackedContact<ContactData>,
     pose1: &rapier3d::math::Pose,
     pose2: &rapier3d::math::Pose,
@@ -69,6 +66,31 @@ pub(super) fn touching(
         .transform_point(point.local_p1)
         .distance(pose2.transform_point(point.local_p2));
     point.dist <= eps && gap <= eps + point.dist.abs()
+}
+
+/// The points of `manifold` (of two colliders at `pose1` and `pose2`) that the solver acted
+/// on in the last step and that touch ([`touching`]): the forces that act. A manifold point
+/// the solver left out keeps the impulse of the last step that solved it: on a wood block
+/// held still, one such point read 38.03 N for hundreds of steps, with the pad's motors cut
+/// to 0.1 N m and nothing opposite it, where the pad's solved points carried 9 N.
+pub(super) fn acting_points<'a>(
+    manifold: &'a ContactManifold,
+    pose1: &'a rapier3d::math::Pose,
+    pose2: &'a rapier3d::math::Pose,
+    eps: f32,
+) -> impl Iterator<Item = &'a TrackedContact<ContactData>> + 'a {
+    let solved: Vec<usize> = manifold
+        .data
+        .solver_contacts
+        .iter()
+        .map(|c| c.contact_indices()[0] as usize)
+        .collect();
+    manifold
+        .points
+        .iter()
+        .enumerate()
+        .filter(move |(i, p)| solved.contains(i) && touching(p, pose1, pose2, eps))
+        .map(|(_, p)| p)
 }
 
 impl SimWorld {
@@ -134,10 +156,7 @@ impl SimWorld {
                 let basis = [tangent1, dir1.cross(tangent1)];
                 let first_pose = self.physics.colliders[pair.collider1].position();
                 let second_pose = self.physics.colliders[pair.collider2].position();
-                for point in &manifold.points {
-                    if !touching(point, first_pose, second_pose, eps) {
-                        continue;
-                    }
+                for point in acting_points(manifold, first_pose, second_pose, eps) {
                     load.penetration = load.penetration.max(f64::from(-point.dist));
                     let impulse = f64::from(point.data.impulse);
                     if impulse <= 0.0 {

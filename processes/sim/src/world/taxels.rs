@@ -8,10 +8,8 @@ use nalgebra::Isometry3;
 use rand_distr::{Distribution, Normal};
 use shared_types::{PAD_COLS, TAXEL_MAX, TactileFrame, TactilePad};
 
-use rapier3d::prelude::{ContactData, TrackedContact};
-
 use super::SimWorld;
-use super::contacts::touching;
+use super::contacts::acting_points;
 use crate::convert::to_point;
 
 /// Samples along a line contact.
@@ -61,18 +59,11 @@ impl SimWorld {
             } else {
                 (other_pose, link_pose)
             };
-            let touch = |p: &&TrackedContact<ContactData>| touching(p, &pose1, &pose2, eps);
             for manifold in pair.manifolds() {
-                let touching: Vec<_> = manifold
-                    .points
-                    .iter()
-                    .filter(touch)
+                let touching: Vec<_> = acting_points(manifold, &pose1, &pose2, eps)
                     .map(|p| link_pose.transform_point(if first { p.local_p1 } else { p.local_p2 }))
                     .collect();
-                let force: f64 = manifold
-                    .points
-                    .iter()
-                    .filter(touch)
+                let force: f64 = acting_points(manifold, &pose1, &pose2, eps)
                     .map(|p| f64::from(p.data.impulse.max(0.0)) / dt)
                     .sum();
                 if touching.is_empty() || force <= 0.0 {
