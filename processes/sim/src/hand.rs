@@ -3,6 +3,7 @@
 //! rooted at the palm, each joint a position motor with the URDF's effort as force limit.
 //! Finger links are cylinders of the pad radius along the link.
 
+use glance_kinematics::hand::{PALM_HALF_DEPTH, PALM_RADIUS};
 use glance_kinematics::pad::LINK_RADIUS;
 use glance_kinematics::{Finger, HandModel, JointAngles};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -146,9 +147,9 @@ impl SimHand {
             RigidBodyBuilder::dynamic()
                 .pose(wrist_pose)
                 .can_sleep(false),
-            ColliderBuilder::cylinder(0.035, 0.048)
+            ColliderBuilder::cylinder(PALM_HALF_DEPTH as f32, PALM_RADIUS as f32)
                 .position(Pose::from_parts(
-                    Vector::new(0.0, 0.0, -0.035),
+                    Vector::new(0.0, 0.0, -PALM_HALF_DEPTH as f32),
                     Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
                 ))
                 .mass(PALM_MASS)

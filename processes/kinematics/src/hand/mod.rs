@@ -26,6 +26,15 @@ pub const JOINT_NAMES: [&str; 7] = [
 /// Angles of the 7 actuated joints, radians.
 pub type JointAngles = [f64; 7];
 
+/// The palm's body, a cylinder about the palm normal (the palm frame's z) behind the palm
+/// plane, as the simulator collides it and checks a pose against the scene: its radius,
+/// metres.
+pub const PALM_RADIUS: f64 = 0.048;
+
+/// Half the palm body's thickness along the normal, metres: it spans z from minus twice
+/// this to 0 in the palm frame.
+pub const PALM_HALF_DEPTH: f64 = 0.035;
+
 /// The SDH2 hand in its palm frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HandModel {

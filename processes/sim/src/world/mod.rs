@@ -9,6 +9,7 @@ mod stick;
 pub mod taxels;
 mod torsion;
 
+use glance_kinematics::hand::{PALM_HALF_DEPTH, PALM_RADIUS};
 use glance_kinematics::{ArmAngles, ArmModel, Finger, HandModel, JointAngles};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use rand::SeedableRng;
@@ -381,8 +382,9 @@ impl SimWorld {
     ) -> Result<(), Infeasible> {
         let lying = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
         let inside = |pose: &Pose, shape: &dyn Shape| self.obstacle_at(pose, shape);
-        let palm = Cylinder::new(0.035, 0.048);
-        let palm_pose = to_pose(wrist) * Pose::from_parts(Vector::new(0.0, 0.0, -0.035), lying);
+        let palm = Cylinder::new(PALM_HALF_DEPTH as f32, PALM_RADIUS as f32);
+        let palm_pose = to_pose(wrist)
+            * Pose::from_parts(Vector::new(0.0, 0.0, -PALM_HALF_DEPTH as f32), lying);
         if let Some(what) = inside(&palm_pose, &palm) {
             return Err(Infeasible {
                 cause: Cause::Hand,
