@@ -16,6 +16,7 @@ pub mod metrics;
 pub mod model;
 pub mod normals;
 pub mod observation;
+mod occluders;
 pub mod ply;
 pub mod rays;
 pub mod scan;

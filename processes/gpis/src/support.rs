@@ -268,8 +268,9 @@ fn fit(cloud: &[[f64; 3]], config: &SupportConfig) -> Option<Plane> {
 }
 
 /// Splits `cloud` at `plane`: the points more than `inlier_m` above it, clustered with
-/// [`CLUSTER_GAP_M`]; the object is the cluster with the point nearest the camera's axis (the
-/// largest cluster without a camera). Without a plane, the whole cloud is the object.
+/// [`CLUSTER_GAP_M`]; the object is the cluster with the point nearest the camera's axis and
+/// the parts in front of it that hide what joins them (`occluders`); the largest cluster
+/// without a camera. Without a plane, the whole cloud is the object.
 pub fn segment(
     cloud: &[[f64; 3]],
     plane: Option<Plane>,
@@ -302,10 +303,16 @@ pub fn segment(
             .map(|(_, &l)| l),
         None => largest(&labels),
     };
+    let kept = match (camera, chosen) {
+        (Some(view), Some(chosen)) => {
+            crate::occluders::object_labels(view, &above, &labels, chosen)
+        }
+        _ => chosen.into_iter().collect(),
+    };
     let object: Vec<[f64; 3]> = above
         .iter()
         .zip(&labels)
-        .filter(|(_, l)| Some(**l) == chosen)
+        .filter(|(_, l)| kept.contains(l))
         .map(|(p, _)| *p)
         .collect();
     Segmented {
