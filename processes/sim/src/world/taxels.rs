@@ -60,10 +60,13 @@ impl SimWorld {
                 (other_pose, link_pose)
             };
             for manifold in pair.manifolds() {
-                let touching: Vec<_> = acting_points(manifold, &pose1, &pose2, eps)
+                let acting: Vec<_> = acting_points(manifold, &pose1, &pose2, eps).collect();
+                let touching: Vec<_> = acting
+                    .iter()
                     .map(|p| link_pose.transform_point(if first { p.local_p1 } else { p.local_p2 }))
                     .collect();
-                let force: f64 = acting_points(manifold, &pose1, &pose2, eps)
+                let force: f64 = acting
+                    .iter()
                     .map(|p| f64::from(p.data.impulse.max(0.0)) / dt)
                     .sum();
                 if touching.is_empty() || force <= 0.0 {
