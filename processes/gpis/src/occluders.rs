@@ -3,13 +3,11 @@
 //! further apart than the cluster gap, though in the image they touch. Such an occluder
 //! belongs to the object; a second object beside it, apart in the image too, does not.
 
+use std::collections::BTreeMap;
+
 use nalgebra::Vector3;
 
-use crate::support::{CLUSTER_GAP_M, CameraView};
-
-fn v(p: &[f64; 3]) -> Vector3<f64> {
-    Vector3::new(p[0], p[1], p[2])
-}
+use crate::support::{CLUSTER_GAP_M, CameraView, v};
 
 /// The cluster labels of the object: `chosen` and every cluster that, seen from `view`,
 /// lies in front of one already taken where the two meet in the image (two of their points
@@ -30,28 +28,25 @@ pub(crate) fn object_labels(
             (d / range, range)
         })
         .collect();
+    let mut members: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for (i, &l) in labels.iter().enumerate() {
+        members.entry(l).or_default().push(i);
+    }
     let mut taken = vec![chosen];
-    let mut others: Vec<usize> = labels.to_vec();
-    others.sort_unstable();
-    others.dedup();
-    others.retain(|&l| l != chosen);
-    loop {
-        let joins = others.iter().position(|&other| {
-            let of = |l: usize| (0..points.len()).filter(move |&i| labels[i] == l);
-            of(other).any(|i| {
-                taken.iter().any(|&t| {
-                    of(t).any(|j| {
-                        let (near, far) = (rays[i], rays[j]);
-                        // Nearer, and within the gap of it across the line of sight.
-                        near.1 < far.1 && (near.0 - far.0).norm() * far.1 <= CLUSTER_GAP_M
-                    })
-                })
-            })
-        });
-        match joins {
-            Some(k) => taken.push(others.remove(k)),
-            None => break,
-        }
+    let mut others: Vec<usize> = members.keys().copied().filter(|&l| l != chosen).collect();
+    // Nearer, and within the gap of the other across the line of sight.
+    let hides = |i: usize, j: usize| {
+        let (near, far) = (rays[i], rays[j]);
+        near.1 < far.1 && (near.0 - far.0).norm() * far.1 <= CLUSTER_GAP_M
+    };
+    while let Some(k) = others.iter().position(|other| {
+        members[other].iter().any(|&i| {
+            taken
+                .iter()
+                .any(|t| members[t].iter().any(|&j| hides(i, j)))
+        })
+    }) {
+        taken.push(others.remove(k));
     }
     taken.sort_unstable();
     taken

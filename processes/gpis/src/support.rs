@@ -192,7 +192,8 @@ pub struct Segmented {
     pub clutter_points: usize,
 }
 
-fn v(p: &[f64; 3]) -> Vector3<f64> {
+/// `p` as a vector.
+pub(crate) fn v(p: &[f64; 3]) -> Vector3<f64> {
     Vector3::new(p[0], p[1], p[2])
 }
 

@@ -44,7 +44,7 @@ pub fn grasp_domain(camera: &[[f64; 3]], hand: &HandModel) -> Option<Domain> {
     let extent = cloud.extent().into_iter().fold(0.0, f64::max);
     let widen = (0.5 * extent).max(0.02);
     // A top-down pinch of an object lying flat holds its pads this high (crate::pinch).
-    let at_support = lo[2] + crate::pinch::TIP_CLEARANCE_M + hand.pad_above_tip();
+    let at_support = lo[2] + crate::pinch::pads_above_support(hand);
     let mut lower = vec![0.0; DIM];
     let mut upper = vec![0.0; DIM];
     for range in [THUMB, FINGER1] {

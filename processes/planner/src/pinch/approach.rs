@@ -17,6 +17,12 @@ pub const SIDE_GRASP_MIN_HEIGHT_M: f64 = 0.07;
 /// How far above the support the fingertips of a top-down pinch stay, metres.
 pub const TIP_CLEARANCE_M: f64 = 0.004;
 
+/// How high above the support `hand`'s top-down pinch holds its distal pad centres, metres:
+/// with the distal links upright, the fingertips [`TIP_CLEARANCE_M`] above it.
+pub fn pads_above_support(hand: &glance_kinematics::HandModel) -> f64 {
+    TIP_CLEARANCE_M + hand.pad_above_tip()
+}
+
 impl PinchSampler {
     /// The nominal pinch from `thumb` (a seen point on surface facing sideways) through the
     /// centre, from above or from the side (a quarter turn either way, by `side`), by the
@@ -63,7 +69,7 @@ impl PinchSampler {
     /// that (lying flat) the pads meet it below their centres, and a target lower still would
     /// put the fingertips into the support or, reached for from further away, out of reach.
     fn lowest_from_above(&self) -> f64 {
-        self.surface.floor + TIP_CLEARANCE_M + self.hand.pad_above_tip()
+        self.surface.floor + pads_above_support(&self.hand)
     }
 }
 
@@ -143,7 +149,7 @@ mod tests {
                 let x = sampler.ask();
                 sampler.tell(&x, 0.0);
                 assert_eq!(x[WRIST_EULER.start], 0.0, "rolled: {x:?}");
-                let pads = floor + TIP_CLEARANCE_M + hand.pad_above_tip();
+                let pads = floor + pads_above_support(&hand);
                 assert!(
                     x[THUMB.start + 2] >= pads - 1e-9,
                     "the thumb's pad low: {x:?}"

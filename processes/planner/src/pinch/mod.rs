@@ -26,7 +26,9 @@ mod approach;
 mod facing;
 mod tripod;
 
-pub use approach::{SIDE_GRASP_MIN_HEIGHT_M, TIP_CLEARANCE_M, TOP_DOWN_REACH_M};
+pub use approach::{
+    SIDE_GRASP_MIN_HEIGHT_M, TIP_CLEARANCE_M, TOP_DOWN_REACH_M, pads_above_support,
+};
 pub use tripod::INSET_M;
 use tripod::{Pinch, inset};
 
