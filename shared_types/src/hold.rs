@@ -63,6 +63,17 @@ pub struct HoldLoads {
     pub friction: f64,
     /// Ferrari-Canny epsilon of the contacts made (filled by whoever scores them; 0 unknown).
     pub epsilon: f64,
+    /// The farthest the palm strayed from the step's path, metres: an arm's tracking error
+    /// (0 for a floating hand, for a squeeze, or unknown).
+    #[serde(default)]
+    pub tracking: f64,
+    /// 1 when the arm could not follow the step's path to its end and stopped where it got
+    /// to, so the step failed though the object may still be in the hand (0 otherwise).
+    #[serde(default)]
+    pub cut_short: u32,
+    /// Keeps the layout free of padding.
+    #[serde(skip)]
+    pub reserved: u32,
 }
 
 /// The loads of the three steps of a hold test.
@@ -142,9 +153,15 @@ impl HoldLoads {
             check.finite(Field::at(names.point, i), &f.point)?;
             check.finite(Field::at(names.normal, i), &f.normal)?;
         }
-        for v in [self.friction_capacity, self.weight, self.friction] {
+        for v in [
+            self.friction_capacity,
+            self.weight,
+            self.friction,
+            self.tracking,
+        ] {
             check.range(Field::new(names.grasp), v, 0.0, f64::MAX)?;
         }
+        check.range(Field::new(names.grasp), f64::from(self.cut_short), 0.0, 1.0)?;
         check.finite(Field::new(names.grasp), &[self.epsilon])
     }
 
@@ -161,9 +178,16 @@ impl HoldLoads {
 
 impl HoldLoads {
     /// Why this step (a lift or shake) failed, read from its loads and those of the squeeze
-    /// before it: fingers that held the object in the squeeze and lost it, else friction
+    /// before it: an arm that could not follow the path, else fingers that held the object
+    /// in the squeeze and lost it, else friction
     /// capacity below the weight, else the finger whose pad the object slid over furthest.
     pub fn failure_reason(&self, squeeze: &HoldLoads) -> String {
+        if self.cut_short == 1 {
+            return format!(
+                "the arm could not follow the path (the palm {:.1} mm off it where it stopped)",
+                self.tracking * 1e3
+            );
+        }
         let names = ["thumb", "finger 1", "finger 3"];
         let lost: Vec<&str> = self
             .fingers
@@ -212,7 +236,7 @@ mod tests {
             friction_capacity: 45.0,
             weight: 10.0,
             friction: 1.0,
-            epsilon: 0.0,
+            ..HoldLoads::default()
         };
         assert_eq!(
             loads.failure_reason(&loads),

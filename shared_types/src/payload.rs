@@ -10,7 +10,7 @@ use crate::header::Header;
 
 /// Version of the payload layouts in this crate. Bump it whenever a field changes meaning or
 /// place: peers built from another version then refuse to connect instead of misreading data.
-pub const LAYOUT_VERSION: u32 = 11;
+pub const LAYOUT_VERSION: u32 = 12;
 
 /// Service attribute key that carries [`LAYOUT_VERSION`] on every Glance service.
 pub const LAYOUT_ATTRIBUTE: &str = "glance.layout_version";

@@ -4,8 +4,9 @@
 //! object, with all three fingers often enough that a trial finds grasps. A baseline whose
 //! fingers close beside the object is no comparison for BO.
 
-use glance_kinematics::HandModel;
-use glance_planner::{Optimizer, PinchSampler, Spread};
+use glance_kinematics::{ArmModel, HandModel};
+use glance_planner::{Optimizer, PinchSampler, Reach, ReachConfig, Restrict, Spread};
+use glance_sim::config::Mount;
 use glance_sim::hand::{DISTAL_EFFORT, PROXIMAL_EFFORT};
 use glance_sim::{Mesh, ObjectModel, ReflexAnswer, SimConfig, SimWorld};
 use glance_tactile::{Extractor, TactileConfig};
@@ -14,18 +15,20 @@ use shared_types::TactileFrame;
 /// Per attempt: how many fingers the close ended touching with, or `None` when the hand
 /// refused the pose (a link would start inside the object or the table).
 fn close_queries(object: ObjectModel, spread: Spread, attempts: usize) -> Vec<Option<usize>> {
-    close_queries_then(object, spread, attempts, |_| {})
+    close_queries_then(SimConfig::default(), object, spread, attempts, |_, _| {})
 }
 
-/// [`close_queries`], with `then` given the world after each close that the hand made.
+/// [`close_queries`] in a world of `config`, with `then` given the world after each close
+/// that the hand made, and the query it made.
 fn close_queries_then(
+    config: SimConfig,
     object: ObjectModel,
     spread: Spread,
     attempts: usize,
-    mut then: impl FnMut(&mut SimWorld),
+    mut then: impl FnMut(&mut SimWorld, &[f64; 12]),
 ) -> Vec<Option<usize>> {
     let hand = HandModel::sdh2().unwrap();
-    let mut world = SimWorld::new(SimConfig::default(), hand.clone(), object, 1).unwrap();
+    let mut world = SimWorld::new(config, hand.clone(), object, 1).unwrap();
     // The object as the pipeline segments it from the camera's raw cloud.
     let (cloud, pose) = world.capture();
     let raw: Vec<[f64; 3]> = cloud.iter().map(|p| p.map(f64::from)).collect();
@@ -73,7 +76,7 @@ fn close_queries_then(
                 .ok()
                 .map(|out| out.first_contact.iter().flatten().count());
             if outcome.is_some() {
-                then(&mut world);
+                then(&mut world, &query);
             }
             world.park();
             sampler.tell(&x, 0.0);
@@ -195,7 +198,8 @@ fn every_squeeze_of_every_built_in_object_is_within_the_joints_efforts() {
     let efforts = [PROXIMAL_EFFORT, DISTAL_EFFORT].map(f64::from);
     let (mut worst, mut deep, mut squeezes) = ((0.0f64, String::new()), Vec::new(), 0);
     for name in glance_sim::objects::BUILTIN {
-        close_queries_then(builtin(name), Spread::ANTIPODAL, 4, |world| {
+        let config = SimConfig::default();
+        close_queries_then(config, builtin(name), Spread::ANTIPODAL, 4, |world, _| {
             let loads = world.squeeze(world.config.hold.holding_force);
             squeezes += 1;
             for finger in &loads.fingers {
@@ -255,5 +259,55 @@ fn survey() {
     println!(
         "three-finger closes in all: antipodal {}, baseline {}",
         total[0], total[1]
+    );
+}
+
+#[test]
+fn a_grasp_the_planner_admits_for_the_arm_is_one_the_arm_lifts_and_shakes() {
+    // On the arm, 10 of 60 of the best grasps' lifts and shakes were cut short ("the wrist
+    // would be 0.400 m from its shoulder, the elbow folds to 0.400 m"; a joint at its limit):
+    // the planner's reach admitted the grasp pose and the approach's start, not the test's
+    // path.
+    let config = SimConfig {
+        mount: Mount::Iiwa,
+        ..SimConfig::default()
+    };
+    let reach_config = ReachConfig {
+        restrict: Restrict::Arm,
+        ..ReachConfig::default()
+    };
+    let hand = HandModel::sdh2().unwrap();
+    let reach = Reach::new(&reach_config, ArmModel::iiwa7().unwrap(), hand.clone());
+    let pose_only = ReachConfig {
+        lift_height: 0.0,
+        shake_turn_rad: 0.0,
+        ..reach_config
+    };
+    let pose_only = Reach::new(&pose_only, ArmModel::iiwa7().unwrap(), hand);
+    // (admitted, admitted for the pose alone, the lift or the shake cut short)
+    let mut seen = Vec::new();
+    // The objects where 16 pinches each of the 11 built-in ones found such grasps (5 of 86
+    // closes, all cut short in the simulator; none of the 81 admitted was).
+    for name in ["chips_can", "pitcher", "mug", "drill"] {
+        close_queries_then(
+            config.clone(),
+            builtin(name),
+            Spread::ANTIPODAL,
+            8,
+            |world, q| {
+                world.squeeze(world.config.hold.holding_force);
+                let cut = world.lift().cut_short.is_some() || world.shake().cut_short.is_some();
+                seen.push((reach.admits(q), pose_only.admits(q), cut, name));
+            },
+        );
+    }
+    let admitted_cut: Vec<_> = seen.iter().filter(|s| s.0 && s.2).collect();
+    let refused_for_path: Vec<_> = seen.iter().filter(|s| !s.0 && s.1).collect();
+    println!("(admitted, pose alone, cut short, object): {seen:?}");
+    assert!(admitted_cut.is_empty(), "{admitted_cut:?}");
+    let cut = refused_for_path.iter().filter(|s| s.2).count();
+    assert!(
+        !refused_for_path.is_empty() && cut * 2 >= refused_for_path.len(),
+        "most grasps refused for the hold test's path alone are cut short there: {refused_for_path:?}"
     );
 }

@@ -124,7 +124,7 @@ impl PlannerConfig {
     pub fn check(&self) -> Result<(), ConfigError> {
         use Range::*;
         let (p, b, h, r) = (&self.pfc, &self.bo, &self.bo.hyper, &self.prior);
-        let checks: [(&'static str, f64, Range); 20] = [
+        let checks: [(&'static str, f64, Range); 22] = [
             ("lambda", self.lambda, Finite),
             ("pfc.samples", p.samples as f64, AtLeast(1)),
             ("pfc.epsilon_threshold", p.epsilon_threshold, NonNegative),
@@ -150,6 +150,8 @@ impl PlannerConfig {
                 self.reach.approach_distance,
                 NonNegative,
             ),
+            ("reach.lift_height", self.reach.lift_height, NonNegative),
+            ("reach.shake_turn_rad", self.reach.shake_turn_rad, Finite),
         ];
         for v in self.reach.ready_deg {
             Finite.check("reach.ready_deg", v)?;

@@ -43,9 +43,6 @@ pub struct Report {
     pub loads: HoldLoads,
     /// After a close: how each finger's reflex met its contact.
     pub reactions: [Option<Reaction>; FINGERS],
-    /// After a lift or shake on the arm: the farthest the palm strayed from the test's
-    /// path, metres (0 for the floating hand).
-    pub tracking: f64,
     /// Why the command was refused, if it was (`refusals.jsonl`).
     pub refusal: Option<(Cause, String)>,
 }
@@ -245,7 +242,6 @@ impl Driver {
             contacts_seq: 0,
             loads: HoldLoads::default(),
             reactions: [None; FINGERS],
-            tracking: 0.0,
             refusal: None,
         };
         let Some(world) = self.world.as_mut() else {
@@ -279,7 +275,6 @@ impl Driver {
             world.config.hold.holding_force
         };
         let mut displacement = 0.0;
-        let mut tracking = 0.0;
         let mut refusal = None;
         let mut refuse = |cause, reason: &str| {
             refusal = Some((cause, reason.to_owned()));
@@ -322,14 +317,13 @@ impl Driver {
                 };
                 displacement = out.displacement;
                 loads = out.loads;
-                tracking = out.tracking;
                 info!(
                     attempt = cmd.header.attempt,
                     held = out.held,
                     "{}: object moved {:.1} mm in the hand, the palm {:.1} mm off its path",
                     mode.label(),
                     out.displacement * 1e3,
-                    out.tracking * 1e3
+                    out.loads.tracking * 1e3
                 );
                 match (&out.cut_short, out.held) {
                     (Some(reason), _) => refuse(Cause::ArmPath, reason),
@@ -353,7 +347,6 @@ impl Driver {
             contacts_seq: contacts.1,
             loads,
             reactions,
-            tracking,
             refusal,
         }
     }

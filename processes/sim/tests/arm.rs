@@ -58,18 +58,19 @@ fn the_arm_drives_to_a_grasp_and_tracks_lift_and_shake() {
     assert!(lift.held && lift.cut_short.is_none(), "{lift:?}");
     // The servos lag the path: a real error, of millimetres.
     assert!(
-        lift.tracking > 1e-5 && lift.tracking < 0.01,
+        lift.loads.tracking > 1e-5 && lift.loads.tracking < 0.01,
         "{}",
-        lift.tracking
+        lift.loads.tracking
     );
     let top = world.object_pose().translation.z;
     assert!(top > 0.15, "the block came up with the hand: {top}");
     let shake = world.shake();
     assert!(shake.held && shake.cut_short.is_none(), "{shake:?}");
+    assert_eq!((lift.loads.cut_short, shake.loads.cut_short), (0, 0));
     assert!(
-        shake.tracking > 1e-5 && shake.tracking < 0.01,
+        shake.loads.tracking > 1e-5 && shake.loads.tracking < 0.01,
         "{}",
-        shake.tracking
+        shake.loads.tracking
     );
 }
 
@@ -85,6 +86,13 @@ fn a_shake_the_arm_cannot_follow_ends_the_test_naming_the_joint() {
     let reason = shake.cut_short.as_deref().expect("the shake is cut short");
     assert!(!shake.held, "{shake:?}");
     assert!(reason.contains("iiwa_joint_6 at a limit"), "{reason}");
+    // The hold record says so, not that the object slid.
+    assert_eq!(shake.loads.cut_short, 1);
+    let why = shake.loads.failure_reason(&world.squeeze(15.0));
+    assert!(
+        why.starts_with("the arm could not follow the path"),
+        "{why}"
+    );
 }
 
 #[test]

@@ -327,7 +327,7 @@ impl LoadMeter {
             weight,
             friction,
             fingers,
-            epsilon: 0.0,
+            ..HoldLoads::default()
         }
     }
 }

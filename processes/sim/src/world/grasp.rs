@@ -51,11 +51,9 @@ pub struct HoldOutcome {
     pub displacement: f64,
     /// Whether the object was still held.
     pub held: bool,
-    /// What the fingers did to the object during the test.
+    /// What the fingers did to the object during the test, with the palm's tracking error
+    /// and whether the arm cut the path short.
     pub loads: HoldLoads,
-    /// The farthest the palm strayed from the test's path, metres (the arm's tracking
-    /// error; 0 for the floating hand).
-    pub tracking: f64,
     /// Why the arm stopped short of the test's path (a joint would pass its limit): the test
     /// was not done, and the object does not count as held.
     pub cut_short: Option<String>,
@@ -317,12 +315,16 @@ impl SimWorld {
         self.drive_wrist(settle, &mut meter, |_| (Vector::ZERO, Vector::ZERO));
         let after = self.object_in_hand();
         let displacement = (after - before).norm();
+        let loads = HoldLoads {
+            tracking: self.take_tracking(),
+            cut_short: u32::from(cut_short.is_some()),
+            ..self.finish_loads(&meter)
+        };
         HoldOutcome {
             displacement,
             held: cut_short.is_none()
                 && displacement <= f64::from(self.config.hold.max_displacement),
-            loads: self.finish_loads(&meter),
-            tracking: self.take_tracking(),
+            loads,
             cut_short,
         }
     }
