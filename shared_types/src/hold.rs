@@ -76,6 +76,43 @@ pub struct HoldLoads {
     pub reserved: u32,
 }
 
+/// Standard gravity, m/s^2: a driver reports an object's weight in newtons, the grasp
+/// models and the report turn it into kilograms and back with this.
+pub const STANDARD_GRAVITY: f64 = 9.81;
+
+/// Whether a tested grasp carries the object it holds: its PFC counting a sample only when
+/// the contacts also resist the lift's and shake's loads of `mass_kg` with forces the hand
+/// makes, and the nominal contacts' load margin (all 0: not rated).
+#[repr(C)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Pod, Zeroable, ZeroCopySend, Serialize, Deserialize,
+)]
+#[type_name("glance::CarryRating")]
+pub struct CarryRating {
+    /// The mass rated against, kilograms: the weight the driver measured, else the planner's
+    /// configured estimate.
+    pub mass_kg: f64,
+    /// The load-aware PFC of the contacts the test's squeeze made, 0 to 1.
+    pub pfc: f64,
+    /// The largest multiple of the load those contacts carry with the hand's force limit,
+    /// unperturbed (1 or more: they carry it; 0.5: they would need twice the force).
+    pub margin: f64,
+}
+
+impl CarryRating {
+    /// Checks the rating: a mass and margin finite and not negative, a PFC in 0..1.
+    pub fn validate(&self, check: &Checker) -> Result<(), ValidationError> {
+        check.range(Field::new("carry.mass_kg"), self.mass_kg, 0.0, f64::MAX)?;
+        check.range(Field::new("carry.pfc"), self.pfc, 0.0, 1.0)?;
+        check.range(Field::new("carry.margin"), self.margin, 0.0, f64::MAX)
+    }
+
+    /// Whether the grasp was rated (a mass was known).
+    pub fn is_rated(&self) -> bool {
+        self.mass_kg > 0.0
+    }
+}
+
 /// The loads of the three steps of a hold test.
 #[repr(C)]
 #[derive(

@@ -36,7 +36,7 @@ pub use geometry::Pose;
 pub use gpis::GpisModel;
 pub use hand::{HandCommand, HandMode, HandState, HandStatus};
 pub use header::{Header, Stage, StageEvent, StageStamp};
-pub use hold::{FingerLoad, HoldFields, HoldLoads, HoldSteps};
+pub use hold::{CarryRating, FingerLoad, HoldFields, HoldLoads, HoldSteps, STANDARD_GRAVITY};
 pub use payload::{LAYOUT_ATTRIBUTE, LAYOUT_VERSION, Payload};
 pub use point_cloud::PointCloud;
 pub use result::{QUERY_DIM, ResultKind, STABLE_PFC, TrialResult};

@@ -6,7 +6,7 @@ use iceoryx2::prelude::ZeroCopySend;
 use crate::contacts::FingerContact;
 use crate::error::{Checker, Field, ValidationError};
 use crate::header::Header;
-use crate::hold::HoldSteps;
+use crate::hold::{CarryRating, HoldSteps};
 use crate::payload::Payload;
 use crate::{FINGERS, Method};
 
@@ -71,6 +71,8 @@ pub struct TrialResult {
     pub shake_displacement: f64,
     /// Hold records: what the fingers did to the object in the squeeze, lift and shake.
     pub hold: HoldSteps,
+    /// Hold records: whether the grasp carries the object's weight (zeros: not rated).
+    pub carry: CarryRating,
 }
 
 impl Payload for TrialResult {
@@ -95,6 +97,7 @@ impl Payload for TrialResult {
             check.range(Field::new(name), v, 0.0, f64::MAX)?;
         }
         self.hold.validate(&check)?;
+        self.carry.validate(&check)?;
         check.finite(Field::new("y"), &[self.y])
     }
 }

@@ -28,6 +28,7 @@ fn glance_run_explores_every_trial_and_writes_its_results() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     // Every method gets the trial's 3 attempts, BO's 2 prior grasps among them.
+    let mut tested = 0;
     for (trial, method, expected) in [(1, "baseline", 3), (2, "bo", 3)] {
         let of_trial: Vec<&Value> = lines.iter().filter(|l| l["trial"] == trial).collect();
         let attempts: Vec<u64> = of_trial
@@ -55,7 +56,24 @@ fn glance_run_explores_every_trial_and_writes_its_results() {
             .map(|l| l["pfc"].as_f64().unwrap())
             .fold(0.0, f64::max);
         assert_eq!(summary["pfc"].as_f64().unwrap(), best);
+        // Each tested grasp is rated against the weight the hand measured.
+        let ball = glance_sim::ObjectModel::builtin("softball").unwrap().mass_kg;
+        for hold in of_trial.iter().filter(|l| l["kind"] == "hold") {
+            let carry = &hold["carry"];
+            let kg = carry["mass_kg"].as_f64().unwrap();
+            assert!((kg - f64::from(ball)).abs() < 1e-3, "{hold}");
+            assert!((0.0..=1.0).contains(&carry["pfc"].as_f64().unwrap()), "{hold}");
+        }
+        tested += holds;
     }
+    assert!(tested > 0, "the trials found stable grasps to test");
+    let calibration =
+        std::fs::read_to_string(pipeline.run_dir().join("calibration.csv")).unwrap();
+    assert!(
+        calibration.lines().any(|l| l.starts_with("carry,all,"))
+            && calibration.lines().any(|l| l.starts_with("pfc,all,")),
+        "{calibration}"
+    );
     let summary: Value = serde_json::from_str(
         &std::fs::read_to_string(pipeline.run_dir().join("summary.json")).unwrap(),
     )

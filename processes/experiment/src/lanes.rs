@@ -258,17 +258,10 @@ fn calibration_section(
     if holds.is_empty() {
         return Ok(None);
     }
-    let classes = calibration::classes(holds);
-    calibration::write(dir, &classes)?;
+    let calibrations = calibration::calibrations(holds);
+    calibration::write(dir, &calibrations)?;
     let refs: Vec<&ResultLine> = holds.iter().collect();
-    Ok(Some(format!(
-        "\n## Does the quality predict holding?\n\nEvery hold test of the experiment binned by \
-         the tested grasp's confirmed PFC ([calibration.csv](calibration.csv)):\n\n{}\n\
-         By the object's mass (the weight the squeeze measured: light under 0.2 kg, heavy over \
-         0.6 kg):\n\n{}\n![hold success against PFC](plots/calibration.png)\n",
-        calibration::markdown(&classes[0].1),
-        calibration::class_markdown(&refs, &classes)
-    )))
+    Ok(Some(calibration::section(&refs, &calibrations)))
 }
 
 /// Writes Table I, the study and `report.md` into `dir` from the recorded trials of `plan`

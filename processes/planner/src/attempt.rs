@@ -54,24 +54,11 @@ fn torque_length(contacts: &[Contact], com: &[f64; 3]) -> f64 {
 /// The Ferrari-Canny epsilon of the contacts a hold step made (the driver's measured points
 /// and normals, its friction coefficient, torques about `com`): 0 with fewer than two.
 pub fn held_epsilon(loads: &HoldLoads, com: &[f64; 3], config: &PfcConfig) -> f64 {
-    let contacts: Vec<Contact> = loads
-        .fingers
-        .iter()
-        .filter(|f| f.contact_time > 0.0 && f.normal != [0.0; 3])
-        .map(|f| Contact {
-            point: f.point,
-            normal: f.normal,
-        })
-        .collect();
+    let contacts = held_contacts(loads);
     if contacts.len() < 2 {
         return 0.0;
     }
-    let mu = if loads.friction > 0.0 {
-        loads.friction
-    } else {
-        config.friction_mean
-    };
-    let friction = vec![mu; contacts.len()];
+    let friction = vec![held_friction(loads, config); contacts.len()];
     let length = torque_length(&contacts, com);
     ferrari_canny(&grasp_wrenches(
         &contacts,
@@ -82,8 +69,36 @@ pub fn held_epsilon(loads: &HoldLoads, com: &[f64; 3], config: &PfcConfig) -> f6
     ))
 }
 
+/// The contacts a hold step made: the driver's mean point and normal of every finger that
+/// touched.
+pub(crate) fn held_contacts(loads: &HoldLoads) -> Vec<Contact> {
+    loads
+        .fingers
+        .iter()
+        .filter(|f| f.contact_time > 0.0 && f.normal != [0.0; 3])
+        .map(|f| Contact {
+            point: f.point,
+            normal: f.normal,
+        })
+        .collect()
+}
+
+/// The friction coefficient the driver applied in a hold step, else the model's mean.
+pub(crate) fn held_friction(loads: &HoldLoads, config: &PfcConfig) -> f64 {
+    if loads.friction > 0.0 {
+        loads.friction
+    } else {
+        config.friction_mean
+    }
+}
+
 /// The PFC of `contacts` on `model` under `pfc`.
-fn pfc_on(contacts: &[Contact], model: &GpisModel, pfc: &PfcConfig, rng: &mut impl Rng) -> f64 {
+pub(crate) fn pfc_on(
+    contacts: &[Contact],
+    model: &GpisModel,
+    pfc: &PfcConfig,
+    rng: &mut impl Rng,
+) -> f64 {
     let com = com_of(model);
     let length = torque_length(contacts, &com.mean);
     let surface: &dyn Surface = model;
@@ -143,11 +158,11 @@ pub fn score_refused(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    #[test]
-    fn a_refusal_scores_below_a_miss_with_the_same_fingertips() {
+    /// The shape model of a 5 cm ball resting on the table at the origin, seen all round.
+    pub(crate) fn ball_model() -> Box<GpisModel> {
         let cloud: Vec<[f64; 3]> = (0..300)
             .map(|i| {
                 let (a, z) = (i as f64 * 2.4, 1.0 - 2.0 * (i as f64 + 0.5) / 300.0);
@@ -158,6 +173,12 @@ mod tests {
         let gpis = glance_gpis::Gpis::from_camera(&cloud, Default::default()).unwrap();
         let mut model: Box<GpisModel> = bytemuck::allocation::zeroed_box();
         glance_gpis::snapshot::write_payload(&gpis, None, &mut model);
+        model
+    }
+
+    #[test]
+    fn a_refusal_scores_below_a_miss_with_the_same_fingertips() {
+        let model = ball_model();
         let tips = [[0.05, 0.0, 0.05], [-0.05, 0.0, 0.05], [0.0, 0.05, 0.05]];
         let mut fingers = [FingerContact::default(); FINGERS];
         for (f, t) in fingers.iter_mut().zip(tips) {

@@ -41,6 +41,9 @@ pub struct HoldsConfig {
     /// N_S-sample PFC is +-0.15 at N_S = 10, and the best of dozens of such estimates is
     /// biased upward; 0 keeps the search's.
     pub confirm_samples: usize,
+    /// Rate each tested grasp by whether it carries the object: the load-aware PFC of the
+    /// contacts its squeeze made, against the weight the driver measured (`crate::carry`).
+    pub rate_carry: bool,
 }
 
 impl Default for HoldsConfig {
@@ -49,6 +52,7 @@ impl Default for HoldsConfig {
             best: 3,
             sampled: 0,
             confirm_samples: 100,
+            rate_carry: true,
         }
     }
 }

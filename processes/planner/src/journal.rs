@@ -7,7 +7,7 @@ use std::path::Path;
 
 use glance_runtime::json_lines::{self, JsonLines, JsonLinesError};
 use serde::{Deserialize, Serialize};
-use shared_types::{FINGERS, FingerContact, HoldSteps, Method};
+use shared_types::{CarryRating, FINGERS, FingerContact, HoldSteps, Method};
 
 use crate::prior::Evaluation;
 use crate::records::{AttemptRecord, HoldRecord};
@@ -113,6 +113,9 @@ pub enum Entry {
         /// The loads of the squeeze, lift and shake (absent in journals from before them).
         #[serde(default)]
         loads: Box<HoldSteps>,
+        /// Whether it carries the object (absent in journals from before it).
+        #[serde(default)]
+        carry: CarryRating,
     },
 }
 
@@ -147,6 +150,7 @@ impl Entry {
             shake_displacement: h.shake_displacement,
             sampled: h.sampled,
             loads: Box::new(h.loads),
+            carry: h.carry,
         }
     }
 
@@ -198,6 +202,7 @@ impl Entry {
             shake_displacement,
             sampled,
             loads,
+            carry,
         } = self
         else {
             return None;
@@ -214,6 +219,7 @@ impl Entry {
             shake_displacement: *shake_displacement,
             sampled: *sampled,
             loads: **loads,
+            carry: *carry,
         })
     }
 }

@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 pub mod attempt;
+pub mod carry;
 pub mod cloud;
 pub mod config;
 pub mod domain;

@@ -56,23 +56,26 @@ impl LoadConfig {
         }
         task_wrenches(
             self.mass_kg,
-            9.81,
+            shared_types::STANDARD_GRAVITY,
             self.lift_acceleration,
             &[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
             self.shake_angle_rad,
         )
     }
 
-    /// Whether `contacts` with these frictions carry every task about `com` (a solver that
-    /// reaches no verdict counts as not carrying).
-    pub(crate) fn carries(
+    /// The smallest [`load_margin`] of `contacts` with these frictions over the tasks,
+    /// torques about `com` (0 where the solver reaches no verdict; [`MAX_MARGIN`] with no
+    /// task); it stops at the first task below `floor`, which is then the answer: with
+    /// `floor` 1, whether the contacts carry every task costs one program where they do not.
+    pub(crate) fn least_margin(
         &self,
         tasks: &[Wrench],
         contacts: &[Contact],
         friction: &[f64],
         torsion_m: f64,
         com: &[f64; 3],
-    ) -> bool {
+        floor: f64,
+    ) -> f64 {
         let limits: Vec<ContactLimits> = friction
             .iter()
             .map(|&mu| ContactLimits {
@@ -82,9 +85,14 @@ impl LoadConfig {
                 joints: Vec::new(),
             })
             .collect();
-        tasks
-            .iter()
-            .all(|task| load_margin(contacts, &limits, com, task).is_ok_and(|s| s >= 1.0))
+        let mut least = MAX_MARGIN;
+        for task in tasks {
+            least = least.min(load_margin(contacts, &limits, com, task).unwrap_or(0.0));
+            if least < floor {
+                break;
+            }
+        }
+        least
     }
 }
 

@@ -81,6 +81,7 @@ fn publish(
             r.lift_displacement = h.lift_displacement;
             r.shake_displacement = h.shake_displacement;
             r.hold = h.loads;
+            r.carry = h.carry;
             r.hold_sampled = u32::from(h.sampled);
         })?;
     }

@@ -365,9 +365,14 @@ pub fn probability_of_force_closure(
             .zip(&drawn)
             .filter(|(closure, (sampled, friction, centre))| {
                 **closure
-                    && config
-                        .load
-                        .carries(&tasks, sampled, friction, config.torsion_m, centre)
+                    && config.load.least_margin(
+                        &tasks,
+                        sampled,
+                        friction,
+                        config.torsion_m,
+                        centre,
+                        1.0,
+                    ) >= 1.0
             })
             .count()
     };

@@ -1,7 +1,7 @@
 //! What the planner publishes: the record of each attempt, each hold test and each trial, and
 //! the outbox one input fills with them (and with the next hand command).
 
-use shared_types::{FINGERS, FingerContact, HandCommand, HoldSteps, Method};
+use shared_types::{CarryRating, FINGERS, FingerContact, HandCommand, HoldSteps, Method};
 use tracing::warn;
 
 use crate::prior::Evaluation;
@@ -58,6 +58,8 @@ pub struct HoldRecord {
     /// What the fingers did to the object in the squeeze, lift and shake, each step with
     /// the Ferrari-Canny epsilon of the contacts it made.
     pub loads: HoldSteps,
+    /// Whether the grasp carries the object ([`crate::carry`]; zeros: not rated).
+    pub carry: CarryRating,
 }
 
 /// A finished trial: its search progress and its hold tests.

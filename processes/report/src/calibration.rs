@@ -1,26 +1,83 @@
-//! Does PFC predict holding? Every hold test of a run binned by the tested grasp's PFC (the
-//! planner's confirmed estimate, `holds.confirm_samples` samples), with the share of each bin
-//! that passed the lift and that passed lift and shake, with the 95 % Wilson interval of the
-//! lift + shake share (a bin of three grasps says little, and the plot shows how little): as
-//! `calibration.csv`, a reliability plot (hold success against the bin's mean PFC, the
-//! diagonal for a PFC that were a probability of holding) and a table in the report.
+//! Does the quality predict holding? Every hold test of a run binned by the tested grasp's
+//! quality: its PFC (the planner's confirmed estimate, `holds.confirm_samples` samples) and,
+//! where the planner rated it against the weighed object, its carry PFC; with the share of
+//! each bin that passed the lift and that passed lift and shake, with the 95 % Wilson interval
+//! of the lift + shake share (a bin of three grasps says little, and the plot shows how
+//! little): as `calibration.csv`, a reliability plot per quality (hold success against the
+//! bin's mean, the diagonal for a quality that were a probability of holding) and a section
+//! in the report.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use glance_trials::ResultLine;
-use plotters::coord::Shift;
-use plotters::prelude::*;
-use shared_types::ResultKind;
+use shared_types::{ResultKind, STANDARD_GRAVITY};
 
 use crate::ReportError;
-use crate::plots::Figure;
-
-/// Standard gravity, m/s^2: a driver reports the object's weight in newtons.
-const GRAVITY: f64 = 9.81;
+use crate::reliability::Reliability;
 
 /// Edges of the PFC bins: [0, 0.2), [0.2, 0.4), ... [0.8, 1].
 const EDGES: [f64; 6] = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
+
+/// What a hold test's grasp is rated by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quality {
+    /// The paper's PFC, confirmed with `holds.confirm_samples` samples.
+    Pfc,
+    /// The load-aware PFC of the test's contacts against the weighed object
+    /// (`glance_planner::carry`).
+    Carry,
+}
+
+impl Quality {
+    /// Its name in the CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Pfc => "pfc",
+            Self::Carry => "carry",
+        }
+    }
+
+    /// How the report calls it.
+    pub fn title(self) -> &'static str {
+        match self {
+            Self::Pfc => "PFC",
+            Self::Carry => "carry PFC",
+        }
+    }
+
+    /// The line's rating by this quality (`None`: not rated so).
+    pub fn of(self, line: &ResultLine) -> Option<f64> {
+        match self {
+            Self::Pfc => Some(line.pfc),
+            Self::Carry => line.carry.map(|c| c.pfc),
+        }
+    }
+}
+
+/// The calibration of one quality: its bins per mass class (`All` first).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    /// The quality binned.
+    pub quality: Quality,
+    /// Each mass class with hold tests rated by it, with its bins.
+    pub classes: Vec<(MassClass, Vec<Bin>)>,
+}
+
+/// The calibration of the PFC, and of the carry PFC when a hold test has one.
+pub fn calibrations(lines: &[ResultLine]) -> Vec<Calibration> {
+    let rated = lines
+        .iter()
+        .any(|l| l.kind == ResultKind::Hold && l.carry.is_some());
+    [Quality::Pfc, Quality::Carry]
+        .into_iter()
+        .filter(|&q| q == Quality::Pfc || rated)
+        .map(|quality| Calibration {
+            quality,
+            classes: classes(lines, quality),
+        })
+        .collect()
+}
 
 /// The hold tests of one PFC bin.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,7 +162,9 @@ impl MassClass {
 
     /// Whether a hold test belongs to the class (one whose weight is unknown only to `All`).
     pub fn holds(self, line: &ResultLine) -> bool {
-        let kg = line.hold.map_or(0.0, |h| h.squeeze.weight / GRAVITY);
+        let kg = line
+            .hold
+            .map_or(0.0, |h| h.squeeze.weight / STANDARD_GRAVITY);
         match self {
             Self::All => true,
             _ if kg <= 0.0 => false,
@@ -116,8 +175,8 @@ impl MassClass {
     }
 }
 
-/// Each mass class with hold tests, with its bins (`All` first).
-pub fn classes(lines: &[ResultLine]) -> Vec<(MassClass, Vec<Bin>)> {
+/// Each mass class with hold tests rated by `quality`, with its bins (`All` first).
+pub fn classes(lines: &[ResultLine], quality: Quality) -> Vec<(MassClass, Vec<Bin>)> {
     MassClass::ALL
         .iter()
         .filter_map(|&class| {
@@ -126,7 +185,7 @@ pub fn classes(lines: &[ResultLine]) -> Vec<(MassClass, Vec<Bin>)> {
                 .filter(|l| l.kind == ResultKind::Hold && class.holds(l))
                 .cloned()
                 .collect();
-            (!of.is_empty() || class == MassClass::All).then(|| (class, bins(&of)))
+            (!of.is_empty() || class == MassClass::All).then(|| (class, bins(&of, quality)))
         })
         .collect()
 }
@@ -141,8 +200,8 @@ pub struct Verdicts {
     pub drops: (u32, u32),
 }
 
-/// The [`Verdicts`] of a class's hold tests.
-pub fn verdicts(lines: &[&ResultLine], class: MassClass) -> Verdicts {
+/// The [`Verdicts`] of a class's hold tests by `quality`.
+pub fn verdicts(lines: &[&ResultLine], class: MassClass, quality: Quality) -> Verdicts {
     let mut v = Verdicts {
         confident: (0, 0),
         drops: (0, 0),
@@ -151,21 +210,24 @@ pub fn verdicts(lines: &[&ResultLine], class: MassClass) -> Verdicts {
         .iter()
         .filter(|l| l.kind == ResultKind::Hold && class.holds(l))
     {
+        let Some(rating) = quality.of(line) else {
+            continue;
+        };
         let held = line.lift_passed > 0 && line.shake_passed > 0;
-        if line.pfc >= 0.8 {
+        if rating >= 0.8 {
             v.confident.0 += 1;
             v.confident.1 += u32::from(held);
         }
         if !held {
             v.drops.0 += 1;
-            v.drops.1 += u32::from(line.pfc < 0.5);
+            v.drops.1 += u32::from(rating < 0.5);
         }
     }
     v
 }
 
-/// Every hold test of `lines` in its PFC bin.
-pub fn bins(lines: &[ResultLine]) -> Vec<Bin> {
+/// Every hold test of `lines` rated by `quality` in its bin.
+pub fn bins(lines: &[ResultLine], quality: Quality) -> Vec<Bin> {
     let mut bins: Vec<Bin> = EDGES
         .windows(2)
         .map(|w| Bin {
@@ -178,13 +240,16 @@ pub fn bins(lines: &[ResultLine]) -> Vec<Bin> {
         })
         .collect();
     for line in lines.iter().filter(|l| l.kind == ResultKind::Hold) {
+        let Some(rating) = quality.of(line) else {
+            continue;
+        };
         let last = bins.len() - 1;
-        let i = bins.iter().position(|b| line.pfc < b.hi).unwrap_or(last);
+        let i = bins.iter().position(|b| rating < b.hi).unwrap_or(last);
         let bin = &mut bins[i];
         bin.grasps += 1;
         bin.lifted += line.lift_passed;
         bin.shaken += line.lift_passed.min(line.shake_passed);
-        bin.pfc_sum += line.pfc;
+        bin.pfc_sum += rating;
     }
     bins
 }
@@ -193,20 +258,23 @@ fn rate(r: Option<f64>) -> String {
     r.map_or_else(String::new, |r| format!("{r:.3}"))
 }
 
-/// `calibration.csv`: one row per mass class and bin.
-pub fn csv(classes: &[(MassClass, Vec<Bin>)]) -> String {
+/// `calibration.csv`: one row per quality, mass class and bin (the bin's edges and mean in
+/// the quality's units: `pfc_lo`, `pfc_hi`, `mean_pfc`).
+pub fn csv(calibrations: &[Calibration]) -> String {
     let mut out = String::from(
-        "mass_class,pfc_lo,pfc_hi,grasps,lift_passed,lift_shake_passed,lift_rate,\
+        "quality,mass_class,pfc_lo,pfc_hi,grasps,lift_passed,lift_shake_passed,lift_rate,\
          lift_shake_rate,mean_pfc,lift_shake_lo95,lift_shake_hi95\n",
     );
-    for (class, b) in classes
-        .iter()
-        .flat_map(|(c, bins)| bins.iter().map(move |b| (c, b)))
-    {
+    for (quality, class, b) in calibrations.iter().flat_map(|c| {
+        c.classes
+            .iter()
+            .flat_map(move |(class, bins)| bins.iter().map(move |b| (c.quality, class, b)))
+    }) {
         let (lo, hi) = b.shake_interval().unzip();
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            quality.name(),
             class.name(),
             b.lo,
             b.hi,
@@ -223,8 +291,12 @@ pub fn csv(classes: &[(MassClass, Vec<Bin>)]) -> String {
     out
 }
 
-/// The report's table of the verdicts by mass class.
-pub fn class_markdown(lines: &[&ResultLine], classes: &[(MassClass, Vec<Bin>)]) -> String {
+/// The report's table of the verdicts of `quality` by mass class.
+pub fn class_markdown(
+    lines: &[&ResultLine],
+    quality: Quality,
+    classes: &[(MassClass, Vec<Bin>)],
+) -> String {
     let pct = |(n, k): (u32, u32)| {
         if n == 0 {
             "–".to_owned()
@@ -236,7 +308,7 @@ pub fn class_markdown(lines: &[&ResultLine], classes: &[(MassClass, Vec<Bin>)]) 
         "| mass | grasps tested | rated >= 0.8 that held | drops rated < 0.5 |\n|---|---:|---:|---:|\n",
     );
     for (class, bins) in classes {
-        let v = verdicts(lines, *class);
+        let v = verdicts(lines, *class, quality);
         let _ = writeln!(
             out,
             "| {} | {} | {} | {} |",
@@ -249,11 +321,12 @@ pub fn class_markdown(lines: &[&ResultLine], classes: &[(MassClass, Vec<Bin>)]) 
     out
 }
 
-/// The report's table of the bins.
-pub fn markdown(bins: &[Bin]) -> String {
+/// The report's table of the bins of `quality`.
+pub fn markdown(quality: Quality, bins: &[Bin]) -> String {
     let pct = |r: Option<f64>| r.map_or_else(|| "–".into(), |r| format!("{:.0} %", r * 100.0));
-    let mut out = String::from(
-        "| PFC | grasps tested | mean PFC | lift | lift + shake | its 95 % interval |\n\
+    let name = quality.title();
+    let mut out = format!(
+        "| {name} | grasps tested | mean {name} | lift | lift + shake | its 95 % interval |\n\
          |---|---:|---:|---:|---:|---|\n",
     );
     for b in bins {
@@ -276,80 +349,49 @@ pub fn markdown(bins: &[Bin]) -> String {
     out
 }
 
-/// The reliability plot of the bins (all hold tests), with each mass class's lift + shake.
-pub struct Reliability<'a>(pub &'a [(MassClass, Vec<Bin>)]);
-
-impl Figure for Reliability<'_> {
-    const SIZE: (u32, u32) = (700, 600);
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-        root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(root)
-            .caption("hold success against PFC", ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(44)
-            .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE)
-            .x_desc("PFC of the tested grasps (bin mean; bars: 95 % interval of lift + shake)")
-            .y_desc("share of the bin's grasps that held")
-            .draw()?;
-        chart.draw_series(LineSeries::new([(0.0, 0.0), (1.0, 1.0)], BLACK.mix(0.4)))?;
-        let all = &self.0[0].1;
-        for ((class, bins), colour) in self.0[1..].iter().zip([GREEN, MAGENTA, CYAN]) {
-            let points: Vec<(f64, f64)> = bins
-                .iter()
-                .filter_map(|b| Some((b.mean_pfc()?, b.shake_rate()?)))
-                .collect();
-            let label = format!("lift + shake, {}", class.name());
-            chart
-                .draw_series(LineSeries::new(points, colour.mix(0.7).stroke_width(1)))?
-                .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour));
-        }
-        for (colour, label, rate) in [
-            (BLUE, "lift", Bin::lift_rate as fn(&Bin) -> Option<f64>),
-            (RED, "lift + shake", Bin::shake_rate),
-        ] {
-            let points: Vec<(f64, f64)> = all
-                .iter()
-                .filter_map(|b| Some((b.mean_pfc()?, rate(b)?)))
-                .collect();
-            chart
-                .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))?
-                .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour));
-            chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
-        }
-        chart.draw_series(all.iter().filter_map(|b| {
-            let (lo, hi) = b.shake_interval()?;
-            let rate = b.shake_rate()?;
-            Some(ErrorBar::new_vertical(
-                b.mean_pfc()?,
-                lo,
-                rate,
-                hi,
-                RED.mix(0.6).stroke_width(1),
-                8,
-            ))
-        }))?;
-        crate::plots::legend(&mut chart)?;
-        root.present()
+/// The plot's file stem under `plots/` for `quality`.
+fn plot_stem(quality: Quality) -> &'static str {
+    match quality {
+        Quality::Pfc => "calibration",
+        Quality::Carry => "calibration-carry",
     }
 }
 
-/// Writes `calibration.csv` and the plot (`plots/calibration.png`, `.svg`) into `dir`.
-pub fn write(dir: &Path, classes: &[(MassClass, Vec<Bin>)]) -> Result<(), ReportError> {
+/// Writes `calibration.csv` and a plot per quality (`plots/calibration.png` and `.svg`, and
+/// `plots/calibration-carry.*`) into `dir`.
+pub fn write(dir: &Path, calibrations: &[Calibration]) -> Result<(), ReportError> {
     let path = dir.join("calibration.csv");
-    std::fs::write(&path, csv(classes)).map_err(crate::io(&path))?;
-    crate::plots::write_png_and_svg(
-        &dir.join("plots").join("calibration"),
-        &Reliability(classes),
-    )
+    std::fs::write(&path, csv(calibrations)).map_err(crate::io(&path))?;
+    for c in calibrations {
+        crate::plots::write_png_and_svg(
+            &dir.join("plots").join(plot_stem(c.quality)),
+            &Reliability(c.quality, &c.classes),
+        )?;
+    }
+    Ok(())
+}
+
+/// The report's section on `holds` (of a run or of an experiment): per quality, its bins,
+/// its verdicts by mass class and its plot.
+pub fn section(holds: &[&ResultLine], calibrations: &[Calibration]) -> String {
+    let mut out = String::from(
+        "\n## Does the quality predict holding?\n\n\
+         Every hold test binned by the tested grasp's PFC and, where the planner rated it \
+         against the object's measured weight, by its carry PFC \
+         ([calibration.csv](calibration.csv)). By the object's mass: the weight the squeeze \
+         measured, light under 0.2 kg, heavy over 0.6 kg.\n",
+    );
+    for c in calibrations {
+        let name = c.quality.title();
+        let _ = write!(
+            out,
+            "\n### {name}\n\n{}\n{}\n![hold success against {name}](plots/{}.png)\n",
+            markdown(c.quality, &c.classes[0].1),
+            class_markdown(holds, c.quality, &c.classes),
+            plot_stem(c.quality)
+        );
+    }
+    out
 }
 
 #[cfg(test)]
@@ -382,26 +424,30 @@ mod tests {
             hold(1.0, 1, 0),
             hold(0.5, 1, 1),
         ];
-        let b = bins(&lines);
+        let b = bins(&lines, Quality::Pfc);
         assert_eq!(b.len(), 5);
         assert_eq!((b[0].grasps, b[0].lifted), (1, 0));
         assert_eq!((b[2].grasps, b[2].shaken), (1, 1));
         assert_eq!((b[4].grasps, b[4].lifted, b[4].shaken), (2, 2, 1));
         assert_eq!(b[1].lift_rate(), None);
         assert_eq!(b[4].mean_pfc(), Some(0.925));
+        let calibration = Calibration {
+            quality: Quality::Pfc,
+            classes: vec![(MassClass::All, b)],
+        };
         assert!(
-            csv(&[(MassClass::All, b)])
+            csv(&[calibration])
                 .lines()
                 .nth(5)
                 .unwrap()
-                .starts_with("all,0.8,1,2,2,1,1.000,0.500,0.925,")
+                .starts_with("pfc,all,0.8,1,2,2,1,1.000,0.500,0.925,")
         );
     }
 
     fn weighing(pfc: f64, held: bool, kg: f64) -> ResultLine {
         let mut line = hold(pfc, u32::from(held), u32::from(held));
         let mut steps = shared_types::HoldSteps::default();
-        steps.squeeze.weight = kg * GRAVITY;
+        steps.squeeze.weight = kg * STANDARD_GRAVITY;
         line.hold = Some(steps);
         line
     }
@@ -415,26 +461,29 @@ mod tests {
             weighing(0.6, false, 0.9),
             hold(0.9, 1, 1),
         ];
-        let classes = classes(&lines);
+        let classes = classes(&lines, Quality::Pfc);
         let names: Vec<&str> = classes.iter().map(|(c, _)| c.name()).collect();
         // No medium object: no medium rows; the unweighed hold only in "all".
         assert_eq!(names, ["all", "light", "heavy"]);
         let count = |i: usize| classes[i].1.iter().map(|b| b.grasps).sum::<u32>();
         assert_eq!((count(0), count(1), count(2)), (5, 2, 2));
         let refs: Vec<&ResultLine> = lines.iter().collect();
-        let heavy = verdicts(&refs, MassClass::Heavy);
+        let heavy = verdicts(&refs, MassClass::Heavy, Quality::Pfc);
         assert_eq!(heavy.confident, (1, 0));
         assert_eq!(heavy.drops, (2, 0));
-        let light = verdicts(&refs, MassClass::Light);
+        let light = verdicts(&refs, MassClass::Light, Quality::Pfc);
         assert_eq!((light.confident, light.drops), ((1, 1), (1, 1)));
+        let table = class_markdown(&refs, Quality::Pfc, &classes);
+        let calibration = Calibration {
+            quality: Quality::Pfc,
+            classes,
+        };
         assert!(
-            csv(&classes)
+            csv(&[calibration])
                 .lines()
-                .any(|l| l.starts_with("heavy,0.8,1,1,0,0,"))
+                .any(|l| l.starts_with("pfc,heavy,0.8,1,1,0,0,"))
         );
-        assert!(
-            class_markdown(&refs, &classes).contains("| heavy | 2 | 0 of 1 (0 %) | 0 of 2 (0 %) |")
-        );
+        assert!(table.contains("| heavy | 2 | 0 of 1 (0 %) | 0 of 2 (0 %) |"));
     }
 
     #[test]

@@ -14,6 +14,7 @@ pub mod plots;
 pub mod progress_curves;
 pub mod reflex;
 pub mod refusals;
+pub mod reliability;
 pub mod summary;
 
 use std::collections::BTreeMap;
@@ -236,9 +237,9 @@ pub fn write_run_report(
         .iter()
         .filter(|l| l.kind == shared_types::ResultKind::Hold)
         .collect();
-    let classes = calibration::classes(&lines);
+    let calibrations = calibration::calibrations(&lines);
     if !holds.is_empty() {
-        calibration::write(folder.dir(), &classes)?;
+        calibration::write(folder.dir(), &calibrations)?;
     }
     let path = folder.report();
     let driver = markdown::DriverLogs {
@@ -246,7 +247,13 @@ pub fn write_run_report(
         refusals: refusals::read(folder, summaries)?,
     };
     let text = markdown::render(
-        pipeline, summaries, &files, &holds, &classes, &driver, latency,
+        pipeline,
+        summaries,
+        &files,
+        &holds,
+        &calibrations,
+        &driver,
+        latency,
     );
     std::fs::write(&path, text).map_err(io(&path))?;
     Ok(path)

@@ -134,10 +134,12 @@ fn holds_section(out: &mut String, holds: &[&ResultLine]) {
         "\n## Hold tests\n\n\
          Normal force of each finger in the squeeze (thumb, finger 1, finger 3), friction \
          capacity against the weight in the lift, and the Ferrari-Canny epsilon of the contacts \
-         the fingers made in the lift; `best` grasps count in the trial's rates, `drawn` ones \
-         only in the calibration.\n\n\
-         | trial | object | attempt | grasp | PFC | squeeze N | lift capacity / weight (N) | epsilon | lift mm | shake mm | result |\n\
-         |---:|---|---:|---|---:|---|---:|---:|---:|---:|---|\n",
+         the fingers made in the lift; the carry PFC and load margin of the squeeze's contacts \
+         against the weighed object (a margin under 1: the grasp needs that much more force than \
+         the hand gives); `best` grasps count in the trial's rates, `drawn` ones only in the \
+         calibration.\n\n\
+         | trial | object | attempt | grasp | PFC | carry PFC | load margin | squeeze N | lift capacity / weight (N) | epsilon | lift mm | shake mm | result |\n\
+         |---:|---|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---|\n",
     );
     for h in holds {
         let Some(loads) = h.hold else { continue };
@@ -148,9 +150,12 @@ fn holds_section(out: &mut String, holds: &[&ResultLine]) {
             .map(|f| format!("{:.1}", f.normal_force))
             .collect();
         let result = h.hold_failure().unwrap_or_else(|| "held".into());
+        let (carry, margin) = h.carry.map_or(("–".into(), "–".into()), |c| {
+            (format!("{:.2}", c.pfc), format!("{:.2}", c.margin))
+        });
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {:.2} | {} | {:.1} / {:.1} | {:.3} | {:.1} | {:.1} | {} |",
+            "| {} | {} | {} | {} | {:.2} | {carry} | {margin} | {} | {:.1} / {:.1} | {:.3} | {:.1} | {:.1} | {} |",
             h.trial,
             h.object,
             h.attempt,
@@ -163,6 +168,41 @@ fn holds_section(out: &mut String, holds: &[&ResultLine]) {
             h.lift_displacement * 1e3,
             h.shake_displacement * 1e3,
             result
+        );
+    }
+    uncarried(out, holds);
+}
+
+/// Says so for each object on which no tested grasp carries the weighed object (every carry
+/// PFC under 0.5), with the force the best of them would need.
+fn uncarried(out: &mut String, holds: &[&ResultLine]) {
+    let mut objects: Vec<&str> = Vec::new();
+    for h in holds {
+        if !objects.contains(&h.object.as_str()) {
+            objects.push(&h.object);
+        }
+    }
+    for object in objects {
+        let rated: Vec<shared_types::CarryRating> = holds
+            .iter()
+            .filter(|h| h.object == object)
+            .filter_map(|h| h.carry)
+            .collect();
+        if rated.is_empty() || rated.iter().any(|c| c.pfc >= 0.5) {
+            continue;
+        }
+        let best = rated.iter().map(|c| c.margin).fold(0.0, f64::max);
+        let need = if best > 0.0 {
+            format!("{:.1} times", 1.0 / best)
+        } else {
+            "more than any multiple of".into()
+        };
+        let _ = writeln!(
+            out,
+            "\n**No tested grasp carries the {object}** ({:.2} kg): every carry PFC is under \
+             0.5, and the best grasp's contacts would need {need} the normal force the hand \
+             gives (`pfc.load.max_normal_n`) to resist its lift and shake.",
+            rated[0].mass_kg
         );
     }
 }
@@ -182,7 +222,7 @@ pub fn render(
     summaries: &[TrialSummary],
     files: &[TrialFiles],
     holds: &[&ResultLine],
-    calibration: &[(crate::calibration::MassClass, Vec<crate::calibration::Bin>)],
+    calibrations: &[crate::calibration::Calibration],
     driver: &DriverLogs,
     latency: &[StageRow],
 ) -> String {
@@ -198,17 +238,7 @@ pub fn render(
     out.push_str(&trials_table(summaries).markdown());
     holds_section(&mut out, holds);
     if !holds.is_empty() {
-        out.push_str(
-            "\n## Does PFC predict holding?\n\n\
-             Every hold test binned by the PFC of the tested grasp ([calibration.csv](calibration.csv)).\n\n",
-        );
-        out.push_str(&crate::calibration::markdown(&calibration[0].1));
-        out.push_str(
-            "\nBy the object's mass (the weight the squeeze measured: light under 0.2 kg, \
-             heavy over 0.6 kg):\n\n",
-        );
-        out.push_str(&crate::calibration::class_markdown(holds, calibration));
-        out.push_str("\n![hold success against PFC](plots/calibration.png)\n");
+        out.push_str(&crate::calibration::section(holds, calibrations));
     }
     for (summary, f) in summaries.iter().zip(files) {
         trial_section(&mut out, summary, f);

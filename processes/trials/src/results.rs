@@ -4,7 +4,7 @@
 use glance_runtime::RunFolder;
 use glance_runtime::json_lines::{JsonLines, JsonLinesError};
 use serde::{Deserialize, Serialize};
-use shared_types::{HoldSteps, Method, QUERY_DIM, ResultKind, TrialResult};
+use shared_types::{CarryRating, HoldSteps, Method, QUERY_DIM, ResultKind, TrialResult};
 
 /// One line of `results.jsonl`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -58,6 +58,9 @@ pub struct ResultLine {
     /// Hold records: what the fingers did to the object in the squeeze, lift and shake.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hold: Option<HoldSteps>,
+    /// Hold records: whether the grasp carries the object, once a mass was known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub carry: Option<CarryRating>,
     /// A failed trial: why (the message of the process that could not go on).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reason: Option<String>,
@@ -93,6 +96,7 @@ impl ResultLine {
             support: [false; 3],
             sampled: false,
             hold: None,
+            carry: None,
             reason: None,
         }
     }
@@ -115,6 +119,7 @@ impl ResultLine {
             contacts: r.contacts.map(|c| c.point),
             support: r.contacts.map(|c| c.support == 1),
             hold: (kind == ResultKind::Hold).then_some(r.hold),
+            carry: (kind == ResultKind::Hold && r.carry.is_rated()).then_some(r.carry),
             sampled: r.hold_sampled == 1,
             ..Self::empty(spec, kind, r.header.attempt)
         }
@@ -124,6 +129,12 @@ impl ResultLine {
     pub fn is_attempt(&self) -> bool {
         self.kind == ResultKind::Attempt
     }
+    /// The quality a hold test is judged by: its carry rating's PFC where it has one (the
+    /// grasp rated against the object's weight), else its PFC.
+    pub fn quality(&self) -> f64 {
+        self.carry.map_or(self.pfc, |c| c.pfc)
+    }
+
     /// A trial's summary.
     pub fn is_summary(&self) -> bool {
         self.kind == ResultKind::Summary

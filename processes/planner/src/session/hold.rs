@@ -4,13 +4,14 @@
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
-use shared_types::{HandMode, HandState, HandStatus};
+use shared_types::{CarryRating, GpisModel, HandMode, HandState, HandStatus};
 use tracing::info;
 
 use super::commands::{close_command, hand_command};
 use super::state::{Context, HoldStep, HoldTest, Trial};
 use crate::attempt::held_epsilon;
-use crate::config::HoldsConfig;
+use crate::carry;
+use crate::config::{HoldsConfig, PlannerConfig};
 use crate::journal::Entry;
 use crate::query::DIM;
 use crate::records::{HoldRecord, Outbox, TrialSummary};
@@ -48,7 +49,7 @@ pub(crate) fn next_hold_test(t: &mut Trial, ctx: &Context, out: &mut Outbox) {
     let holds = ctx.config.holds;
     let seed = t.control.seed;
     if t.hold_queue.is_none() {
-        t.hold_com = t.model.as_ref().map(|m| m.com_mean);
+        t.hold_model = t.model.clone();
     }
     let queue = t.hold_queue.get_or_insert_with(|| {
         let mut queue = hold_plan(stable, touched, holds, seed);
@@ -114,8 +115,8 @@ pub(crate) fn hold_step(t: &mut Trial, ctx: &Context, state: &HandState, out: &m
     }
     let done = status == HandStatus::Done;
     let mut loads = state.loads;
-    if let Some(com) = t.hold_com {
-        loads.epsilon = held_epsilon(&loads, &com, &ctx.config.pfc);
+    if let Some(model) = &t.hold_model {
+        loads.epsilon = held_epsilon(&loads, &model.com_mean, &ctx.config.pfc);
     }
     match h.step {
         HoldStep::Squeeze => h.loads.squeeze = loads,
@@ -146,6 +147,13 @@ pub(crate) fn hold_step(t: &mut Trial, ctx: &Context, state: &HandState, out: &m
     }
     let (lift_held, lift_displacement) = h.lift.unwrap_or((false, 0.0));
     let shaken = h.step == HoldStep::Shake;
+    let carry = carry_rating(
+        &t.holds,
+        h,
+        t.hold_model.as_deref(),
+        t.control.seed,
+        &ctx.config,
+    );
     let record = HoldRecord {
         trial,
         attempt: h.attempt,
@@ -162,6 +170,7 @@ pub(crate) fn hold_step(t: &mut Trial, ctx: &Context, state: &HandState, out: &m
             0.0
         },
         loads: h.loads,
+        carry,
     };
     info!(attempt = h.attempt, lift = lift_held, shake = ?record.shake_held, "hold test done");
     t.journal(&Entry::hold(&record));
@@ -169,4 +178,25 @@ pub(crate) fn hold_step(t: &mut Trial, ctx: &Context, state: &HandState, out: &m
     t.hold = None;
     out.holds.push(record);
     next_hold_test(t, ctx, out);
+}
+
+/// The carry rating of hold test `h` (zeros when rating is off, no mass is known or the
+/// trial has no model), against the first weight the driver reported in the trial's tests
+/// so far (`earlier`, then this one); seeded by the trial's seed and the attempt.
+fn carry_rating(
+    earlier: &[HoldRecord],
+    h: &HoldTest,
+    model: Option<&GpisModel>,
+    seed: u64,
+    config: &PlannerConfig,
+) -> CarryRating {
+    let steps = earlier.iter().map(|r| &r.loads).chain([&h.loads]);
+    match (model, carry::rated_mass(steps, &config.pfc.load)) {
+        (Some(model), Some(mass_kg)) if config.holds.rate_carry => {
+            let seed = seed ^ (u64::from(h.attempt) << 20) ^ 0xCA77;
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            carry::rate(&h.loads.squeeze, model, config, mass_kg, &mut rng)
+        }
+        _ => CarryRating::default(),
+    }
 }

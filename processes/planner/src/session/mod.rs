@@ -109,7 +109,7 @@ impl Session {
                     stable: Vec::new(),
                     touched: Vec::new(),
                     hold_queue: None,
-                    hold_com: None,
+                    hold_model: None,
                     hold: None,
                     holds: Vec::new(),
                     journal,

@@ -80,9 +80,10 @@ pub(crate) struct Trial {
     /// Grasps still to test, the last first, once the search is over: PFC, query and
     /// whether it was drawn for calibration.
     pub hold_queue: Option<Vec<(f64, [f64; DIM], bool)>>,
-    /// The centre of mass the hold tests' epsilons are taken about: the model's when the
-    /// queue was made (later models take the hold tests' touches as they happen to arrive).
-    pub hold_com: Option<[f64; 3]>,
+    /// The model the hold tests are rated on (their epsilons' centre of mass, their carry
+    /// ratings): the one when the queue was made (later models take the hold tests' touches
+    /// as they happen to arrive).
+    pub hold_model: Option<Box<GpisModel>>,
     pub hold: Option<HoldTest>,
     pub holds: Vec<HoldRecord>,
     pub journal: Option<Journal>,
