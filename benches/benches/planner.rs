@@ -1,6 +1,7 @@
 //! Grasp quality and search costs: PFC with N_S = 10 and 100 for three contacts (and at 10
 //! carrying a 1 kg load through the lift and shake), one BO ask() in
-//! 12-D at 10, 60 and 300 observations, and the surrogate's refit at 60 and 300.
+//! 12-D at 10, 60 and 300 observations, the surrogate's refit at 60 and 300, and the arm's
+//! reach test of one query with and without the hold test's path.
 
 use std::time::Duration;
 
@@ -97,5 +98,40 @@ fn refit(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, pfc, ask, refit);
+/// The arm's reach test of one query the iiwa admits: its grasp pose and stand-off alone, and
+/// with the hold test's lift and shake (8 more solves, each from the last).
+fn reach(c: &mut Criterion) {
+    use glance_kinematics::{ArmModel, HandModel};
+    use glance_planner::{Reach, ReachConfig, Restrict};
+    let hand = HandModel::sdh2().expect("the built-in hand");
+    let with_path = ReachConfig {
+        restrict: Restrict::Arm,
+        ..ReachConfig::default()
+    };
+    let pose_only = ReachConfig {
+        lift_height: 0.0,
+        shake_turn_rad: 0.0,
+        ..with_path
+    };
+    // A pinch across a 6 cm object 10 cm above the table, from the side facing the arm.
+    let query = [
+        0.03, 0.0, 0.1, -0.03, 0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+    ];
+    let mut group = c.benchmark_group("arm_reach");
+    group.sample_size(20);
+    for (name, config) in [
+        ("pose_and_standoff", pose_only),
+        ("with_hold_path", with_path),
+    ] {
+        let arm = ArmModel::iiwa7().expect("the built-in arm");
+        let reach = Reach::new(&config, arm, hand.clone());
+        let admitted = reach.admits(&query);
+        group.bench_function(format!("{name}_admitted_{admitted}"), |b| {
+            b.iter(|| reach.admits(std::hint::black_box(&query)))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, pfc, ask, refit, reach);
 criterion_main!(benches);

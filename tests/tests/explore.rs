@@ -57,18 +57,22 @@ fn glance_run_explores_every_trial_and_writes_its_results() {
             .fold(0.0, f64::max);
         assert_eq!(summary["pfc"].as_f64().unwrap(), best);
         // Each tested grasp is rated against the weight the hand measured.
-        let ball = glance_sim::ObjectModel::builtin("softball").unwrap().mass_kg;
+        let ball = glance_sim::ObjectModel::builtin("softball")
+            .unwrap()
+            .mass_kg;
         for hold in of_trial.iter().filter(|l| l["kind"] == "hold") {
             let carry = &hold["carry"];
             let kg = carry["mass_kg"].as_f64().unwrap();
             assert!((kg - f64::from(ball)).abs() < 1e-3, "{hold}");
-            assert!((0.0..=1.0).contains(&carry["pfc"].as_f64().unwrap()), "{hold}");
+            assert!(
+                (0.0..=1.0).contains(&carry["pfc"].as_f64().unwrap()),
+                "{hold}"
+            );
         }
         tested += holds;
     }
     assert!(tested > 0, "the trials found stable grasps to test");
-    let calibration =
-        std::fs::read_to_string(pipeline.run_dir().join("calibration.csv")).unwrap();
+    let calibration = std::fs::read_to_string(pipeline.run_dir().join("calibration.csv")).unwrap();
     assert!(
         calibration.lines().any(|l| l.starts_with("carry,all,"))
             && calibration.lines().any(|l| l.starts_with("pfc,all,")),
