@@ -159,3 +159,29 @@ fn the_same_commands_on_the_arm_give_the_same_bytes() {
     };
     assert_eq!(run(), run());
 }
+
+#[test]
+fn a_shake_starts_where_the_lift_left_the_arm() {
+    // A grasp of the block that an arm run dropped: the lift left joint 3 inside its limit
+    // margin, balanced by the pull back to the lift's start. With the shake's own start as
+    // the reference, its first step pushed the joint out, 0.07 rad at the joint's speed
+    // limit, the palm 14 mm off the path, and the block fell out (356 mm).
+    let query = [
+        -0.030734, 0.039789, 0.175597, -0.016587, -0.052395, 0.153433, 0.002777, -0.010808,
+        -0.118388, -0.976422, 0.093753, 0.013264,
+    ];
+    let mut world = arm_world("wood_block", 1);
+    let target = world.hand.model.target_for(&query);
+    let out = close(&mut world, &(target.wrist, target.solution.joints));
+    assert!(out.first_contact.iter().all(Option::is_some), "{out:?}");
+    world.squeeze(15.0);
+    let lift = world.lift();
+    assert!(lift.held, "{lift:?}");
+    let shake = world.shake();
+    assert!(
+        shake.held && shake.loads.tracking < 0.005,
+        "the block moved {:.1} mm, the palm {:.1} mm off the shake's path",
+        shake.displacement * 1e3,
+        shake.loads.tracking * 1e3
+    );
+}

@@ -83,6 +83,12 @@ pub struct SimWorld {
     anchors: [Option<Pose>; 6],
     /// The farthest the palm strayed from its planned path in the last motion, metres.
     tracking: f64,
+    /// The arm configuration the self-motion of every motion after a close is pulled
+    /// towards: the grasp's, so the lift's and the shake's paths share one reference. A
+    /// reference taken afresh at each motion's start breaks the balance the last motion
+    /// ended in (the pull back to its start against a limit margin's push) and the first
+    /// step jumps: 0.07 rad of joint 3 at a shake's start, the palm 14 mm off its path.
+    path_home: Option<ArmAngles>,
 }
 
 /// Everything of a [`PhysicsWorld`] that a step changes (the pipelines are workspaces).
@@ -256,6 +262,7 @@ impl SimWorld {
             torsion_joints: [None; 6],
             anchors: [None; 6],
             tracking: 0.0,
+            path_home: None,
         })
     }
 
@@ -277,6 +284,7 @@ impl SimWorld {
         self.start.restore(&mut self.physics);
         self.clear_torsion();
         self.anchors = [None; 6];
+        self.path_home = None;
         self.reseed(stream);
     }
 

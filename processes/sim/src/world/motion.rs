@@ -97,6 +97,7 @@ impl SimWorld {
             )?;
             self.step();
         }
+        self.path_home = Some(goal);
         self.hold_arm(&last);
         Ok(())
     }
@@ -147,7 +148,7 @@ impl SimWorld {
             *q = arm.targets(&self.physics);
             path = arm.model.palm(q);
         }
-        let reference = last.unwrap_or_default();
+        let reference = self.path_home.or(last).unwrap_or_default();
         let mut cut_short = None;
         for k in 0..steps {
             if self.stopping() {
