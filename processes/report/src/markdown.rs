@@ -173,8 +173,8 @@ fn holds_section(out: &mut String, holds: &[&ResultLine]) {
     uncarried(out, holds);
 }
 
-/// Says so for each object on which no tested grasp carries the weighed object (every carry
-/// PFC under 0.5), with the force the best of them would need.
+/// Says so for each object none of whose tested grasps is rated to carry it (every carry PFC
+/// under 0.5), with how many held anyway and the force the best would need.
 fn uncarried(out: &mut String, holds: &[&ResultLine]) {
     let mut objects: Vec<&str> = Vec::new();
     for h in holds {
@@ -183,26 +183,36 @@ fn uncarried(out: &mut String, holds: &[&ResultLine]) {
         }
     }
     for object in objects {
-        let rated: Vec<shared_types::CarryRating> = holds
+        let rated: Vec<(&shared_types::CarryRating, bool)> = holds
             .iter()
             .filter(|h| h.object == object)
-            .filter_map(|h| h.carry)
+            .filter_map(|h| Some((h.carry.as_ref()?, h.lift_passed > 0 && h.shake_passed > 0)))
             .collect();
-        if rated.is_empty() || rated.iter().any(|c| c.pfc >= 0.5) {
+        if rated.is_empty() || rated.iter().any(|(c, _)| c.pfc >= 0.5) {
             continue;
         }
-        let best = rated.iter().map(|c| c.margin).fold(0.0, f64::max);
-        let need = if best > 0.0 {
-            format!("{:.1} times", 1.0 / best)
+        let held = rated.iter().filter(|(_, held)| *held).count();
+        let best = rated.iter().map(|(c, _)| c.margin).fold(0.0, f64::max);
+        let force = if best >= 1.0 {
+            format!(
+                "the best one's unperturbed contacts carry it {best:.1} times over: the contact \
+                 noise the PFC assumes is what fails more than half its samples"
+            )
+        } else if best > 0.0 {
+            format!(
+                "the best one's contacts would need {:.1} times the normal force the hand gives \
+                 (`pfc.load.max_normal_n`) to resist its lift and shake",
+                1.0 / best
+            )
         } else {
-            "more than any multiple of".into()
+            "no force the hand could give makes their contacts resist its lift and shake".into()
         };
         let _ = writeln!(
             out,
-            "\n**No tested grasp carries the {object}** ({:.2} kg): every carry PFC is under \
-             0.5, and the best grasp's contacts would need {need} the normal force the hand \
-             gives (`pfc.load.max_normal_n`) to resist its lift and shake.",
-            rated[0].mass_kg
+            "\n**No tested grasp of the {object} is rated to carry it** ({:.2} kg): every carry \
+             PFC is under 0.5 ({held} of {} held lift and shake); {force}.",
+            rated[0].0.mass_kg,
+            rated.len()
         );
     }
 }
@@ -295,5 +305,47 @@ mod tests {
             rows[2].contains("| drawn |") && rows[2].contains("shake: "),
             "{out}"
         );
+    }
+
+    #[test]
+    fn an_object_no_tested_grasp_is_rated_to_carry_is_named_with_the_force_it_needs() {
+        let line = |object: &str, carry: f64, margin: f64, held: u32| {
+            let spec = glance_trials::spec::TrialSpec {
+                trial: 1,
+                object: object.into(),
+                method: shared_types::Method::Bo,
+                seed: 1,
+                attempts: 60,
+                goal: None,
+            };
+            ResultLine {
+                hold_tests: 1,
+                lift_passed: held,
+                shake_passed: held,
+                hold: Some(shared_types::HoldSteps::default()),
+                carry: Some(shared_types::CarryRating {
+                    mass_kg: 0.9,
+                    pfc: carry,
+                    margin,
+                }),
+                ..ResultLine::empty(&spec, shared_types::ResultKind::Hold, 61)
+            }
+        };
+        let lines = [
+            line("drill", 0.2, 0.5, 0),
+            line("drill", 0.1, 0.25, 1),
+            line("softball", 0.9, 10.0, 1),
+            line("softball", 0.1, 0.3, 0),
+        ];
+        let refs: Vec<&ResultLine> = lines.iter().collect();
+        let mut out = String::new();
+        uncarried(&mut out, &refs);
+        assert!(
+            out.contains("No tested grasp of the drill is rated to carry it** (0.90 kg)")
+                && out.contains("(1 of 2 held lift and shake)")
+                && out.contains("would need 2.0 times the normal force"),
+            "{out}"
+        );
+        assert!(!out.contains("softball"), "{out}");
     }
 }
