@@ -356,7 +356,7 @@ fn solve(
 mod tests {
     use super::*;
 
-    const G: f64 = 9.81;
+    const G: f64 = shared_types::STANDARD_GRAVITY;
 
     /// Two contacts facing each other across x at +-3 cm, at the centre of mass's height.
     fn pinch() -> Vec<Contact> {

@@ -15,9 +15,6 @@ use crate::objects::ObjectModel;
 use crate::world::SimWorld;
 use crate::world::grasp::{CloseOutcome, HoldOutcome, Reflex, parallel_grasp};
 
-/// Standard gravity, m/s^2 (the world's).
-pub const GRAVITY: f64 = 9.81;
-
 /// How the hand takes the object.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Grip {
@@ -111,7 +108,7 @@ impl CaseOutcome {
 impl Case {
     /// The object's weight, newtons.
     pub fn weight(&self) -> f64 {
-        self.mass_kg * GRAVITY
+        self.mass_kg * shared_types::STANDARD_GRAVITY
     }
 
     /// Coulomb's friction capacity of the grasp: friction x holding force x fingers, newtons.

@@ -153,7 +153,7 @@ impl SimWorld {
     ) -> Result<Self, SimError> {
         config.check()?;
         let mut physics = PhysicsWorld::new();
-        physics.gravity = Vector::new(0.0, 0.0, -9.81);
+        physics.gravity = Vector::new(0.0, 0.0, -shared_types::STANDARD_GRAVITY as f32);
         let p = &mut physics.integration_parameters;
         p.dt = config.physics.dt;
         p.num_solver_iterations = config.physics.solver_iterations;
