@@ -215,7 +215,7 @@ fn an_experiment_run_as_two_shards_and_merged_gives_the_tables_of_one_run() {
         "{}",
         String::from_utf8_lossy(&merged.stderr)
     );
-    for file in ["table1.csv", "ten-grasps.csv"] {
+    for file in ["table1.csv", "ten-grasps.csv", "calibration.csv"] {
         let whole = std::fs::read_to_string(folder("whole").join(file)).unwrap();
         let joined = std::fs::read_to_string(folder("merged").join(file)).unwrap();
         assert_eq!(
@@ -223,6 +223,13 @@ fn an_experiment_run_as_two_shards_and_merged_gives_the_tables_of_one_run() {
             "{file} of the merged shards differs from one run's"
         );
     }
+    // The experiment's calibration is over every lane's hold tests, by both qualities.
+    let calibration = std::fs::read_to_string(folder("merged").join("calibration.csv")).unwrap();
+    assert!(
+        calibration.lines().any(|l| l.starts_with("pfc,all,"))
+            && calibration.lines().any(|l| l.starts_with("carry,all,")),
+        "{calibration}"
+    );
 
     // One shard alone: the other's trials are named as missing.
     let half = merge(&folder("half"), &[&folder("shard2")]);
