@@ -7,7 +7,6 @@
 use glance_kinematics::{ArmModel, HandModel};
 use glance_planner::{Optimizer, PinchSampler, Reach, ReachConfig, Restrict, Spread};
 use glance_sim::config::Mount;
-use glance_sim::hand::{DISTAL_EFFORT, PROXIMAL_EFFORT};
 use glance_sim::{Mesh, ObjectModel, ReflexAnswer, SimConfig, SimWorld};
 use glance_tactile::{Extractor, TactileConfig};
 use shared_types::TactileFrame;
@@ -195,14 +194,15 @@ fn every_squeeze_of_every_built_in_object_is_within_the_joints_efforts() {
     // A finger once read 45 N and 6.9 N m on its 2.1 N m joint, from a manifold point the
     // solver had stopped solving; 30 % of the fingers of a run's hold tests read more torque
     // than their joints have, up to 3.3 times.
-    let efforts = [PROXIMAL_EFFORT, DISTAL_EFFORT].map(f64::from);
+    let hand = HandModel::sdh2().unwrap();
     let (mut worst, mut deep, mut squeezes) = ((0.0f64, String::new()), Vec::new(), 0);
     for name in glance_sim::objects::BUILTIN {
         let config = SimConfig::default();
         close_queries_then(config, builtin(name), Spread::ANTIPODAL, 4, |world, _| {
             let loads = world.squeeze(world.config.hold.holding_force);
             squeezes += 1;
-            for finger in &loads.fingers {
+            for (finger, f) in loads.fingers.iter().zip(glance_kinematics::Finger::ALL) {
+                let efforts = hand.flexion_efforts(f);
                 if finger.penetration > 0.002 {
                     deep.push((finger.penetration, format!("{name}: {finger:?}")));
                     continue;

@@ -48,6 +48,8 @@ pub struct Revolute {
     pub lower: f64,
     /// Upper limit, radians.
     pub upper: f64,
+    /// The most torque it gives, N m (the URDF's effort; 0 for a fixed mount).
+    pub effort: f64,
 }
 
 impl Revolute {

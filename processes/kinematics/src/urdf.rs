@@ -47,6 +47,13 @@ pub(crate) fn revolute(joint: &Joint) -> Result<Revolute, KinematicsError> {
             velocity: joint.limit.velocity,
         });
     }
+    let effort = joint.limit.effort;
+    if !(effort.is_finite() && effort > 0.0) {
+        return Err(KinematicsError::BadEffort {
+            joint: joint.name.clone(),
+            effort,
+        });
+    }
     let axis = Vector3::new(joint.axis.xyz[0], joint.axis.xyz[1], joint.axis.xyz[2]);
     let axis = Unit::try_new(axis, 1e-9)
         .filter(|a| a.iter().all(|v| v.is_finite()))
@@ -58,6 +65,7 @@ pub(crate) fn revolute(joint: &Joint) -> Result<Revolute, KinematicsError> {
         axis,
         lower,
         upper,
+        effort,
     })
 }
 

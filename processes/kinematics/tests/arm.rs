@@ -87,7 +87,7 @@ fn the_model_carries_the_iiwa_limits_and_masses() {
             joint.name
         );
         assert!((joint.revolute.lower + joint.revolute.upper).abs() < 1e-9);
-        assert_eq!(joint.effort, effort, "{}", joint.name);
+        assert_eq!(joint.revolute.effort, effort, "{}", joint.name);
         assert!(
             joint.velocity > 1.5 && joint.velocity < 3.2,
             "{}",

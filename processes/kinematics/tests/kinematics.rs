@@ -157,9 +157,28 @@ fn invalid_urdfs_get_clear_errors() {
         )
     });
     assert!(e.to_string().contains("finger3_knuckle"), "{e}");
+    let e = broken(|s| s.replacen("effort=\"1.4\"", "effort=\"0\"", 1));
+    assert!(
+        matches!(&e, KinematicsError::BadEffort { joint, .. } if joint == "thumb_distal"),
+        "{e}"
+    );
     let e = broken(|s| s.replacen("velocity=\"1.745\"", "", 1));
     assert!(e.to_string().contains("velocity"), "{e}");
     assert!(e.to_string().starts_with("URDF"), "{e}");
+}
+
+#[test]
+fn the_flexion_joints_torque_limits_are_the_urdfs_efforts() {
+    let hand = HandModel::sdh2().unwrap();
+    for finger in glance_kinematics::Finger::ALL {
+        assert_eq!(hand.flexion_efforts(finger), [2.1, 1.4]);
+    }
+    let weaker = SDH2_URDF.replacen("effort=\"1.4\"", "effort=\"0.7\"", 1);
+    let weaker = HandModel::from_urdf(&weaker).unwrap();
+    assert_eq!(
+        weaker.flexion_efforts(glance_kinematics::Finger::Thumb),
+        [2.1, 0.7]
+    );
 }
 
 #[test]

@@ -186,7 +186,7 @@ impl SimArm {
             .zip(q.iter().zip(velocity))
         {
             // Gains in proportion to the joint's torque: the big joints move the big inertias.
-            let effort = joint.effort as f32;
+            let effort = joint.revolute.effort as f32;
             if let Some((mb, link)) = world.multibody_joints.get_mut(*handle)
                 && let Some(link) = mb.link_mut(link)
             {

@@ -15,11 +15,6 @@ use crate::convert::{to_isometry, to_pose};
 /// Collision group of every hand collider.
 pub const HAND_GROUP: Group = Group::GROUP_1;
 
-/// Torque limits (N m) of the proximal and distal joints, from the URDF efforts.
-pub const PROXIMAL_EFFORT: f32 = 2.1;
-/// See [`PROXIMAL_EFFORT`].
-pub const DISTAL_EFFORT: f32 = 1.4;
-const KNUCKLE_EFFORT: f32 = 2.1;
 const PALM_MASS: f32 = 1.03;
 const PROXIMAL_MASS: f32 = 0.167;
 const DISTAL_MASS: f32 = 0.093;
@@ -185,7 +180,7 @@ impl SimHand {
                     .expect("a new link joins the palm's multibody");
                 let actuator = Actuator {
                     handle,
-                    max_torque: KNUCKLE_EFFORT,
+                    max_torque: chain.mount.effort as f32,
                 };
                 if f == Finger::Finger1 {
                     knuckle = Some(actuator);
@@ -234,7 +229,7 @@ impl SimHand {
                 frames.proximal,
                 chain.proximal_length,
                 PROXIMAL_MASS,
-                PROXIMAL_EFFORT,
+                chain.proximal.effort as f32,
             );
             let (distal, dc, da) = add_link(
                 proximal,
@@ -244,7 +239,7 @@ impl SimHand {
                 frames.distal,
                 chain.distal_length,
                 DISTAL_MASS,
-                DISTAL_EFFORT,
+                chain.distal.effort as f32,
             );
             actuators.push(pa);
             actuators.push(da);
@@ -366,11 +361,15 @@ impl SimHand {
             let (p, d) = f.flexion_joints();
             let half = chain.distal_length / 2.0;
             let torques = [
-                (p, force * (chain.proximal_length + half), PROXIMAL_EFFORT),
-                (d, force * half, DISTAL_EFFORT),
+                (
+                    p,
+                    force * (chain.proximal_length + half),
+                    chain.proximal.effort,
+                ),
+                (d, force * half, chain.distal.effort),
             ];
             for (joint, torque, effort) in torques {
-                let torque = torque.min(f64::from(effort));
+                let torque = torque.min(effort);
                 targets[joint] = q[joint] + torque / f64::from(stiffness);
             }
         }

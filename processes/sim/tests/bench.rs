@@ -8,7 +8,6 @@ mod common;
 use glance_kinematics::HandModel;
 use glance_sim::SimConfig;
 use glance_sim::bench::{Case, CaseOutcome, Grip, Verdict};
-use glance_sim::hand::{DISTAL_EFFORT, PROXIMAL_EFFORT};
 
 fn run(grip: Grip, mass_kg: f64, friction: f32) -> (Case, CaseOutcome) {
     run_with(&SimConfig::default(), grip, mass_kg, friction)
@@ -73,13 +72,16 @@ fn a_pinch_that_coulomb_says_holds_survives_lift_and_shake_with_the_force_delive
 /// fifth for the links' own weight and acceleration, which the contacts do not see), and no
 /// pad sinks 2 mm into the object: the forces the hand could make.
 fn within_the_hands_torques(out: &CaseOutcome) {
-    let limits = [PROXIMAL_EFFORT, DISTAL_EFFORT].map(|e| 1.2 * f64::from(e));
+    let hand = HandModel::sdh2().unwrap();
     for (step, loads) in [
         ("squeeze", &out.squeeze),
         ("lift", &out.lift.loads),
         ("shake", &out.shake.loads),
     ] {
         for (f, finger) in loads.fingers.iter().enumerate() {
+            let limits = hand
+                .flexion_efforts(glance_kinematics::Finger::ALL[f])
+                .map(|e| 1.2 * e);
             for (torque, limit) in finger.joint_torques.iter().zip(limits) {
                 assert!(
                     *torque <= limit,

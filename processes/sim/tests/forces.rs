@@ -9,7 +9,6 @@
 mod common;
 
 use glance_kinematics::HandModel;
-use glance_sim::hand::{DISTAL_EFFORT, PROXIMAL_EFFORT};
 use glance_sim::{ObjectModel, SimConfig, SimWorld};
 use shared_types::TactileFrame;
 
@@ -107,8 +106,11 @@ fn squeezed(config: &SimConfig, query: &[f64; 12]) -> SimWorld {
 
 /// Asserts that every finger of `loads` is within its joints' efforts.
 fn within_efforts(loads: &shared_types::HoldLoads) {
-    let limits = [PROXIMAL_EFFORT, DISTAL_EFFORT].map(|e| EFFORT_MARGIN * f64::from(e));
+    let hand = glance_kinematics::HandModel::sdh2().unwrap();
     for (f, finger) in loads.fingers.iter().enumerate() {
+        let limits = hand
+            .flexion_efforts(glance_kinematics::Finger::ALL[f])
+            .map(|e| EFFORT_MARGIN * e);
         for (torque, limit) in finger.joint_torques.iter().zip(limits) {
             assert!(*torque <= limit, "finger {f}: {torque:.2} N m: {loads:?}");
         }

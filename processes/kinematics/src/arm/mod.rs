@@ -41,12 +41,10 @@ pub struct ArmJoint {
     /// Its URDF name.
     pub name: String,
     /// Where it sits in the previous segment's frame (fixed joints in between folded in), its
-    /// axis and limits.
+    /// axis, limits and torque limit.
     pub revolute: Revolute,
     /// Speed limit, rad/s.
     pub velocity: f64,
-    /// Torque limit, N m.
-    pub effort: f64,
 }
 
 /// A collision primitive of a link, in its segment's frame.
@@ -268,18 +266,10 @@ impl ArmModel {
                     }
                     let mut r = revolute(joint)?;
                     r.origin = offset * r.origin;
-                    let effort = joint.limit.effort;
-                    if !(effort.is_finite() && effort > 0.0) {
-                        return Err(KinematicsError::BadEffort {
-                            joint: joint.name.clone(),
-                            effort,
-                        });
-                    }
                     joints.push(ArmJoint {
                         name: joint.name.clone(),
                         revolute: r,
                         velocity: joint.limit.velocity,
-                        effort,
                     });
                     offset = Isometry3::identity();
                     let mut seg = empty();

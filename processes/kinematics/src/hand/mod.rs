@@ -51,6 +51,7 @@ fn chain(robot: &Robot, finger: Finger) -> Result<FingerChain, KinematicsError> 
                 axis: Vector3::z_axis(),
                 lower: 0.0,
                 upper: 0.0,
+                effort: 0.0,
             };
             (mount, 0.0)
         }
@@ -122,6 +123,13 @@ impl HandModel {
     /// The kinematic chain of `finger`.
     pub fn chain(&self, finger: Finger) -> &FingerChain {
         &self.chains[finger as usize]
+    }
+
+    /// The torque limits of `finger`'s proximal and distal flexion joints, N m: the URDF's
+    /// efforts, what a pad's force can cost its joints.
+    pub fn flexion_efforts(&self, finger: Finger) -> [f64; 2] {
+        let chain = self.chain(finger);
+        [chain.proximal.effort, chain.distal.effort]
     }
 
     fn angles(q: &JointAngles, finger: Finger) -> (f64, f64, f64) {
