@@ -280,6 +280,9 @@ pub(crate) fn write_tables(
             continue;
         };
         let mut summary = TrialSummary::from(&f.summary);
+        if let Some(lines) = lines.get(&f.run_dir) {
+            summary.add_holds(lines);
+        }
         match glance_report::evolution(&RunFolder::new(&f.run_dir), &summary) {
             Ok(shape) => summary.shape = shape,
             Err(e) => warn!(trial = spec.trial, "no GPIS evolution: {e}"),

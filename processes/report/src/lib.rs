@@ -227,11 +227,7 @@ pub fn write_run_report(
     let mut files = Vec::with_capacity(summaries.len());
     for summary in summaries.iter_mut() {
         files.push(trial_files(folder, summary, &lines, config, &mut truths)?);
-        summary.hold_failures = lines
-            .iter()
-            .filter(|l| l.trial == summary.trial)
-            .filter_map(|l| Some(format!("attempt {}: {}", l.attempt, l.hold_failure()?)))
-            .collect();
+        summary.add_holds(&lines);
     }
     let holds: Vec<_> = lines
         .iter()

@@ -1,7 +1,7 @@
 //! What a trial leaves: its summary (from its summary line) or its failure.
 
 use serde::Serialize;
-use shared_types::Method;
+use shared_types::{CarryRating, Method, ResultKind};
 
 use crate::results::ResultLine;
 
@@ -37,6 +37,31 @@ pub struct TrialSummary {
     /// Each failed hold test: its attempt, the step that lost the object and why (the
     /// report fills it from the hold lines).
     pub hold_failures: Vec<String>,
+    /// The carry ratings of the tested best grasps, where the trial rated them (the report
+    /// fills it from the hold lines).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub carry: Vec<CarryRating>,
+}
+
+impl TrialSummary {
+    /// Fills what the trial's hold lines among `lines` say: each failed test's step and cause,
+    /// and the carry ratings of the best grasps tested (the calibration's sampled grasps are
+    /// not the method's, so Table I leaves them out as it does from the hold rates).
+    pub fn add_holds(&mut self, lines: &[ResultLine]) {
+        let trial = self.trial;
+        let holds = || {
+            lines
+                .iter()
+                .filter(move |l| l.trial == trial && l.kind == ResultKind::Hold)
+        };
+        self.hold_failures = holds()
+            .filter_map(|l| Some(format!("attempt {}: {}", l.attempt, l.hold_failure()?)))
+            .collect();
+        self.carry = holds()
+            .filter(|l| !l.sampled)
+            .filter_map(|l| l.carry)
+            .collect();
+    }
 }
 
 impl From<&ResultLine> for TrialSummary {
@@ -57,6 +82,7 @@ impl From<&ResultLine> for TrialSummary {
             shake_passed: line.shake_passed,
             shape: None,
             hold_failures: Vec::new(),
+            carry: Vec::new(),
         }
     }
 }

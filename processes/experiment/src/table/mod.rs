@@ -3,16 +3,19 @@
 //! (Hausdorff improvement and variance drop, percent), and the lift and shake success rates of
 //! the tested stable grasps; then, per object and method, bootstrap 95 % intervals of the two
 //! means and a Mann-Whitney U test of BO against each other method. The paper's layout holds
-//! BO and its baseline; further baselines get a table of the same columns. Written as
-//! Markdown and CSV.
+//! BO and its baseline; further baselines get a table of the same columns. Beside the
+//! paper's columns, the carry rating of the tested grasps: whether they carry the object's
+//! measured weight with forces the hand makes. Written as Markdown and CSV (`written`).
 
-use std::fmt::Write as _;
+mod written;
 
 use glance_trials::TrialSummary;
 use glance_trials::summary::Accuracy;
 use shared_types::Method;
 
 use crate::stats::{Interval, RankTest, bootstrap_mean, mann_whitney};
+
+pub use written::{csv, markdown};
 
 /// Mean and sample standard deviation (0 for fewer than two values).
 pub fn mean_std(values: &[f64]) -> (f64, f64) {
@@ -26,6 +29,12 @@ pub fn mean_std(values: &[f64]) -> (f64, f64) {
     }
     let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
     (mean, var.sqrt())
+}
+
+/// The median of sorted `values` (none when empty).
+fn median(sorted: &[f64]) -> Option<f64> {
+    let n = sorted.len();
+    (n > 0).then(|| (sorted[(n - 1) / 2] + sorted[n / 2]) / 2.0)
 }
 
 /// One object and method.
@@ -54,6 +63,10 @@ pub struct Cell {
     pub shake_pct: Option<f64>,
     /// Grasps tested with lift and shake.
     pub hold_tests: u32,
+    /// The tested grasps' carry PFC, mean and std over those rated (none when none was).
+    pub carry_pfc: Option<(f64, f64)>,
+    /// The median load margin of the rated tested grasps (1 or more: they carry the load).
+    pub carry_margin: Option<f64>,
     /// Bootstrap 95 % interval of the mean best PFC (seeded with the cell's first trial seed).
     pub best_pfc_ci: Option<Interval>,
     /// Bootstrap 95 % interval of the mean stable grasps per trial.
@@ -87,6 +100,10 @@ impl Cell {
         let seed = trials.iter().map(|t| t.seed).min().unwrap_or(0);
         let tests: u32 = trials.iter().map(|t| t.hold_tests).sum();
         let rate = |passed: u32| (tests > 0).then(|| 100.0 * f64::from(passed) / f64::from(tests));
+        let carry: Vec<_> = trials.iter().flat_map(|t| &t.carry).collect();
+        let carry_pfc: Vec<f64> = carry.iter().map(|c| c.pfc).collect();
+        let mut margins: Vec<f64> = carry.iter().map(|c| c.margin).collect();
+        margins.sort_by(f64::total_cmp);
         Some(Self {
             trials: trials.len(),
             best_pfc: mean_std(&best),
@@ -107,6 +124,8 @@ impl Cell {
             lift_pct: rate(trials.iter().map(|t| t.lift_passed).sum()),
             shake_pct: rate(trials.iter().map(|t| t.shake_passed).sum()),
             hold_tests: tests,
+            carry_pfc: (!carry_pfc.is_empty()).then(|| mean_std(&carry_pfc)),
+            carry_margin: median(&margins),
             best_pfc_ci: bootstrap_mean(&best, seed),
             stable_ci: bootstrap_mean(&stable, seed),
         })
@@ -191,194 +210,6 @@ pub fn rows(objects: &[String], trials: &[TrialSummary]) -> Vec<Row> {
         .collect()
 }
 
-fn opt(v: Option<f64>, digits: usize) -> String {
-    v.map_or_else(|| "–".into(), |v| format!("{v:.digits$}"))
-}
-
-/// The table in the paper's layout.
-pub fn markdown(rows: &[Row]) -> String {
-    let mut out = String::from(
-        "| object | best PFC BO (std) | best PFC baseline (std) | GPIS evolution BO (Hausdorff %, variance %; F-score 5 mm first → last %; Chamfer last mm) \
-         | GPIS evolution baseline | stable grasps BO total (mean, std) | stable grasps baseline total (mean, std) \
-         | lifting % BO | lifting % baseline | shaking % BO | shaking % baseline | trials BO / baseline |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-    );
-    let pfc = |c: Option<&Cell>| {
-        c.map_or_else(
-            || "–".into(),
-            |c| format!("{:.2} ({:.2})", c.best_pfc.0, c.best_pfc.1),
-        )
-    };
-    let gpis = |c: Option<&Cell>| {
-        c.map_or_else(
-            || "–".into(),
-            |c| {
-                format!(
-                    "{}, {}; {}; {}",
-                    opt(c.hausdorff_improvement_pct, 1),
-                    opt(c.variance_drop_pct, 1),
-                    c.fscore_5mm_pct
-                        .map_or_else(|| "–".into(), |(a, b)| format!("{a:.0} → {b:.0}")),
-                    opt(c.chamfer_mm.map(|p| p.1), 1)
-                )
-            },
-        )
-    };
-    let stable = |c: Option<&Cell>| {
-        c.map_or_else(
-            || "–".into(),
-            |c| format!("{} ({:.1}, {:.1})", c.stable_total, c.stable.0, c.stable.1),
-        )
-    };
-    let rate = |c: Option<&Cell>, lift: bool| {
-        c.map_or_else(
-            || "–".into(),
-            |c| opt(if lift { c.lift_pct } else { c.shake_pct }, 1),
-        )
-    };
-    let n = |c: Option<&Cell>| c.map_or(0, |c| c.trials);
-    for r in rows {
-        let (bo, baseline) = (r.cell(Method::Bo), r.cell(Method::Baseline));
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |",
-            r.object,
-            pfc(bo),
-            pfc(baseline),
-            gpis(bo),
-            gpis(baseline),
-            stable(bo),
-            stable(baseline),
-            rate(bo, true),
-            rate(baseline, true),
-            rate(bo, false),
-            rate(baseline, false),
-            n(bo),
-            n(baseline),
-        );
-    }
-    let others: Vec<(&str, Method, &Cell)> = rows
-        .iter()
-        .flat_map(|r| {
-            r.cells
-                .iter()
-                .filter(|(m, _)| !matches!(m, Method::Bo | Method::Baseline))
-                .map(move |(m, c)| (r.object.as_str(), *m, c))
-        })
-        .collect();
-    if !others.is_empty() {
-        out.push_str(
-            "\nThe further baselines, in the same columns:\n\n\
-             | object | method | best PFC (std) | GPIS evolution (as above) \
-             | stable grasps total (mean, std) | lifting % | shaking % | trials |\n\
-             |---|---|---:|---:|---:|---:|---:|---:|\n",
-        );
-        for (object, method, c) in others {
-            let _ = writeln!(
-                out,
-                "| {object} | {} | {} | {} | {} | {} | {} | {} |",
-                method.label(),
-                pfc(Some(c)),
-                gpis(Some(c)),
-                stable(Some(c)),
-                rate(Some(c), true),
-                rate(Some(c), false),
-                c.trials,
-            );
-        }
-    }
-    out.push_str(&statistics(rows));
-    out
-}
-
-fn interval(ci: Option<Interval>, digits: usize) -> String {
-    ci.map_or_else(
-        || "–".into(),
-        |ci| format!("[{:.digits$}, {:.digits$}]", ci.lo, ci.hi),
-    )
-}
-
-fn p_value(test: Option<RankTest>) -> String {
-    test.map_or_else(|| "–".into(), |t| format!("{:.2e}", t.p))
-}
-
-/// Per object and method: the bootstrap 95 % intervals of the means and the U test's
-/// two-sided p of BO against that method.
-fn statistics(rows: &[Row]) -> String {
-    let mut out = String::from(
-        "\nBootstrap 95 % intervals of the means over trials, and the two-sided p of a \
-         Mann-Whitney U test of BO's per-trial values against each other method's:\n\n\
-         | object | method | best PFC | p, BO against it (best PFC) | stable grasps per trial \
-         | p, BO against it (stable grasps) |\n\
-         |---|---|---:|---:|---:|---:|\n",
-    );
-    for r in rows {
-        for (method, c) in &r.cells {
-            let test = r.test(*method);
-            let _ = writeln!(
-                out,
-                "| {} | {} | {} | {} | {} | {} |",
-                r.object,
-                method.label(),
-                interval(c.best_pfc_ci, 2),
-                p_value(test.and_then(|t| t.best_pfc)),
-                interval(c.stable_ci, 1),
-                p_value(test.and_then(|t| t.stable)),
-            );
-        }
-    }
-    out
-}
-
-/// The table as CSV, one line per object and method; a baseline's line has BO's U tests
-/// against it.
-pub fn csv(rows: &[Row]) -> String {
-    let mut out = String::from(
-        "object,method,trials,best_pfc_mean,best_pfc_std,stable_total,stable_mean,stable_std,\
-         hausdorff_improvement_pct,variance_drop_pct,fscore_5mm_first_pct,fscore_5mm_last_pct,\
-         chamfer_first_mm,chamfer_last_mm,hold_tests,lift_pct,shake_pct,\
-         best_pfc_ci_lo,best_pfc_ci_hi,stable_ci_lo,stable_ci_hi,p_best_pfc_bo_vs_method,\
-         p_stable_bo_vs_method\n",
-    );
-    for r in rows {
-        for (method, c) in &r.cells {
-            let num = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.4}"));
-            let test = r.test(*method);
-            let p = |t: Option<RankTest>| t.map_or_else(String::new, |t| format!("{:.4e}", t.p));
-            let _ = writeln!(
-                out,
-                "{},{},{},{:.4},{:.4},{},{:.3},{:.3},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                r.object,
-                method.label(),
-                c.trials,
-                c.best_pfc.0,
-                c.best_pfc.1,
-                c.stable_total,
-                c.stable.0,
-                c.stable.1,
-                c.hausdorff_improvement_pct
-                    .map_or_else(String::new, |v| format!("{v:.2}")),
-                c.variance_drop_pct
-                    .map_or_else(String::new, |v| format!("{v:.2}")),
-                num(c.fscore_5mm_pct.map(|p| p.0)),
-                num(c.fscore_5mm_pct.map(|p| p.1)),
-                num(c.chamfer_mm.map(|p| p.0)),
-                num(c.chamfer_mm.map(|p| p.1)),
-                c.hold_tests,
-                c.lift_pct.map_or_else(String::new, |v| format!("{v:.2}")),
-                c.shake_pct.map_or_else(String::new, |v| format!("{v:.2}")),
-                num(c.best_pfc_ci.map(|ci| ci.lo)),
-                num(c.best_pfc_ci.map(|ci| ci.hi)),
-                num(c.stable_ci.map(|ci| ci.lo)),
-                num(c.stable_ci.map(|ci| ci.hi)),
-                p(test.and_then(|t| t.best_pfc)),
-                p(test.and_then(|t| t.stable)),
-            );
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -399,6 +230,15 @@ mod tests {
             shake_passed: 0,
             shape: None,
             hold_failures: Vec::new(),
+            carry: Vec::new(),
+        }
+    }
+
+    fn rated(pfc: f64, margin: f64) -> shared_types::CarryRating {
+        shared_types::CarryRating {
+            mass_kg: 0.9,
+            pfc,
+            margin,
         }
     }
 
@@ -487,5 +327,37 @@ mod tests {
         let csv = csv(&rows);
         assert_eq!(csv.lines().count(), 4, "{csv}");
         assert!(csv.contains("softball,antipodal,2,"), "{csv}");
+    }
+
+    #[test]
+    fn the_carry_rating_of_the_tested_grasps_stands_beside_the_hold_rates() {
+        let mut tested = trial(Method::Bo, 1.0, 4, 3, 3);
+        tested.carry = vec![rated(0.2, 0.5), rated(0.6, 1.5), rated(1.0, 2.0)];
+        let trials = [
+            tested,
+            trial(Method::Bo, 0.5, 2, 0, 0),
+            trial(Method::Baseline, 0.2, 1, 1, 1),
+        ];
+        let rows = rows(&["softball".into()], &trials);
+        let bo = rows[0].cell(Method::Bo).unwrap();
+        let (mean, sd) = bo.carry_pfc.unwrap();
+        assert!(
+            (mean - 0.6).abs() < 1e-12 && (sd - 0.4).abs() < 1e-12,
+            "{mean} {sd}"
+        );
+        assert_eq!(bo.carry_margin, Some(1.5));
+        let baseline = rows[0].cell(Method::Baseline).unwrap();
+        assert_eq!((baseline.carry_pfc, baseline.carry_margin), (None, None));
+        let md = markdown(&rows);
+        assert!(md.contains("| 0.60 (0.40; 1.50) | – | 2 / 1 |"), "{md}");
+        let csv = csv(&rows);
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let bo_line: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+        assert_eq!(bo_line.len(), header.len(), "{csv}");
+        assert_eq!(bo_line[column("carry_pfc_mean")], "0.6000");
+        assert_eq!(bo_line[column("carry_margin_median")], "1.5000");
+        let baseline_line: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
+        assert_eq!(baseline_line[column("carry_pfc_mean")], "");
     }
 }
