@@ -133,6 +133,19 @@ fn a_shrunken_experiment_resumes_and_writes_table_one_for_both_methods() {
         .map(|l| l.split(',').nth(1).unwrap())
         .collect();
     assert_eq!(methods, ["bo", "baseline", "bo", "baseline"], "{csv}");
+    // The simulator weighs the object at the first lift, so every cell with hold tests has
+    // their carry rating beside the hold rates.
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let mut tested_cells = 0;
+    for line in csv.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let tested: u32 = cells[column("hold_tests")].parse().unwrap();
+        let carry = cells[column("carry_pfc_mean")];
+        assert_eq!(tested > 0, !carry.is_empty(), "{line}");
+        tested_cells += usize::from(tested > 0);
+    }
+    assert!(tested_cells > 0, "no cell had hold tests: {csv}");
     let ten = std::fs::read_to_string(out.join("ten-grasps.csv")).unwrap();
     assert_eq!(ten.lines().count(), 3, "{ten}");
     // A grasp run ends at its 2nd grasp above PFC 0.8 (or at its cap, pre-exploration

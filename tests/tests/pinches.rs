@@ -216,9 +216,10 @@ fn every_squeeze_of_every_built_in_object_is_within_the_joints_efforts() {
         });
     }
     assert!(worst.0 <= 1.2, "{:.2} of an effort: {}", worst.0, worst.1);
-    // Deeper than 2 mm, measured: 3 fingers of 40 squeezes at 2-4 mm (12-21 N), and 2 at 16
-    // and 61 mm (a link's end driven into the bottle and the drill along its axis, where the
-    // palm, not the joint, carries the force: the open case of docs/design.md).
+    // Deeper than 2 mm, measured: 3 fingers of 41 squeezes at 2-4 mm (a link pressed at its
+    // full torque off the taxels), and 2 at 16 and 38 mm on the bottle and the drill: the
+    // narrow phase's depth of a cylinder link against a piece of the decomposed scan jumping
+    // from a 0.4 mm gap to 15.8 mm in one step, the open case of docs/design.md.
     let deepest = deep.iter().filter(|(p, _)| *p > 0.005).count();
     assert!(
         deep.len() <= 6 && deepest <= 2,
